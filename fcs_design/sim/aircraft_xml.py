@@ -553,9 +553,13 @@ def aircraft_files(problem, sas_xml=None, surfaces=None):
     _sub(metrics, "chord", _num(aircraft.mean_chord_m), unit="M")
     for point in ("AERORP", "EYEPOINT", "VRP"):
         _location(metrics, point)
-    mass = _sub(root, "mass_balance", negated_crossproduct_inertia="true")
+    # JSBSim (1.3.3, measured) reads ixz with negated_crossproduct_inertia="true" as
+    # -integral(x z dm) in body axes: an aircraft with Ixz = 800 kg m² given that way rolled
+    # into yaw as the linear model with Ixz = -800 does. "false" takes the integral as given
+    # (tests/test_physics_mutants.py flies one against the linear model).
+    mass = _sub(root, "mass_balance", negated_crossproduct_inertia="false")
     _comment(mass, "Body axes = the linear model's stability axes at trim (alpha0 = 0). Ixz is the "
-                   "product of inertia integral(x z dm), given with negated_crossproduct_inertia=true.")
+                   "product of inertia integral(x z dm), given with negated_crossproduct_inertia=false.")
     for tag, value in (("ixx", aircraft.Ix_kgm2), ("iyy", aircraft.Iy_kgm2), ("izz", aircraft.Iz_kgm2),
                        ("ixy", 0.0), ("ixz", aircraft.Ixz_kgm2), ("iyz", 0.0)):
         _sub(mass, tag, _num(value), unit="KG*M2")
