@@ -203,7 +203,8 @@ def test_progress_on_a_terminal_only(monkeypatch):
 
 def test_jsbsim_computes_the_gains_the_check_verified(tmp_path, capsys):
     """The solve's own fcs_jsbsim.xml, flown at a checked point: the commands are the gains checked there."""
-    jsbsim = pytest.importorskip("jsbsim")
+    import jsbsim  # a test dependency: its absence fails the suite, never skips it
+
     from test_export import M_PER_FT, fly, load_in_jsbsim
 
     path = problem_file(tmp_path, text=yaml.safe_dump(small_problem()))

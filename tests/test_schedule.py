@@ -92,7 +92,9 @@ def test_from_points_merges_equal_points_and_refuses_conflicting_ones():
 
 @pytest.fixture(scope="module")
 def jsbsim():
-    return pytest.importorskip("jsbsim")
+    import jsbsim as module  # a test dependency: its absence fails the suite, never skips it
+
+    return module
 
 
 # at a design point, along Mach, between altitudes, a cell centre, beyond a row's last
