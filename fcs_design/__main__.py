@@ -22,7 +22,7 @@ def main(argv=None):
         print(f"fcs-design {__version__}")
         return 0
     print(f"fcs-design {__version__}: stability-augmentation design from aerodynamic-derivative tables.\n\n"
-          "Commands (each takes --help and --version):")
+          "Commands (each takes --help and --version; installed, `fcs-design <command> ...` is the same):")
     for usage, what in COMMANDS:
         print(f"  {usage}\n      {what}")
     return 0 if not argv or argv in (["--help"], ["-h"]) else 2

@@ -1,26 +1,12 @@
-"""``python -m fcs_design.analyze``: see :mod:`fcs_design.commands.analyze`.
+"""``python -m fcs_design.analyze``: see :mod:`fcs_design.commands.analyze` (also ``fcs-design analyze``).
 
-This module stays callable as the API's :func:`fcs_design.analyze`: importing it puts it
-on the package under that name, where ``fcs_design.analyze(problem)`` must keep working.
+Only ever run with ``-m``: the package's ``fcs_design.analyze`` is the API function
+(:func:`fcs_design.api.analyze`), which importing this shim would shadow; the doctest
+collection leaves it out for that reason (``conftest.py``).
 """
 
-import sys
-import types
-
-from fcs_design.commands import cli
-from fcs_design.commands.analyze import main
-
-__all__ = ["main"]
-
-
-class _CallableModule(types.ModuleType):
-    def __call__(self, *args, **kwargs):
-        from fcs_design.api import analyze
-
-        return analyze(*args, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallableModule
-
 if __name__ == "__main__":
+    from fcs_design.commands import cli
+    from fcs_design.commands.analyze import main
+
     cli.run(main)

@@ -1,26 +1,12 @@
-"""``python -m fcs_design.solve``: see :mod:`fcs_design.commands.solve`.
+"""``python -m fcs_design.solve``: see :mod:`fcs_design.commands.solve` (also ``fcs-design solve``).
 
-This module stays callable as the API's :func:`fcs_design.solve`: importing it puts it
-on the package under that name, where ``fcs_design.solve(problem)`` must keep working.
+Only ever run with ``-m``: the package's ``fcs_design.solve`` is the API function
+(:func:`fcs_design.api.solve`), which importing this shim would shadow; the doctest
+collection leaves it out for that reason (``conftest.py``).
 """
 
-import sys
-import types
-
-from fcs_design.commands import cli
-from fcs_design.commands.solve import main
-
-__all__ = ["main"]
-
-
-class _CallableModule(types.ModuleType):
-    def __call__(self, *args, **kwargs):
-        from fcs_design.api import solve
-
-        return solve(*args, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallableModule
-
 if __name__ == "__main__":
+    from fcs_design.commands import cli
+    from fcs_design.commands.solve import main
+
     cli.run(main)

@@ -50,8 +50,24 @@ def test_statespace_of_the_closed_loop_is_the_checked_one():
         design.to_statespace("C9", "lateral")
 
 
-def test_the_solve_module_stays_the_api_function_once_imported():
-    import fcs_design.solve  # noqa: F401  (puts the module on the package under the API's name)
+def test_the_commands_run_as_modules_and_as_the_console_script_without_shadowing_the_api(tmp_path):
+    import shutil
 
-    design = fd.solve(fd.load_problem(ROOT / "problems" / "seed_fighter.yaml"))
-    assert design.all_level1
+    # `python -m` runs the shim as __main__: the package's solve stays the API function
+    code = ("import runpy, sys, fcs_design as fd; sys.argv = ['x', '--version']\n"
+            "try:\n    runpy.run_module('fcs_design.solve', run_name='__main__')\n"
+            "except SystemExit:\n    pass\n"
+            "print(callable(fd.solve), type(fd.solve).__name__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert out.stdout.strip().splitlines()[-1] == "True function"
+    script = shutil.which("fcs-design")
+    assert script, "the fcs-design console script is installed by `pip install -e .`"
+    for cmd in (["solve", str(ROOT / "problems" / "seed_fighter.yaml"), "--no-report", "--out", str(tmp_path / "s")],
+                ["analyze", str(ROOT / "problems" / "seed_fighter.yaml"), "--out", str(tmp_path / "a")]):
+        proc = subprocess.run([script, *cmd], capture_output=True, text=True, cwd=tmp_path)
+        same = subprocess.run([sys.executable, "-m", f"fcs_design.{cmd[0]}", *cmd[1:-1], str(tmp_path / "m")],
+                              capture_output=True, text=True, cwd=ROOT)
+        assert proc.returncode == same.returncode == 0, proc.stderr
+        assert proc.stdout.splitlines()[0] == same.stdout.splitlines()[0]
+    bad = subprocess.run([script, "sideways"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "fcs-design" in bad.stdout
