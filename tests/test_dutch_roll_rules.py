@@ -13,7 +13,8 @@ import math
 import numpy as np
 import pytest
 
-from fcs_design.qualities.flying_qualities import FlyingQualitiesSpec, grade_lateral, level_bounds
+from fcs_design.qualities.criteria import grade_lateral
+from fcs_design.qualities.flying_qualities import FlyingQualitiesSpec, level_bounds
 from fcs_design.qualities.modes import LateralModes, Mode, identify_lateral
 
 EPS = 1e-6

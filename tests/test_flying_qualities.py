@@ -9,15 +9,12 @@ import math
 
 import pytest
 
+from fcs_design.qualities.criteria import ConditionGrade, grade_condition, grade_lateral, grade_longitudinal
 from fcs_design.qualities.flying_qualities import (
     AIRCRAFT_CLASSES,
     CATEGORIES,
-    ConditionGrade,
     FlyingQualitiesSpec,
     Level1Bounds,
-    grade_condition,
-    grade_lateral,
-    grade_longitudinal,
     level_bounds,
 )
 from fcs_design.qualities.modes import LateralModes, LongitudinalModes, Mode

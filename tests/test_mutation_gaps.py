@@ -17,10 +17,9 @@ from fcs_design.design.targets import REQUIREMENTS, design_targets, requirements
 from fcs_design.design.verify import check_condition
 from fcs_design.io.problem import load_problem
 from fcs_design.qualities.analysis import analyze_problem
+from fcs_design.qualities.criteria import grade_lateral, grade_longitudinal
 from fcs_design.qualities.flying_qualities import (
     FlyingQualitiesSpec,
-    grade_lateral,
-    grade_longitudinal,
     level_bounds,
 )
 from fcs_design.qualities.modes import LateralModes, Mode, _format_groups, _format_roots, _split_mode

@@ -28,7 +28,6 @@ from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3
 
 __all__ = ["BetweenCheck", "export_schedule", "check_between", "refine", "worst"]
 
-_MODES = ("short_period", "phugoid", "roll_subsidence", "dutch_roll", "spiral")
 
 
 @dataclass(frozen=True)
@@ -67,9 +66,7 @@ class BetweenCheck:
     @property
     def margin(self):
         """Smallest check margin over the closed loop's graded modes (None if none)."""
-        margins = [getattr(self.check.closed_loop.grade, m).margin for m in _MODES
-                   if getattr(self.check.closed_loop.grade, m) is not None
-                   and getattr(self.check.closed_loop.grade, m).margin is not None]
+        margins = [g.margin for g in self.check.closed_loop.grade.values() if g.margin is not None]
         return min(margins) if margins else None
 
 

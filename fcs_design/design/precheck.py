@@ -16,8 +16,6 @@ from fcs_design.errors import InputError
 
 __all__ = ["check_before_design"]
 
-_AXIS_MODES = {"longitudinal": ("short_period", "phugoid"),
-               "lateral": ("roll_subsidence", "dutch_roll", "spiral", "roll_spiral")}
 
 
 def check_before_design(analysis, config=None):
@@ -44,10 +42,12 @@ def check_before_design(analysis, config=None):
 
 
 def _axis_level1(modal, axis):
-    grade = modal.grade
-    coupled = grade.roll_spiral is not None          # then it carries roll and spiral
-    grades = [getattr(grade, m) for m in _AXIS_MODES[axis]
-              if getattr(grade, m) is not None and not (coupled and m in ("roll_subsidence", "spiral"))]
+    """Whether every criterion of the axis is Level 1 (a coupled roll-spiral carries roll and spiral)."""
+    from fcs_design.qualities.criteria import registered_criterion
+
+    coupled = "roll_spiral" in modal.grade
+    grades = [g for name, g in modal.grade.items() if registered_criterion(name).axis == axis
+              and not (coupled and name in ("roll_subsidence", "spiral"))]
     return bool(grades) and all(g.level == 1 for g in grades)
 
 

@@ -17,12 +17,12 @@ import numpy as np
 from fcs_design.laws.closed_loop import IDEAL, build
 from fcs_design.laws.registry import LAWS
 from fcs_design.qualities.analysis import analyze_models
+from fcs_design.qualities.criteria import registered_criterion
 from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3, level_bounds
 from fcs_design.qualities.modes import eigen_decompositions, follow_root_loci
 
 __all__ = ["closed_and_open", "ConditionCheck", "interconnection", "closed_loop", "check_condition", "check_design"]
 
-_MODES = ("short_period", "phugoid", "roll_subsidence", "dutch_roll", "spiral", "roll_spiral")
 
 
 @dataclass(frozen=True)
@@ -86,15 +86,18 @@ def check_condition(name, longitudinal, lateral, gains, spec, elements=IDEAL):
 def _verdict(name, modal, gains, spec, bounds=None):
     failures = []
     coupled = modal.lateral_modes is not None and modal.lateral_modes.roll_spiral is not None
-    for mode in _MODES:
-        grade = getattr(modal.grade, mode, None)
-        if grade is None:
+    for mode, grade in modal.grade.items():          # every criterion graded, in registry order
+        criterion = registered_criterion(mode)
+        if not criterion.gating:
             continue
         if grade.level is None:
-            # no roll-spiral is the normal case; when there is one, it carries roll and spiral
-            if mode == "roll_spiral" or (coupled and mode in ("roll_subsidence", "spiral")):
+            # a coupled roll-spiral carries roll and spiral
+            if coupled and mode in ("roll_subsidence", "spiral"):
                 continue
-            longitudinal = mode in ("short_period", "phugoid")
+            if criterion.axis is None:
+                failures.append(f"{name}: {mode} not graded ({grade.note or 'no note'})")
+                continue
+            longitudinal = criterion.axis == "longitudinal"
             axis_model = modal.longitudinal if longitudinal else modal.lateral
             if axis_model is not None:
                 # the identification says why (e.g. which branches of the root locus met)

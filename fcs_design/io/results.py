@@ -9,12 +9,13 @@ from __future__ import annotations
 import math
 
 from fcs_design.laws.registry import LAWS, in_order
+from fcs_design.qualities.criteria import MODAL, registered_criterion
 from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3
 
 __all__ = ["condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
            "to_json"]
 
-_MODE_ORDER = ("short_period", "phugoid", "roll_subsidence", "dutch_roll", "spiral", "roll_spiral")
+_MODE_ORDER = MODAL
 
 
 def _rounded(x, digits=6):
@@ -44,17 +45,31 @@ def _mode_record(mode, grade, extra=None):
         rec.update({k: None for k in ("shape", "eigenvalues", "natural_frequency_radps", "damping_ratio",
                                       "time_constant_s", "time_to_double_s", "time_to_half_s")})
     rec.update(extra or {})
-    rec["level"] = None if grade is None else grade.level
-    rec["margin"] = None if grade is None else _rounded(grade.margin, 4)
-    rec["limiting"] = None if grade is None else grade.limiting
-    rec["checks"] = [] if grade is None else [
-        {"parameter": c.parameter, "value": _rounded(c.value), "level": c.level,
-         "level1_bound": c.level1_bound, "level1_min": _rounded(c.level1_min), "level1_max": _rounded(c.level1_max),
-         "margin": _rounded(c.margin, 4)} for c in grade.checks]
+    rec.update(_grade_fields(grade))
     notes = [n for n in ((mode.note if mode else None), (grade.note if grade else None)) if n]
     if mode is None and not notes:
         notes = ["mode absent or not identified"]
     rec["note"] = "; ".join(notes) if notes else None
+    return rec
+
+
+def _grade_fields(grade):
+    return {"level": None if grade is None else grade.level,
+            "margin": None if grade is None else _rounded(grade.margin, 4),
+            "limiting": None if grade is None else grade.limiting,
+            "checks": [] if grade is None else [
+                {"parameter": c.parameter, "value": _rounded(c.value), "level": c.level,
+                 "level1_bound": c.level1_bound, "level1_min": _rounded(c.level1_min),
+                 "level1_max": _rounded(c.level1_max), "margin": _rounded(c.margin, 4)} for c in grade.checks]}
+
+
+def grade_record(name, grade, values=None):
+    """A criterion's grade as results.json holds it (any criterion beyond the modal checklist)."""
+    criterion = registered_criterion(name)
+    rec = {"title": criterion.title, "source": criterion.source, "designed": criterion.designed}
+    rec.update({k: _rounded(v) for k, v in (values or {}).items()})
+    rec.update(_grade_fields(grade))
+    rec["note"] = grade.note
     return rec
 
 
@@ -93,6 +108,12 @@ def modal_record(modal, approximations=None):
     }
     if lat is not None and lat.roll_spiral is not None:
         rec["roll_spiral"] = _mode_record(lat.roll_spiral, g.roll_spiral)
+    from fcs_design.qualities.criteria import Evidence
+
+    for name, grade in g.items():        # criteria beyond the modal checklist (a user's own)
+        if name not in MODAL:
+            evidence = Evidence(lon, lat, n_alpha, modal.longitudinal, modal.lateral)
+            rec[name] = grade_record(name, grade, registered_criterion(name).values(evidence, grade))
     # an axis with no model has no modes to identify: say so, rather than "not identified"
     for axis_model, names in ((modal.longitudinal, ("short_period", "phugoid")),
                               (modal.lateral, ("roll_subsidence", "dutch_roll", "spiral"))):

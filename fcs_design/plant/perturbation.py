@@ -218,10 +218,7 @@ def _limiting(check):
     """(``mode.parameter``, margin) of the smallest Level 1 margin in a check's grade."""
     grade = check.closed_loop.grade
     best = ("none", math.inf)
-    for field in dataclasses.fields(grade):
-        mode = getattr(grade, field.name)
-        if mode is None or not hasattr(mode, "checks"):
-            continue
+    for mode in grade.values():
         for c in mode.checks:
             if c.margin < best[1]:
                 best = (f"{mode.mode}.{c.parameter}", float(c.margin))

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fcs_design.errors import InputError
-from fcs_design.qualities.flying_qualities import grade_condition
+from fcs_design.qualities.criteria import grade_condition
 from fcs_design.plant.linear_model import ApproximateModes, LinearModel, lateral_model, longitudinal_model
 from fcs_design.qualities.modes import identify_lateral, identify_longitudinal
 
@@ -21,7 +21,7 @@ class ModalAnalysis:
     lateral: LinearModel | None
     longitudinal_modes: object     # modes.LongitudinalModes or None
     lateral_modes: object          # modes.LateralModes or None
-    grade: object                  # flying_qualities.ConditionGrade
+    grade: object                  # criteria.ConditionGrade: criterion -> grade, and the Level
 
     # each mode by its name, whichever axis holds it (None when absent or not identified)
     short_period = property(lambda self: _mode(self.longitudinal_modes, "short_period"))
@@ -84,7 +84,7 @@ def analyze_models(longitudinal, lateral, spec, eigen=(None, None), open_loop=(N
     lat_modes = None if lateral is None else \
         identify_lateral(lateral.A, lateral.states, eigen[1], open_loop[1])
     n_alpha = None if longitudinal is None else longitudinal.n_alpha_g_per_rad
-    grade = grade_condition(lon_modes, lat_modes, n_alpha, spec)
+    grade = grade_condition(lon_modes, lat_modes, n_alpha, spec, (longitudinal, lateral))
     return ModalAnalysis(longitudinal, lateral, lon_modes, lat_modes, grade)
 
 

@@ -77,6 +77,7 @@ noted where the row is, with the report's value.
 Examples
 --------
 >>> from fcs_design.qualities.modes import LongitudinalModes, Mode
+>>> from fcs_design.qualities.criteria import grade_longitudinal   # the criteria grade through this module
 >>> spec = FlyingQualitiesSpec("IV", "A")
 >>> sp = Mode(name="short_period", shape="oscillatory",
 ...           eigenvalues=(complex(-0.9826, 3.0809), complex(-0.9826, -3.0809)),
@@ -99,12 +100,9 @@ import dataclasses
 import functools
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 from fcs_design.errors import InputError
 
-if TYPE_CHECKING:  # the grading reads the dataclass fields only
-    from fcs_design.qualities.modes import LateralModes, LongitudinalModes
 
 __all__ = [
     "AIRCRAFT_CLASSES",
@@ -118,10 +116,15 @@ __all__ = [
     "level_bounds",
     "Check",
     "ModeGrade",
-    "ConditionGrade",
-    "grade_longitudinal",
-    "grade_lateral",
-    "grade_condition",
+    "LEVELS",
+    "bounds_per_level",
+    "grade_values",
+    "check_value",
+    "level_of",
+    "absent_grade",
+    "mode_grade",
+    "not_permitted",
+    "increased_zeta_omega",
 ]
 
 AIRCRAFT_CLASSES = ("I", "II-C", "II-L", "III", "IV")
@@ -535,28 +538,6 @@ class ModeGrade:
     note: str | None = None
 
 
-@dataclass(frozen=True)
-class ConditionGrade:
-    """The grades of every mode at one flight condition.
-
-    Attributes
-    ----------
-    short_period, phugoid, roll_subsidence, dutch_roll, spiral : ModeGrade
-    roll_spiral : ModeGrade or None
-        Set only when roll and spiral have coupled into one oscillation.
-    level : int or None
-        Worst level over the graded modes; None if none could be graded.
-    """
-
-    short_period: ModeGrade
-    phugoid: ModeGrade
-    roll_subsidence: ModeGrade
-    dutch_roll: ModeGrade
-    spiral: ModeGrade
-    roll_spiral: ModeGrade | None
-    level: int | None
-
-
 # --- reading the tables ------------------------------------------------------
 
 def _bounds(mode, spec):
@@ -774,250 +755,49 @@ def _absent(mode, why):
     return ModeGrade(mode=mode, level=None, margin=None, limiting=None, checks=(), note=why)
 
 
-# --- reading a mode ----------------------------------------------------------
+# --- the one bounds implementation, public ------------------------------------------
+# Grading (the criteria of fcs_design.qualities.criteria), the design targets and the
+# figures read the tables through these.
 
-def _growth_rate(mode):
-    return max((complex(e).real for e in mode.eigenvalues), default=-math.inf)
-
-
-def _time_to_double(mode):
-    if mode.time_to_double_s is not None:
-        return float(mode.time_to_double_s)
-    sigma = _growth_rate(mode)
-    return math.log(2.0) / sigma if sigma > 0 else math.inf
+def bounds_per_level(mode, spec):
+    """``{parameter: ((min, max) at Level 1, at Level 2, at Level 3)}`` of a table mode for the spec."""
+    return _bounds(mode, spec)
 
 
-def _shape_note(mode, label):
-    notes = [mode.note]
-    if mode.shape == "split":
-        notes.append(f"{label} split into two real roots: graded on its damping ratio "
-                     f"({'n/a' if mode.damping_ratio is None else f'{mode.damping_ratio:.4g}'}) "
-                     "and sqrt(lambda1*lambda2) as its natural frequency")
-    return notes
+def grade_values(mode, values, spec, notes=(), unstable=False, per_parameter=None):
+    """Grade ``values`` ({parameter: value}) against the table rows of ``mode``.
 
-
-def _zeta_omega(mode):
-    if mode.damping_ratio is not None and mode.natural_frequency_radps is not None:
-        return mode.damping_ratio * mode.natural_frequency_radps
-    return None
-
-
-def _grade_short_period(mode, n_alpha, spec):
-    notes = _shape_note(mode, "short period")
-    values = {"damping_ratio": mode.damping_ratio,
-              "natural_frequency_radps": mode.natural_frequency_radps}
-    if n_alpha is None:
-        notes.append("CAP not graded: n/alpha not given")
-    else:
-        omega = mode.natural_frequency_radps
-        values["cap"] = None if omega is None else omega ** 2 / n_alpha
-    unstable = _growth_rate(mode) > 0
-    if unstable:
-        notes.append(f"unstable short period (time to double {_time_to_double(mode):.3g} s): "
-                     "worse than Level 3")
-    return _grade("short_period", values, spec, notes, unstable)
-
-
-def _grade_phugoid(mode, spec):
-    notes = _shape_note(mode, "phugoid")
-    values = {"damping_ratio": mode.damping_ratio}
-    if _growth_rate(mode) > 0:
-        # ζp decides Levels 1-2; an unstable phugoid is Level 3 on its T2 alone.
-        values["time_to_double_s"] = _time_to_double(mode)
-    return _grade("phugoid", values, spec, notes)
-
-
-def _grade_roll(mode, spec):
-    notes = [mode.note]
-    if mode.eigenvalues:
-        sigma = _growth_rate(mode)
-        stable = sigma < 0
-        tau = (mode.time_constant_s if mode.time_constant_s is not None else -1.0 / sigma) if stable else None
-    else:
-        # No root to read: trust a positive time constant, nothing else.
-        tau = mode.time_constant_s if mode.time_constant_s is not None and mode.time_constant_s > 0 else None
-        stable, sigma = tau is not None, math.nan
-    if not stable:
-        notes.append(f"roll root not stable (lambda = {sigma:.4g} 1/s): no time constant, "
-                     "worse than Level 3")
-    return _grade("roll_subsidence", {"time_constant_s": tau}, spec, notes, not stable)
-
-
-def _grade_dutch_roll(mode, spec):
-    notes = _shape_note(mode, "Dutch roll")
-    values = {"damping_ratio": mode.damping_ratio, "zeta_omega": _zeta_omega(mode),
-              "natural_frequency_radps": mode.natural_frequency_radps}
-    per_parameter = dict(_bounds("dutch_roll", spec))
-    omega, phi_beta = mode.natural_frequency_radps, getattr(mode, "phi_beta_ratio", None)
-    if phi_beta is None:
-        notes.append("|phi/beta|_d unknown (no Dutch-roll eigenvector): Table VI's phi/beta "
-                     "increase of the zeta_omega minimum not applied")
-    elif omega is not None and omega * omega * phi_beta > PHI_BETA_THRESHOLD_RAD2PS2:
-        x = omega * omega * phi_beta
-        per_parameter["zeta_omega"] = tuple(
-            (_increased_zeta_omega(lo, PHI_BETA_THRESHOLD_RAD2PS2, ZETA_OMEGA_INCREASE_S[level], omega, phi_beta), hi)
-            for level, (lo, hi) in zip(LEVELS, per_parameter["zeta_omega"]))
-        notes.append(f"omega_d^2 |phi/beta|_d = {x:.4g} (rad/s)^2 > {PHI_BETA_THRESHOLD_RAD2PS2:g}: "
-                     f"zeta_omega minimum increased by {ZETA_OMEGA_INCREASE_S[1]:g} x "
-                     f"({x:.4g} - {PHI_BETA_THRESHOLD_RAD2PS2:g}) at Level 1 (Table VI)")
-    return _grade("dutch_roll", values, spec, notes, per_parameter=per_parameter)
-
-
-def _grade_spiral(mode, spec):
-    notes = [mode.note]
-    t2 = _time_to_double(mode)
-    if math.isinf(t2):
-        notes.append("stable spiral: meets every Level")
-    return _grade("spiral", {"time_to_double_s": t2}, spec, notes)
-
-
-def _grade_roll_spiral(mode, spec):
-    notes = [mode.note]
-    zeta_omega = _zeta_omega(mode)
-    if zeta_omega is None and mode.eigenvalues:
-        zeta_omega = -complex(mode.eigenvalues[0]).real
-    why = _not_permitted("roll_spiral", spec)
-    if why:
-        check = Check("zeta_omega", zeta_omega, WORSE_THAN_LEVEL_3,
-                      f"not permitted in Category {spec.category} (3.3.1.4)", -math.inf)
-        return _mode_grade("roll_spiral", [check], notes + [why + ": worse than Level 3"])
-    return _grade("roll_spiral", {"zeta_omega": zeta_omega}, spec, notes)
-
-
-# --- public grading ----------------------------------------------------------
-
-def _check_n_alpha(n_alpha):
-    if n_alpha is None:
-        return None
-    n_alpha = float(n_alpha)
-    if not (math.isfinite(n_alpha) and n_alpha > 0):
-        raise InputError(f"expected n_alpha_g_per_rad > 0, got {n_alpha!r}")
-    return n_alpha
-
-
-def grade_longitudinal(modes: LongitudinalModes | None, n_alpha_g_per_rad: float | None,
-                       spec: FlyingQualitiesSpec):
-    """Grade the short period and phugoid.
-
-    Parameters
-    ----------
-    modes : LongitudinalModes or None
-        None when the longitudinal axis is absent.
-    n_alpha_g_per_rad : float or None
-        Normal-acceleration sensitivity n/α [g/rad] for CAP; None grades the
-        short period on ζsp and ωsp only, with a note.
-    spec : FlyingQualitiesSpec
-
-    Returns
-    -------
-    tuple of ModeGrade
-        ``(short_period, phugoid)``; a mode absent or not identified has level None.
-
-    Raises
-    ------
-    ValueError
-        If ``n_alpha_g_per_rad`` is given and not a positive finite number.
+    Each parameter is graded by :func:`check_value`; the mode's level is the worst, or
+    worse than Level 3 when ``unstable``. ``per_parameter`` replaces the table's bounds
+    (e.g. the Dutch roll's ζd·ωd minimum raised by the φ/β rule).
     """
-    n_alpha = _check_n_alpha(n_alpha_g_per_rad)
-    if modes is None:
-        why = "longitudinal modes not given: not graded"
-        return _absent("short_period", why), _absent("phugoid", why)
-    short = (_absent("short_period", "short period not identified: not graded")
-             if modes.short_period is None else _grade_short_period(modes.short_period, n_alpha, spec))
-    phugoid = (_absent("phugoid", "phugoid not identified: not graded")
-               if modes.phugoid is None else _grade_phugoid(modes.phugoid, spec))
-    return short, phugoid
+    return _grade(mode, values, spec, list(notes), unstable, per_parameter)
 
 
-def grade_lateral(modes: LateralModes | None, spec: FlyingQualitiesSpec):
-    """Grade roll subsidence, Dutch roll, spiral and a coupled roll-spiral.
-
-    Parameters
-    ----------
-    modes : LateralModes or None
-        None when the lateral-directional axis is absent.
-    spec : FlyingQualitiesSpec
-
-    Returns
-    -------
-    tuple
-        ``(roll_subsidence, dutch_roll, spiral, roll_spiral)``. ``roll_spiral``
-        is None unless the roll and spiral roots have coupled into one
-        oscillation; then it carries the grade (3.3.1.4) and the roll and
-        spiral grades have level None with a note saying so.
-    """
-    if modes is None:
-        why = "lateral-directional modes not given: not graded"
-        return (_absent("roll_subsidence", why), _absent("dutch_roll", why),
-                _absent("spiral", why), None)
-    dutch = (_absent("dutch_roll", "Dutch roll not identified: not graded")
-             if modes.dutch_roll is None else _grade_dutch_roll(modes.dutch_roll, spec))
-    if modes.roll_spiral is not None:
-        why = "roll and spiral coupled into one oscillation: graded as roll_spiral (3.3.1.4)"
-        return (_absent("roll_subsidence", why), dutch, _absent("spiral", why),
-                _grade_roll_spiral(modes.roll_spiral, spec))
-    roll = (_absent("roll_subsidence", "roll subsidence not identified: not graded")
-            if modes.roll_subsidence is None else _grade_roll(modes.roll_subsidence, spec))
-    spiral = (_absent("spiral", "spiral not identified: not graded")
-              if modes.spiral is None else _grade_spiral(modes.spiral, spec))
-    return roll, dutch, spiral, None
+def check_value(parameter, value, per_level):
+    """One parameter graded: its Level (the best L whose bounds, and every worse Level's, it meets)
+    and its signed normalised margin to the Level 1 boundary."""
+    return _check(parameter, value, per_level)
 
 
-def grade_condition(longitudinal: LongitudinalModes | None, lateral: LateralModes | None,
-                    n_alpha_g_per_rad: float | None, spec: FlyingQualitiesSpec) -> ConditionGrade:
-    """Grade every mode of one flight condition.
-
-    Parameters
-    ----------
-    longitudinal : LongitudinalModes or None
-    lateral : LateralModes or None
-        Either axis may be None (absent): its grades then have level None and a note.
-    n_alpha_g_per_rad : float or None
-        n/α [g/rad] for CAP; see :func:`grade_longitudinal`.
-    spec : FlyingQualitiesSpec
-
-    Returns
-    -------
-    ConditionGrade
-        ``level`` is the worst over the graded modes, None if none was graded.
-
-    Raises
-    ------
-    ValueError
-        If ``n_alpha_g_per_rad`` is given and not a positive finite number.
-    """
-    short, phugoid = grade_longitudinal(longitudinal, n_alpha_g_per_rad, spec)
-    roll, dutch, spiral, roll_spiral = grade_lateral(lateral, spec)
-    graded = [g.level for g in (short, phugoid, roll, dutch, spiral, roll_spiral)
-              if g is not None and g.level is not None]
-    floor = _unassessed_level(longitudinal, lateral, spec)
-    level = max(graded + [floor]) if graded else None
-    return ConditionGrade(short_period=short, phugoid=phugoid, roll_subsidence=roll,
-                          dutch_roll=dutch, spiral=spiral, roll_spiral=roll_spiral,
-                          level=level)
+def level_of(value, per_level):
+    """The Level of ``value`` against ``per_level`` ((min, max) at Levels 1, 2, 3)."""
+    return _level(value, per_level)
 
 
-def _unassessed_level(longitudinal, lateral, spec):
-    """The best level a condition can have given what the mode grades cannot see.
+def absent_grade(mode, why):
+    """The grade of a mode with nothing to grade (absent axis, not identified): level None."""
+    return _absent(mode, why)
 
-    A mode of a given axis that is not identified cannot be shown to meet anything: worse
-    than Level 3. A root growing faster than a spiral may at Level L (by the spiral's
-    time to double) limits the condition to the next level, whichever mode it belongs
-    to, so that no unstable root the specification does not allow passes unseen.
-    """
-    level = 1
-    if longitudinal is not None and (longitudinal.short_period is None or longitudinal.phugoid is None):
-        level = WORSE_THAN_LEVEL_3
-    if lateral is not None and lateral.dutch_roll is None:
-        level = WORSE_THAN_LEVEL_3
-    if lateral is not None and lateral.roll_spiral is None and (lateral.roll_subsidence is None
-                                                                or lateral.spiral is None):
-        level = WORSE_THAN_LEVEL_3
-    roots = [complex(v) for modes in (longitudinal, lateral) if modes is not None
-             for v in tuple(modes.eigenvalues) + tuple(modes.ignored_eigenvalues)]
-    growth = max((v.real for v in roots), default=-math.inf)
-    if growth > 0.0:
-        t2_min = [level_bounds(spec, L).spiral_time_to_double_min_s for L in LEVELS]
-        allowed = [L for L, t2 in zip(LEVELS, t2_min) if t2 is None or growth <= math.log(2.0) / t2]
-        level = max(level, allowed[0] if allowed else WORSE_THAN_LEVEL_3)
-    return level
+
+def mode_grade(mode, checks, notes, force_level=None):
+    """A mode's grade from its checks: the worst level, the smallest margin, the limiting parameter."""
+    return _mode_grade(mode, checks, notes, force_level)
+
+
+def not_permitted(mode, spec):
+    """Why the mode's mere existence is worse than Level 3 for this spec, or None."""
+    return _not_permitted(mode, spec)
+
+
+increased_zeta_omega = _increased_zeta_omega

@@ -86,16 +86,13 @@ def _finish_fixed(pending, outcome):
     finally:
         pool.terminate()
 
-_ROWS = (
-    ("short_period", "Short period", ("natural_frequency_radps", "damping_ratio", "cap", "n_alpha_g_per_rad",
-                                      "time_to_double_s")),
-    ("phugoid", "Phugoid", ("natural_frequency_radps", "damping_ratio", "time_to_double_s")),
-    ("roll_subsidence", "Roll subsidence", ("time_constant_s",)),
-    ("dutch_roll", "Dutch roll", ("natural_frequency_radps", "damping_ratio", "zeta_omega_radps",
-                                  "phi_beta_ratio", "omega2_phi_beta_rad2ps2", "zeta_omega_min_radps")),
-    ("spiral", "Spiral", ("eigenvalue", "time_to_double_s")),
-    ("roll_spiral", "Roll-spiral", ("natural_frequency_radps", "damping_ratio")),
-)
+def _rows():
+    """(criterion, title, the record values shown) of every modal criterion, in registry order."""
+    from fcs_design.qualities.criteria import registered
+
+    return [(c.name, c.title, c.report_parameters) for c in registered() if set(c.needs) == {"modes"}]
+
+
 _NAMES = {"natural_frequency_radps": "ωn", "damping_ratio": "ζ", "cap": "CAP", "time_to_double_s": "T2",
           "time_constant_s": "T", "zeta_omega_radps": "ζωn", "eigenvalue": "λ",
           "n_alpha_g_per_rad": "n/α [g/rad]", "phi_beta_ratio": "|φ/β|",
@@ -128,7 +125,7 @@ def modes_markdown(records, sections=("open_loop",)):
     header = "| condition | mode | " + " | ".join(f"{s.replace('_', ' ')} | level" for s in sections) + " |"
     lines = [header, "|" + "---|" * (2 + 2 * len(sections))]
     for rec in records:
-        for key, title, params in _ROWS:
+        for key, title, params in _rows():
             cells = []
             present = False
             for s in sections:
@@ -137,7 +134,7 @@ def modes_markdown(records, sections=("open_loop",)):
                     cells += ["–", "–"]
                     continue
                 present = True
-                text = ", ".join(f"{_NAMES[p]} {_fmt(m.get(p))}" for p in params if m.get(p) is not None)
+                text = ", ".join(f"{_NAMES.get(p, p)} {_fmt(m.get(p))}" for p in params if m.get(p) is not None)
                 if m.get("note"):
                     text += f" ({m['note']})"
                 cells += [text or "not identified", _level(m.get("level"))]
