@@ -36,6 +36,8 @@ def _strip(node):
         return {k: _strip(v) for k, v in node.items() if k not in _TIMING_KEYS and not k.endswith("_time_s")}
     if isinstance(node, list):
         return [_strip(v) for v in node]
+    if isinstance(node, str):
+        return re.sub(r"/tmp/[^/ ]+/", "<tmp>/", node)
     return node
 
 
@@ -43,6 +45,7 @@ def _run(cmd, out, label):
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     proc = subprocess.run([sys.executable, "-m", *cmd], cwd=ROOT, env=env, capture_output=True, text=True)
     text = _TIME.sub("<t>", proc.stdout + "\n--- stderr\n" + proc.stderr)
+    text = re.sub(r"/tmp/[^/ ]+/", "<tmp>/", text)         # the temporary output folder
     (out / f"{label}.txt").write_text(f"exit {proc.returncode}\n{text}")
     return proc.returncode
 

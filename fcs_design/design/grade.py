@@ -36,6 +36,7 @@ class CheckOutcome:
     margins_ok: bool
     responses: dict
     diagnosis: tuple
+    loop_criteria: object = None   # design.loop_criteria.LoopCriteria
 
     @property
     def ready(self):
@@ -52,7 +53,7 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
     """
     from fcs_design.design.verify import check_design
     from fcs_design.qualities.analysis import analyze_problem
-    from fcs_design.qualities.margins import design_margins, margin_diagnosis, margins_met
+    from fcs_design.qualities.margins import design_margins, margin_diagnosis
     from fcs_design.qualities.time_response import condition_responses
 
     analysis = analysis or analyze_problem(problem)
@@ -73,12 +74,15 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
         gains[c.name] = kept
     checks = check_design(analysis, gains, problem.flying_qualities, problem.loop)
     all_level1 = all(c.level1 for c in checks)
+    from fcs_design.design.loop_criteria import grade_loop_criteria
+
     margins = design_margins(analysis, gains, problem.loop)
-    ok = margins_met(margins)
+    criteria = grade_loop_criteria(problem, checks, margins)
+    ok = criteria.margins_ok
     diagnosis = [line for c in checks for line in c.failures]
     if not ok:
         head = "the modes meet Level 1 but" if all_level1 else "besides the modes,"
         diagnosis += [f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):"]
         diagnosis += list(margin_diagnosis(margins))
     return CheckOutcome(problem, analysis, gains, tuple(dropped), checks, all_level1, margins, ok,
-                        condition_responses(analysis, gains, problem.loop), tuple(diagnosis))
+                        condition_responses(analysis, gains, problem.loop), tuple(diagnosis), criteria)

@@ -300,12 +300,13 @@ def _extra_guess(poles, n_extra):
 class _Structure:
     """One Opti problem for a structure; re-solved with new parameters."""
 
-    def __init__(self, n, layouts, config, relaxed, active, group=None, edges=(), points=()):
+    def __init__(self, n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None):
         import casadi as ca
 
         t0 = time.perf_counter()
         self.n, self.layouts, self.config, self.relaxed = n, layouts, config, relaxed
         self.active = active                          # requirements that apply
+        self.requirements = REQUIREMENTS if requirements is None else requirements   # name -> Requirement
         # plants -> the condition whose gains they fly: the first n_nominal plants are the
         # conditions themselves, any others perturbed copies of them (a robust design)
         self.group = list(range(n)) if group is None else list(group)
@@ -590,14 +591,18 @@ class _Structure:
 
     # -- requirements, normalised; slack variables when relaxed ------------------------
     def _requirements(self, opti, quantities, relaxed):
-        self.requirement_names = tuple(r.name for r in REQUIREMENTS.values()
+        self.requirement_names = tuple(r.name for r in self.requirements.values()
                                        if r.quantity in quantities and r.name in self.active)
+        # a requirement of a designed axis on a quantity this designer has no variable for:
+        # not posed, and said so (the check still grades its criterion)
+        self.not_posed = tuple(r.name for r in self.requirements.values()
+                               if r.name in self.active and r.quantity not in quantities and r.axis in self.axes)
         # per plant: a robust design's perturbed plants may keep a smaller design margin
         self.p_target = opti.parameter(len(self.requirement_names), self.n)
         self.p_norm = opti.parameter(len(self.requirement_names))
         self.slacks, self.margin_expr = {}, {}
         for i, name in enumerate(self.requirement_names):
-            r = REQUIREMENTS[name]
+            r = self.requirements[name]
             normalised = r.sense * (quantities[r.quantity] - self.p_target[i, :]) / self.p_norm[i]
             self.margin_expr[name] = normalised
             if relaxed:
@@ -697,7 +702,7 @@ class _Structure:
         opti.set_value(self.p_qbar, plants.dynamic_pressure_pa.reshape(1, n))
         qref = float(np.exp(np.mean(np.log(plants.dynamic_pressure_pa[:self.n_nominal]))))
         opti.set_value(self.p_qref, qref)
-        chosen = [REQUIREMENTS[r] for r in self.requirement_names]
+        chosen = [self.requirements[r] for r in self.requirement_names]
         nominal = np.array([r.target(targets) for r in chosen], dtype=float).reshape(-1, 1)
         target = np.repeat(nominal, n, axis=1)
         if self.n_nominal < n and self.config.robust is not None and self.config.robust.margin is not None:
@@ -749,6 +754,7 @@ class _Structure:
             success=bool(stats.get("success", False)), summary=f"IPOPT {status} in {iterations} iterations",
             build_time_s=self.build_time_s, solve_time_s=elapsed, violations=tuple(violations),
             report={"name": "ipopt (casadi Opti)", "status": status, "iterations": iterations,
+                    **({"not_posed": list(self.not_posed)} if self.not_posed else {}),
                     "variables": int(opti.nx), "constraints": int(opti.ng),
                     # CasADi's own timers: the NLP functions (f, g, gradients, Jacobian, Hessian)
                     "nlp_functions_s": sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")),
@@ -821,13 +827,15 @@ def _clip_lat_guess(guess, t):
 _CACHE = {}
 
 
-def _structure(n, layouts, config, relaxed, active, group=None, edges=(), points=()):
-    key = (n, None if group is None else tuple(group), tuple(layouts.values()), active, config.gains, config.schedule, config.objective, relaxed, config.signs,
+def _structure(n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None):
+    requirements = REQUIREMENTS if requirements is None else requirements
+    posed = tuple((r.name, r.axis, r.quantity, r.sense) for r in requirements.values() if r.name in active)
+    key = (n, None if group is None else tuple(group), tuple(layouts.values()), posed, config.gains, config.schedule, config.objective, relaxed, config.signs,
            tuple(config.limit(g) for g in config.gains), tuple(config.weight(g) for g in config.gains),
            config.smoothness, config.max_iter, tuple(edges), tuple(points))
     if key not in _CACHE:
         _CACHE.clear()  # one structure at a time keeps memory flat in long studies
-        _CACHE[key] = _Structure(n, layouts, config, relaxed, active, group, edges, points)
+        _CACHE[key] = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements)
     return _CACHE[key]
 
 
@@ -863,7 +871,8 @@ class PoleMatching:
                 break
             points = tuple((axis, tuple((s, tuple(sorted(p))) for s, p in chosen[axis].items()))
                            for axis in layouts)
-            structure = _structure(plants.size, layouts, config, False, active, group, edges, points)
+            structure = _structure(plants.size, layouts, config, False, active, group, edges, points,
+                                   targets.requirements)
             result = structure.solve(plants, targets, disks, gains, x)
             x = structure.x
             build, solve, rounds = build + result.build_time_s, solve + result.solve_time_s, rounds + 1
@@ -908,11 +917,12 @@ class PoleMatching:
         by_qbar = plants.take(order)
         layouts = {axis: _layout(by_qbar.axis(axis)) for axis in ("longitudinal", "lateral")
                    if by_qbar.axis(axis) is not None}
-        active = tuple(r.name for r in REQUIREMENTS.values() if r.target(targets) is not None)
+        active = tuple(r.name for r in targets.requirements.values() if r.target(targets) is not None)
         n_nominal = plants.size if group is None else max(group) + 1
         edges = (neighbour_pairs(by_qbar.altitude_m[:n_nominal], by_qbar.mach[:n_nominal])
                  if config.schedule == "per_condition" else ())
-        structure = _structure(plants.size, layouts, config, relaxed, active, group, edges)
+        structure = _structure(plants.size, layouts, config, relaxed, active, group, edges,
+                               requirements=targets.requirements)
         result = structure.solve(by_qbar, targets)
         if config.margins_designed and not relaxed and result.success:
             result = self._with_margins(result, structure.x, by_qbar, layouts, config, targets, active, group, edges)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from fcs_design.design.designer import AxisPlants, Plants
-from fcs_design.design.targets import REQUIREMENTS, design_targets
+from fcs_design.design.targets import design_targets
 from fcs_design.design.verify import check_design
 from fcs_design.errors import InputError
 from fcs_design.laws.closed_loop import build
@@ -66,6 +66,7 @@ class SolveOutcome:
     margins: dict | None = None    # condition -> {loop: LoopMargins} (fcs_design.qualities.margins)
     margins_ok: bool = True        # >= 6 dB and 45 deg on every loop (MIL-F-9490D)
     responses: dict | None = None  # manoeuvre -> open/closed-loop responses (fcs_design.qualities.time_response)
+    loop_criteria: object = None   # design.loop_criteria.LoopCriteria: margin and equivalent-system criteria
 
     @property
     def ready(self):
@@ -236,7 +237,7 @@ def _solve_once(problem, analysis=None, designer=None):
     analysis = analysis or analyze_problem(problem)
     config = modelled_axes_only(problem.design, analysis)
     spec = problem.flying_qualities
-    targets = design_targets(level_bounds(spec, 1), config.margin, config.roll_time_constant_min_s)
+    targets = design_targets(level_bounds(spec, 1), config.margin, config.roll_time_constant_min_s, spec)
     plants = (robust_plants(problem, analysis, config) if config.robust is not None
               else build_plants(analysis, config))
     models_s = time.perf_counter() - t0
@@ -247,6 +248,7 @@ def _solve_once(problem, analysis=None, designer=None):
     checks = check_design(analysis, per_condition(first, names), spec, problem.loop)
     verify_s = time.perf_counter() - t1
     timings = Timings(models_s, first.build_time_s, first.solve_time_s, verify_s)
+    fallback = fallback + _not_posed(first, targets)
     if first.success and all(c.level1 for c in checks):
         return SolveOutcome(analysis, config, targets, first, None, checks, True, (), plants, timings,
                             fallback + _limit_warnings(checks, config))
@@ -255,7 +257,7 @@ def _solve_once(problem, analysis=None, designer=None):
     all_level1 = all(c.level1 for c in checks)   # the relaxed design may still make it
     if all_level1:
         # Level 1 holds by the independent check: what failed was the margin, not Level 1
-        warnings = tuple(f"{name}: design margin not kept: {REQUIREMENTS[requirement].label} short of its "
+        warnings = tuple(f"{name}: design margin not kept: {targets.requirements[requirement].label} short of its "
                          f"design target by {amount:.3g} (normalised by its Level 1 bound); Level 1 holds by "
                          f"the independent check" for name, requirement, amount in relaxed.violations)
         if first.success:
@@ -270,7 +272,7 @@ def _solve_once(problem, analysis=None, designer=None):
     else:
         diagnosis.append("the optimiser reported success but the independent eigenvalue check disagrees")
     for name, requirement, amount in relaxed.violations:
-        label = REQUIREMENTS[requirement].label
+        label = targets.requirements[requirement].label
         diagnosis.append(f"{name}: {label} violated by {amount:.3g} (normalised by its Level 1 bound, "
                          f"design margin {config.margin:g} included)")
     for c in checks:
@@ -309,14 +311,18 @@ def _with_loop_checks(outcome, problem):
     from fcs_design.qualities.margins import design_margins, margin_diagnosis, margins_met
     from fcs_design.qualities.time_response import condition_responses
 
+    from fcs_design.design.loop_criteria import grade_loop_criteria
+
     gains = {c.name: c.gains for c in outcome.checks}
     margins = design_margins(outcome.analysis, gains, problem.loop)
-    ok = margins_met(margins)
+    criteria = grade_loop_criteria(problem, outcome.checks, margins)
+    ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):",)
                            + margin_diagnosis(margins))
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines, margins=margins, margins_ok=ok,
-                               responses=condition_responses(outcome.analysis, gains, problem.loop))
+                               responses=condition_responses(outcome.analysis, gains, problem.loop),
+                               loop_criteria=criteria)
 
 
 def modelled_axes_only(config, analysis):
@@ -329,6 +335,13 @@ def modelled_axes_only(config, analysis):
                 if any(getattr(c.open_loop, axis) is not None for c in analysis.conditions)}
     kept = tuple(g for g in config.gains if LAWS[g].axis in modelled)
     return config if kept == tuple(config.gains) else dataclasses.replace(config, gains=kept)
+
+
+def _not_posed(result, targets):
+    """One line per design requirement the designer could not pose (its criterion is checked only)."""
+    return tuple(f"the {result.designer} designer cannot pose {targets.requirements[name].label} "
+                 f"({targets.requirements[name].quantity}): its criterion is checked, not designed for"
+                 for name in result.report.get("not_posed", ()))
 
 
 def _limit_warnings(checks, config, tolerance=1e-6):

@@ -1,18 +1,20 @@
 """What a design must reach: the Level 1 bounds moved inside by the design margin.
 
-Every requirement a designer constrains is one :class:`Requirement` of
-:data:`REQUIREMENTS`: the modal quantity it bounds, on which side, where its target
-comes from and what normalises its margin. Designers, the diagnosis and the results
-read this table; adding a requirement is one entry.
+Every requirement a designer constrains is one :class:`Requirement`: the modal quantity
+it bounds, on which side, where its target comes from and what normalises its margin.
+The rows are the design expressions of the criteria (:mod:`fcs_design.qualities.criteria`,
+each declared in its criterion's module); :func:`requirements_table` gathers those of the
+criteria a problem selects, and designers and the diagnosis read that table.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Callable
 
-__all__ = ["DesignTargets", "Requirement", "REQUIREMENTS", "design_targets", "requirements_of"]
+from fcs_design.qualities.criteria import DesignRequirement as Requirement
+
+__all__ = ["DesignTargets", "Requirement", "REQUIREMENTS", "design_targets", "requirements_of", "requirements_table"]
 
 
 @dataclass(frozen=True)
@@ -37,10 +39,19 @@ class DesignTargets:
     # Table VI's φ/β rule: ζd ωd ≥ (1 + margin)(base + slope (ωd²|φ/β|d − threshold)); None: not posed
     dutch_roll_zeta_omega_increase_s: float | None = None     # slope × (1 + margin) [s]
     dutch_roll_phi_beta_threshold_rad2ps2: float | None = None
+    # name -> Requirement: the design expressions of the criteria selected (None: the built-in ones)
+    selected_requirements: dict | None = None
+
+    @property
+    def requirements(self):
+        return REQUIREMENTS if self.selected_requirements is None else self.selected_requirements
 
 
-def design_targets(bounds, margin, roll_time_constant_min_s=None):
+def design_targets(bounds, margin, roll_time_constant_min_s=None, spec=None):
     """Level 1 bounds moved inside by ``margin`` (and the design's own T_R floor, if any).
+
+    ``spec`` (a FlyingQualitiesSpec) selects the criteria whose design expressions are
+    posed (:func:`requirements_table`); None poses the built-in ones.
 
     Bands move by ``margin`` of their width (CAP on its logarithmic chart); one-sided
     bounds by ``margin`` of their value.
@@ -67,6 +78,7 @@ def design_targets(bounds, margin, roll_time_constant_min_s=None):
         roll_time_constant_max_s=bounds.roll_time_constant_max_s * (1 - margin),
         spiral_eigenvalue_max=math.log(2.0) / (bounds.spiral_time_to_double_min_s * (1 + margin)),
         level1=bounds, margin=margin, roll_time_constant_min_s=roll_time_constant_min_s,
+        selected_requirements=None if spec is None else requirements_table(spec),
         **_phi_beta_rule(bounds, margin))
 
 
@@ -79,84 +91,30 @@ def _phi_beta_rule(bounds, margin):
             "dutch_roll_phi_beta_threshold_rad2ps2": threshold}
 
 
-@dataclass(frozen=True)
-class Requirement:
-    """One bound on one modal quantity: ``sense * (quantity − target) ≥ 0``.
-
-    Attributes
-    ----------
-    name, axis, label : str
-    quantity : str
-        Modal quantity bounded: ``zeta_sp``, ``cap``, ``omega_sp``, ``zeta_p``,
-        ``zeta_d``, ``zeta_omega_d``, ``omega_d``, ``roll_rate`` (1/T_R [1/s]) or
-        ``spiral`` (λs [1/s]).
-    sense : int
-        +1 for a minimum, −1 for a maximum.
-    target : callable
-        DesignTargets -> the bound the design aims at, or None where the
-        requirement does not apply (then it is not posed).
-    normaliser : callable
-        DesignTargets -> the scale dividing the margin (the unmoved bound), so that
-        margins and violations read as fractions of the requirement.
-    """
-
-    name: str
-    axis: str
-    label: str
-    quantity: str
-    sense: int
-    target: Callable
-    normaliser: Callable
+# A requirement is a criterion's design expression (its own module declares it); this is
+# the order the built-in rows are posed in, kept so that IPOPT's constraints (and so its
+# iterations) stay as they were; other criteria's rows follow in registry order.
+_POSED_ORDER = ("short_period_damping_min", "short_period_damping_max", "cap_min", "cap_max",
+                "short_period_frequency_min", "phugoid_damping_min", "dutch_roll_damping_min",
+                "dutch_roll_zeta_omega_min", "dutch_roll_frequency_min", "roll_time_constant_max",
+                "spiral_time_to_double_min", "dutch_roll_zeta_omega_phi_beta", "roll_time_constant_min")
 
 
-def _b(targets):
-    return targets.level1
+def requirements_table(spec=None):
+    """{name: Requirement} of the criteria selected for ``spec`` (every registered one for None)."""
+    from fcs_design.qualities.criteria import registered, selected
+
+    criteria = registered() if spec is None else selected(spec)
+    rows = {r.name: r for c in criteria for r in c.requirements()}
+    ordered = {name: rows.pop(name) for name in _POSED_ORDER if name in rows}
+    ordered.update(rows)
+    return ordered
 
 
-def _time_to_double_rate(seconds):
-    return math.log(2.0) / seconds
-
-
-REQUIREMENTS = {r.name: r for r in (
-    Requirement("short_period_damping_min", "longitudinal", "short-period damping ratio ζsp, minimum",
-                "zeta_sp", +1, lambda t: t.short_period_damping[0], lambda t: _b(t).short_period_damping_min),
-    Requirement("short_period_damping_max", "longitudinal", "short-period damping ratio ζsp, maximum",
-                "zeta_sp", -1, lambda t: t.short_period_damping[1], lambda t: _b(t).short_period_damping_max),
-    Requirement("cap_min", "longitudinal", "CAP, minimum", "cap", +1, lambda t: t.cap[0], lambda t: _b(t).cap_min),
-    Requirement("cap_max", "longitudinal", "CAP, maximum", "cap", -1, lambda t: t.cap[1], lambda t: _b(t).cap_max),
-    Requirement("short_period_frequency_min", "longitudinal", "short-period frequency ωsp, minimum",
-                "omega_sp", +1, lambda t: t.short_period_frequency_min_radps,
-                lambda t: _b(t).short_period_frequency_min_radps or 1.0),
-    Requirement("phugoid_damping_min", "longitudinal", "phugoid damping ratio ζp, minimum",
-                "zeta_p", +1, lambda t: t.phugoid_damping_min, lambda t: _b(t).phugoid_damping_min),
-    Requirement("dutch_roll_damping_min", "lateral", "Dutch-roll damping ratio ζd, minimum",
-                "zeta_d", +1, lambda t: t.dutch_roll_damping_min, lambda t: _b(t).dutch_roll_damping_min),
-    Requirement("dutch_roll_zeta_omega_min", "lateral", "Dutch-roll ζd·ωd, minimum",
-                "zeta_omega_d", +1, lambda t: t.dutch_roll_zeta_omega_min_radps,
-                lambda t: _b(t).dutch_roll_zeta_omega_min_radps),
-    Requirement("dutch_roll_frequency_min", "lateral", "Dutch-roll frequency ωd, minimum",
-                "omega_d", +1, lambda t: t.dutch_roll_frequency_min_radps,
-                lambda t: _b(t).dutch_roll_frequency_min_radps),
-    Requirement("roll_time_constant_max", "lateral", "roll-mode time constant T_R, maximum",
-                "roll_rate", +1, lambda t: 1.0 / t.roll_time_constant_max_s,
-                lambda t: 1.0 / _b(t).roll_time_constant_max_s),
-    Requirement("spiral_time_to_double_min", "lateral", "spiral time to double, minimum",
-                "spiral", -1, lambda t: t.spiral_eigenvalue_max,
-                lambda t: _time_to_double_rate(_b(t).spiral_time_to_double_min_s)),
-    Requirement("dutch_roll_zeta_omega_phi_beta", "lateral",
-                "Dutch-roll ζd·ωd, minimum increased for ωd²|φ/β|d (Table VI)",
-                "zeta_omega_d_less_phi_beta_increase", +1,
-                lambda t: None if t.dutch_roll_zeta_omega_increase_s is None
-                else t.dutch_roll_zeta_omega_min_radps,
-                lambda t: _b(t).dutch_roll_zeta_omega_min_radps),
-    Requirement("roll_time_constant_min", "lateral", "roll-mode time constant T_R, design minimum",
-                "roll_rate", -1,
-                lambda t: None if t.roll_time_constant_min_s is None else 1.0 / t.roll_time_constant_min_s,
-                lambda t: 1.0 / t.roll_time_constant_min_s),
-)}
+REQUIREMENTS = requirements_table()      # the built-in criteria's rows
 
 
 def requirements_of(axis, targets=None):
     """The requirements of one axis, in table order (those that apply to ``targets``, if given)."""
-    return [r for r in REQUIREMENTS.values()
-            if r.axis == axis and (targets is None or r.target(targets) is not None)]
+    table = REQUIREMENTS if targets is None else targets.requirements
+    return [r for r in table.values() if r.axis == axis and (targets is None or r.target(targets) is not None)]

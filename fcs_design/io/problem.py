@@ -172,12 +172,14 @@ def load_problem(path, base_dir=None):
     model = atm.get_model(model_name)
     extrapolation = top.string("extrapolation", default="linear", choices=EXTRAPOLATION_POLICIES)
     linear_model = top.string("linear_model", default="standard", choices=LINEAR_MODELS)
-    fq = top.mapping("flying_qualities", ("class", "category", "flight_phase"))
+    fq = top.mapping("flying_qualities", ("class", "category", "flight_phase", "criteria"))
     category = fq.string("category", choices=CATEGORIES)
+    criteria, options = _criteria(fq)
     spec = FlyingQualitiesSpec(aircraft_class=fq.string("class", choices=AIRCRAFT_CLASSES),
                                category=category,
                                flight_phase=fq.string("flight_phase", default=None,
-                                                      choices=FLIGHT_PHASES[category]))
+                                                      choices=FLIGHT_PHASES[category]),
+                               criteria=criteria, criterion_options=options)
     aircraft_file = top.path_("aircraft", default=None)
     aircraft = None if aircraft_file is None else load_aircraft(aircraft_file)
 
@@ -248,6 +250,49 @@ def _user_state_space(cond, fc):
             basis = None if n_alpha is None else "constant_speed_zero"
         out[axis] = UserStateSpace(axis=axis, model=model, n_alpha_g_per_rad=n_alpha, n_alpha_basis=basis)
     return out
+
+
+def _criteria(fq):
+    """``flying_qualities.criteria``: a list of names, or {name: {option: value}}; absent: every criterion.
+
+    Returns (names or None, ((name, ((option, value), ...)), ...)).
+    """
+    from fcs_design.qualities.criteria import registered, registered_criterion
+
+    if not fq.has("criteria"):
+        return None, ()
+    raw = fq.raw("criteria")
+    known = tuple(c.name for c in registered())
+    if isinstance(raw, list):
+        entries = [(f"{fq.field('criteria')}[{i}]", name, {}) for i, name in enumerate(raw)]
+    elif isinstance(raw, dict):
+        entries = [(f"{fq.field('criteria')}.{name}", name, opts if opts is not None else {})
+                   for name, opts in raw.items()]
+    else:
+        raise fq.error("criteria", "expected a list of criterion names or a mapping name -> options")
+    names, options = [], []
+    for where, name, opts in entries:
+        if not isinstance(name, str) or name not in known:
+            raise InputError(f"expected a criterion one of {', '.join(known)}, got {excerpt(name)}",
+                             file=fq.file, field=where)
+        if not isinstance(opts, dict):
+            raise InputError(f"expected a mapping of options, got {excerpt(opts)}", file=fq.file, field=where)
+        ranges = registered_criterion(name).option_ranges
+        for option, value in opts.items():
+            if option not in ranges:
+                allowed = ", ".join(ranges) or "none"
+                raise InputError(f"unknown option {excerpt(option)} (options: {allowed})", file=fq.file,
+                                 field=f"{where}.{option}")
+            low, high = ranges[option]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:
+                raise InputError(f"expected a number in [{low:g}, {high:g}], got {excerpt(value)}",
+                                 file=fq.file, field=f"{where}.{option}")
+        if name in names:
+            raise InputError(f"criterion {name} is listed twice", file=fq.file, field=where)
+        names.append(name)
+        if opts:
+            options.append((name, tuple(sorted(opts.items()))))
+    return tuple(names), tuple(options)
 
 
 def _problem_name(top, path):

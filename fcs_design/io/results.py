@@ -253,6 +253,28 @@ def format_table(records, section="open_loop"):
     return "\n".join(lines)
 
 
+def _json_ready(d):
+    return {k: (_json_ready(v) if isinstance(v, dict) else (round(float(v), 6) if isinstance(v, float) else v))
+            for k, v in d.items()}
+
+
+def _add_loop_criteria(rec, loop_criteria):
+    """A condition's equivalent systems and its margin / equivalent-system criteria (computed by the pipeline)."""
+    if loop_criteria is None:
+        return
+    name = rec["name"]
+    if name in loop_criteria.equivalents:
+        rec["equivalent_systems"] = _json_ready(loop_criteria.equivalents[name])
+    rec["criteria"] = {n: grade_record(n, g) for n, g in loop_criteria.grades.get(name, {}).items()}
+
+
+def _add_equivalents_fitted(record, loop_criteria):
+    if loop_criteria is not None and loop_criteria.equivalents_max_conditions is not None:
+        record["equivalent_systems"] = {"max_conditions": loop_criteria.equivalents_max_conditions,
+                                        "fitted": list(loop_criteria.equivalents_fitted),
+                                        "of": len(record["conditions"])}
+
+
 def solve_record(outcome):
     """The whole ``results.json`` of a solve: the analysis plus closed loops, gains and the solver."""
 
@@ -277,6 +299,8 @@ def solve_record(outcome):
             from fcs_design.qualities.time_response import responses_record
 
             rec["responses"] = responses_record(outcome.responses, rec["name"])
+        _add_loop_criteria(rec, outcome.loop_criteria)
+    _add_equivalents_fitted(record, outcome.loop_criteria)
     d, cfg, t = outcome.design, outcome.config, outcome.targets
     record["all_level1"] = outcome.all_level1
     record["margins_ok"] = outcome.margins_ok
@@ -398,6 +422,8 @@ def check_record(outcome, gains_file):
         rec["closed_loop"]["failures"] = list(check.failures)
         rec["margins"] = margins_record(outcome.margins[rec["name"]])
         rec["responses"] = responses_record(outcome.responses, rec["name"])
+        _add_loop_criteria(rec, outcome.loop_criteria)
+    _add_equivalents_fitted(record, outcome.loop_criteria)
     record["checked_gains_file"] = str(gains_file)
     record["loop"] = loop_record(outcome.problem.loop)
     record["dropped_gains"] = [{"condition": c, "gain": g} for c, g in outcome.dropped]

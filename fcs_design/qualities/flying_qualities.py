@@ -348,6 +348,14 @@ class FlyingQualitiesSpec:
     aircraft_class: str
     category: str
     flight_phase: str | None = None
+    # the criteria graded (names of fcs_design.qualities.criteria; None: every one that applies)
+    criteria: tuple | None = None
+    # ((criterion, ((option, value), ...)), ...): per-criterion options, hashable
+    criterion_options: tuple = ()
+
+    def options_of(self, name):
+        """The options given to criterion ``name``: ((option, value), ...)."""
+        return next((opts for n, opts in self.criterion_options if n == name), ())
 
     def __post_init__(self):
         if self.aircraft_class not in AIRCRAFT_CLASSES:

@@ -145,6 +145,34 @@ def modes_markdown(records, sections=("open_loop",)):
     return "\n".join(lines)
 
 
+def criteria_markdown(record):
+    """Every criterion graded on the closed loop: its Level per condition, its source, designed for or checked."""
+    from fcs_design.qualities.criteria import MODAL, registered_criterion
+
+    names = []
+    for r in record["conditions"]:
+        graded = [n for n, m in r.get("closed_loop", {}).items()
+                  if isinstance(m, dict) and "level" in m and "checks" in m]
+        for n in graded + list(r.get("criteria", {})):
+            if n not in names:
+                names.append(n)
+    if not names:
+        return "No criterion was graded."
+    rows = ["| criterion | source | design | " + " | ".join(r["name"] for r in record["conditions"]) + " |",
+            "|---|---|---|" + "---|" * len(record["conditions"])]
+    for n in names:
+        c = registered_criterion(n)
+        levels = []
+        for r in record["conditions"]:
+            m = r.get("criteria", {}).get(n) or r.get("closed_loop", {}).get(n)
+            levels.append("–" if not m or m.get("modelled") is False else
+                          _level(m.get("level")) + ("" if m.get("margin") is None else f" ({m['margin']:+.3f})"))
+        design = c.designed + ("" if c.gating or n in MODAL else ", not gating")
+        rows.append(f"| {c.title} | {c.source} | {design} | " + " | ".join(levels) + " |")
+    return "\n".join(rows + ["", "Level (margin to the Level 1 boundary, normalised; positive inside). "
+                              "`posed`: the designer constrains it; `checked only`: the independent check grades it."])
+
+
 def _condition_table(records):
     lines = ["| condition | H [m] | Mach | V [m/s] | ρ [kg/m³] | q̄ [Pa] | extrapolation |", "|---|---|---|---|---|---|---|"]
     for r in records:
@@ -230,8 +258,6 @@ def solve_files(outcome, record, with_report=True):
     from fcs_design.errors import InputError
     from fcs_design.io.results import to_json
 
-    if with_report:
-        record = with_equivalent_systems(outcome, record)
     files = {"results.json": to_json(record)}
     if outcome.ready:
         from fcs_design.io.export import export_files
@@ -244,38 +270,6 @@ def solve_files(outcome, record, with_report=True):
     if with_report:
         files.update(_solve_report(outcome, record))
     return files
-
-
-EQUIVALENT_SYSTEMS_MAX = 20    # pitch and lateral fits take 40-80 ms a condition: the report fits the first 20
-
-
-def with_equivalent_systems(outcome, record):
-    """``record`` with each closed loop's MIL-STD-1797A equivalent systems (first conditions only).
-
-    Fitted for the report, and only for real loops: the modal grades alone do not say
-    how a loop with actuators, filters or delays flies, while an ideal loop is of the
-    airframe's own order and its modes are its equivalent system.
-    """
-    from fcs_design.qualities.equivalent_systems import condition_equivalents
-    from fcs_design.qualities.flying_qualities import level_bounds
-
-    problem = outcome.analysis.problem
-    if problem.loop.ideal:
-        return record
-    spec = problem.flying_qualities
-    bounds = {lv: level_bounds(spec, lv) for lv in (1, 2, 3)}
-    conditions = []
-    for i, (r, check) in enumerate(zip(record["conditions"], outcome.checks)):
-        r = dict(r)
-        if i < EQUIVALENT_SYSTEMS_MAX:
-            r["equivalent_systems"] = _json_ready(condition_equivalents(check.closed_loop, bounds))
-        conditions.append(r)
-    return {**record, "conditions": conditions}
-
-
-def _json_ready(d):
-    return {k: (_json_ready(v) if isinstance(v, dict) else (round(float(v), 6) if isinstance(v, float) else v))
-            for k, v in d.items()}
 
 
 _MUAD_BOUND_TEXT = {"gain_upper": ("gain above its upper bound", "dB"),
@@ -460,6 +454,7 @@ def _solve_report(outcome, record):
           "## Loop elements", "", loop_markdown(record.get("loop")), "",
           "## Stability margins", "", margins_markdown(record), "",
           "## Equivalent systems", "", equivalent_systems_markdown(record), "",
+          "## Criteria", "", criteria_markdown(record), "",
           "## Time responses with surface limits", "", responses_markdown(record), ""]
     if envelope is not None:
         md += _envelope_markdown(envelope, d["gains"])
@@ -533,6 +528,8 @@ def check_files(outcome, record, with_report=True):
     md += ["## Modes before and after", "", modes_markdown(record["conditions"], ("open_loop", "closed_loop")), "",
            "## Loop elements", "", loop_markdown(record.get("loop")), "",
            "## Stability margins", "", margins_markdown(record), "",
+           "## Equivalent systems", "", equivalent_systems_markdown(record), "",
+           "## Criteria", "", criteria_markdown(record), "",
            "## Time responses with surface limits", "", responses_markdown(record), ""]
     if record["diagnosis"]:
         md += ["## Diagnosis", ""] + [f"- {line}" for line in record["diagnosis"]] + [""]

@@ -127,6 +127,7 @@ class Criterion:
     needs: frozenset = frozenset({"modes"})
     gating: bool = True
     report_parameters: tuple = ()
+    option_ranges: dict = {}          # option -> (min, max): what a problem file may set
 
     def applies(self, spec):
         """Whether the criterion grades this class / category / flight phase at all."""

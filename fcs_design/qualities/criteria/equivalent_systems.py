@@ -27,10 +27,11 @@ class EquivalentSystems(Criterion):
     source = "MIL-STD-1797A 4.2.1.2 (LOES, equivalent delay); MUAD envelopes (Wood and Hodgkinson, unverified)"
     needs = frozenset({"equivalent_systems"})
     gating = False
+    option_ranges = {"max_conditions": (0, 100_000)}
 
     def max_conditions(self, spec):
-        return int(dict(spec.options_of(self.name)).get("max_conditions", MAX_CONDITIONS)) \
-            if hasattr(spec, "options_of") else MAX_CONDITIONS
+        """How many conditions (the first ones) get equivalent systems."""
+        return int(dict(spec.options_of(self.name)).get("max_conditions", MAX_CONDITIONS))
 
     def evaluate(self, evidence, spec):
         if not evidence.equivalents:

@@ -30,6 +30,9 @@ class StabilityMargins(Criterion):
     name, title, axis = "stability_margins", "Stability margins", None
     source = "MIL-F-9490D 3.1.3.6 Table I (6 dB, 45 deg from 0.06 Hz up)"
     needs = frozenset({"margins"})
+    # its design expression is not a modal row: the pole-matching designer keeps each broken
+    # loop out of a return-difference disk (fcs_design.design.margin_constraints)
+    designed = "posed (return-difference disks, design.stability_margins.designed)"
 
     def evaluate(self, evidence, spec):
         if not evidence.margins:
