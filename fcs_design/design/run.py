@@ -280,7 +280,7 @@ def _solve_once(problem, analysis=None, designer=None):
         level = c.closed_loop.grade.level
         diagnosis.append(f"{c.name}: best level reached {'worse than 3' if level == WORSE_THAN_LEVEL_3 else level}")
     return SolveOutcome(analysis, config, targets, relaxed, first, checks, False, tuple(diagnosis),
-                        plants, timings, _limit_warnings(checks, config))
+                        plants, timings, _not_posed(first, targets) + _limit_warnings(checks, config))
 
 
 def _design_with_margins(designer, plants, targets, config):
