@@ -191,8 +191,9 @@ def analyze(problem):
 def solve(problem, designer=None):
     """Design the gains of every condition at once and check them independently: a :class:`Design`.
 
-    ``designer``: any :class:`fcs_design.design.designer.Designer` (default: the
-    CasADi pole-matching designer).
+    ``designer``: any :class:`fcs_design.design.designer.Designer`, or the name of a
+    registered one (:mod:`fcs_design.design.designers`); default: the problem's
+    ``design.designer`` (the CasADi pole-matching designer).
     """
     from fcs_design.design.run import solve_problem
 

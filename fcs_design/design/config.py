@@ -13,12 +13,20 @@ from fcs_design.errors import excerpt
 from fcs_design.io.fields import real_number
 from fcs_design.laws.registry import LAWS, LOOPS, laws_of_loop
 
-__all__ = ["DESIGN_KEYS", "SCHEDULES", "OBJECTIVES", "INTERPOLATIONS", "DesignConfig", "parse_design"]
+__all__ = ["DESIGN_KEYS", "design_keys", "SCHEDULES", "OBJECTIVES", "INTERPOLATIONS", "DesignConfig", "parse_design"]
 
 DESIGN_KEYS = ("schedule", "objective", "margin", "feedback", "limits", "smoothness", "weights", "max_iter",
                "signs", "roll_time_constant_min_s", "robust", "interpolation",
-               "max_added_points", "stability_margins")
+               "max_added_points", "stability_margins", "designer")
 MARGIN_KEYS = ("designed", "frequencies")
+
+
+def design_keys():
+    """The keys a ``design`` section may hold: :data:`DESIGN_KEYS` and each designer's own section."""
+    from fcs_design.design.designers import designers
+
+    return DESIGN_KEYS + tuple(d.name for d in designers())
+
 ROBUST_KEYS = ("perturbation", "derivatives", "vertices", "samples", "seed", "check_samples", "check_seed",
                "margin")
 
@@ -131,6 +139,10 @@ class DesignConfig:
         (:mod:`fcs_design.design.margin_constraints`); false: they are only checked.
     margin_frequencies : int
         ``stability_margins.frequencies``: grid points per loop from 0.06 Hz up.
+    designer : str
+        ``designer`` (default ``pole_matching``): a name of :mod:`fcs_design.design.designers`.
+        Its own settings come from the section named after it (``pole_matching: {max_iter:
+        300}``; the top-level ``max_iter`` is the same setting, kept for older files).
     """
 
     schedule: str = "per_condition"
@@ -148,6 +160,7 @@ class DesignConfig:
     max_added_points: int = 12
     margins_designed: bool = True
     margin_frequencies: int = 40
+    designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
 
     def limit(self, gain):
         return self.limits.get(gain, LAWS[gain].limits)
@@ -201,7 +214,8 @@ def parse_design(f):
         if w.has(gain):
             weights[gain] = w.number(gain, low=0.0, low_inclusive=False)
     smoothness = f.number("smoothness", default=1.0, low=0.0)
-    max_iter = f.integer("max_iter", default=500, low=1, high=100000)
+    designer, settings = _parse_designer(f)
+    max_iter = settings.get("max_iter", f.integer("max_iter", default=500, low=1, high=100000))
     signs = f.string("signs", default="damping", choices=SIGN_RULES)
     t_roll_min = f.number("roll_time_constant_min_s", default=None, low=0.0, low_inclusive=False, high=10.0,
                           unit="s")
@@ -217,7 +231,23 @@ def parse_design(f):
                         limits=limits, smoothness=smoothness, weights=weights, max_iter=int(max_iter),
                         signs=signs, roll_time_constant_min_s=t_roll_min, robust=robust,
                         interpolation=interpolation, max_added_points=int(added),
-                        margins_designed=designed, margin_frequencies=frequencies)
+                        margins_designed=designed, margin_frequencies=frequencies, designer=designer)
+
+
+def _parse_designer(f):
+    """``designer: NAME`` and that designer's own section ``NAME: {setting: value}``."""
+    from fcs_design.design.designers import designer_entry, designers
+
+    name = f.string("designer", default="pole_matching", choices=tuple(d.name for d in designers()))
+    entry = designer_entry(name)
+    settings = {}
+    own = f.data.get(name) if isinstance(f.data, dict) else None
+    if own is not None:
+        section = f.mapping(name, tuple(entry.settings))
+        for key, (default, low, high) in entry.settings.items():
+            if section.has(key):
+                settings[key] = int(section.integer(key, low=low, high=high))
+    return name, settings
 
 
 def _parse_margins(f):

@@ -176,12 +176,24 @@ def per_condition(result, names):
     return {name: {g: float(v[i]) for g, v in result.gains.items()} for i, name in enumerate(names)}
 
 
-def _designer(designer):
-    if designer is not None:
-        return designer
-    from fcs_design.design.pole_matching import PoleMatching
+def _designer(designer, config, problem):
+    """The designer to run: the one given (an object, or a registry name), else the problem's ``design.designer``.
 
-    return PoleMatching()
+    Returns (designer, warnings): a designer that cannot pose the stability margins has
+    them checked only, and says so.
+    """
+    from fcs_design.design.designers import designer_entry, make_designer
+
+    if designer is not None and not isinstance(designer, str):
+        return designer, ()
+    if isinstance(designer, str):
+        config = dataclasses.replace(config, designer=designer_entry(designer).name)
+    made, entry = make_designer(config, problem.path)
+    warnings = ()
+    if config.margins_designed and "margins" not in entry.capabilities:
+        warnings = (f"the {entry.name} designer cannot pose the stability margins: they are checked, "
+                    "not designed for",)
+    return made, warnings
 
 
 def solve_problem(problem, analysis=None, designer=None):
@@ -241,8 +253,9 @@ def _solve_once(problem, analysis=None, designer=None):
     plants = (robust_plants(problem, analysis, config) if config.robust is not None
               else build_plants(analysis, config))
     models_s = time.perf_counter() - t0
-    designer = _designer(designer)
+    designer, cannot = _designer(designer, config, problem)
     first, fallback = _design_with_margins(designer, plants, targets, config)
+    fallback = cannot + fallback
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
     checks = check_design(analysis, per_condition(first, names), spec, problem.loop)

@@ -36,7 +36,7 @@ from fcs_design.plant import atmosphere as atm
 from fcs_design.plant.aero_tables import EXTRAPOLATION_POLICIES
 from fcs_design.plant.aircraft import Aircraft, load_aircraft
 from fcs_design.plant.linear_model import LINEAR_MODELS, n_alpha_constant_speed
-from fcs_design.design.config import DESIGN_KEYS, DesignConfig, parse_design
+from fcs_design.design.config import DesignConfig, design_keys, parse_design
 from fcs_design.laws.closed_loop import IDEAL, LoopElements
 from fcs_design.errors import InputError, excerpt
 from fcs_design.io.fields import Fields, load_yaml
@@ -206,7 +206,7 @@ def load_problem(path, base_dir=None):
         bare = next(c for c in conditions if not c.state_space)
         raise InputError("expected an 'aircraft' file, or a state_space block in every condition; "
                          f"condition '{bare.name}' has neither", file=path, field="aircraft")
-    design = parse_design(top.mapping("design", DESIGN_KEYS)) if top.has("design") else DesignConfig()
+    design = parse_design(top.mapping("design", design_keys())) if top.has("design") else DesignConfig()
     loop = IDEAL
     if top.has("loop"):
         from fcs_design.io.loop_config import LOOP_KEYS, parse_loop

@@ -311,6 +311,7 @@ def solve_record(outcome):
         "control_laws": {g: law.law for g, law in LAWS.items()},
         "gains": list(names),
         "gain_units": _gain_units(),
+        "designer": d.designer,
         "schedule": cfg.schedule,
         "objective": cfg.objective,
         "margin": cfg.margin,

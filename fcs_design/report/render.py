@@ -145,6 +145,12 @@ def modes_markdown(records, sections=("open_loop",)):
     return "\n".join(lines)
 
 
+def _designer_text(name):
+    from fcs_design.design.designers import designers
+
+    return next((e.description for e in designers() if e.name == name), "a designer given through the API")
+
+
 def criteria_markdown(record):
     """Every criterion graded on the closed loop: its Level per condition, its source, designed for or checked."""
     from fcs_design.qualities.criteria import MODAL, registered_criterion
@@ -444,7 +450,8 @@ def _solve_report(outcome, record):
           f"Aircraft class {spec.aircraft_class}, category {spec.category}{_phase(spec)} (MIL-F-8785C). Control laws: "
           + "; ".join(d["control_laws"][g] for g in d["gains"]) + f" ({d['gain_units']}).", "",
           f"Schedule `{d['schedule']}`, objective `{d['objective']}`, design margin {d['margin']:g} inside every "
-          f"Level 1 boundary{' (not kept everywhere: see the design warnings)' if d['warnings'] else ''}. One CasADi/IPOPT problem over {d['size']['conditions']} conditions "
+          f"Level 1 boundary{' (not kept everywhere: see the design warnings)' if d['warnings'] else ''}. Designer "
+          f"`{d['designer']}` ({_designer_text(d['designer'])}): one problem over {d['size']['conditions']} conditions "
           f"({d['size']['variables']} variables, {d['size']['constraints']} constraints): {s['status']} in "
           f"{s['iterations']} iterations, {s['solve_time_s']:.3f} s (build {s['build_time_s']:.3f} s)"
           + (f"; the whole solve (models, design, checks{' at and between the points' if envelope else ''}) "
