@@ -69,10 +69,12 @@ def setup(name):
 
 
 def missing():
-    listed = {m for modules, _ in parts().values() for m in modules}
-    wanted = sorted(str(p.relative_to(ROOT)) for d in COVERED for p in (ROOT / d).glob("*.py")
+    import fnmatch
+
+    patterns = [m for modules, _ in parts().values() for m in modules]
+    wanted = sorted(str(p.relative_to(ROOT)) for d in COVERED for p in (ROOT / d).rglob("*.py")
                     if p.name != "__init__.py") + list(COVERED_FILES)
-    return [m for m in wanted if m not in listed]
+    return [m for m in wanted if not any(fnmatch.fnmatch(m, p) for p in patterns)]
 
 
 def main(argv):
