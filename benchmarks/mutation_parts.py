@@ -4,7 +4,8 @@
 ``only_mutate`` and test selection are the ``core`` part) and
 ``[tool.fcs_design.mutation.PART]`` (each other part's ``modules`` and ``tests``). A part
 runs in ``mutation-runs/PART/``: a copy of the package, tests, problems and data with a
-pyproject whose ``[tool.mutmut]`` names that part's modules and tests, so that each part
+pyproject whose ``[tool.mutmut]`` names that part's modules and tests (the fast ones,
+``-m "not slow"``, for every part but core), so that each part
 keeps its own mutmut cache (``mutants/``) and the parts can run one at a time, resumed.
 
     python benchmarks/mutation_parts.py list          # the parts and their modules
@@ -62,8 +63,12 @@ def setup(name):
             value = modules
         elif key == "pytest_add_cli_args_test_selection":
             value = tests
+        elif key == "pytest_add_cli_args" and name != "core":
+            # a part runs the fast tests of its files (tests/conftest.py's slow marker): a
+            # mutant of a function every solve calls would otherwise wait for whole solves
+            value = list(value) + ["-m", "not slow"]
         lines.append(f"{key} = {_toml_list(value)}")
-    lines += ["", "[tool.pytest.ini_options]", 'testpaths = ["tests"]', ""]
+    lines += ["", "[tool.pytest.ini_options]", 'testpaths = ["tests"]', 'markers = ["slow: left out of a part"]', ""]
     (folder / "pyproject.toml").write_text("\n".join(lines))
     return folder
 

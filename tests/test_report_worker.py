@@ -1,5 +1,6 @@
 """The report's condition-independent figures drawn in a forked worker give the same files."""
 
+import dataclasses
 import multiprocessing
 
 import pytest
@@ -14,8 +15,12 @@ pytestmark = pytest.mark.skipif("fork" not in multiprocessing.get_all_start_meth
 
 @pytest.fixture(scope="module")
 def solved():
-    outcome = solve_problem(fd.load_problem("problems/seed_fighter_full.yaml"))
-    return outcome, solve_record(outcome)
+    """seed_fighter_full at C1 alone (the worker is forced on below its threshold, so one
+    condition shows it as well as a thousand), and its report drawn here, once."""
+    problem = fd.load_problem("problems/seed_fighter_full.yaml")
+    outcome = solve_problem(dataclasses.replace(problem, conditions=problem.conditions[:1]))
+    record = solve_record(outcome)
+    return outcome, record, _files(outcome, record)
 
 
 def _files(outcome, record):
@@ -24,9 +29,8 @@ def _files(outcome, record):
 
 
 def test_the_forked_worker_draws_the_same_figures_as_this_process(solved, monkeypatch):
-    outcome, record = solved
-    serial = _files(outcome, record)
-    assert render._start_fixed(outcome) is None            # 3 conditions: below the threshold
+    outcome, record, serial = solved
+    assert render._start_fixed(outcome) is None            # 1 condition: below the threshold
     monkeypatch.setattr(render, "PARALLEL_MIN_CONDITIONS", 1)
     pending = render._start_fixed(outcome)
     assert pending is not None
@@ -39,8 +43,7 @@ def test_the_forked_worker_draws_the_same_figures_as_this_process(solved, monkey
 
 
 def test_a_failing_worker_leaves_the_figures_to_this_process(solved, monkeypatch):
-    outcome, record = solved
-    serial = _files(outcome, record)
+    outcome, record, serial = solved
     monkeypatch.setattr(render, "PARALLEL_MIN_CONDITIONS", 1)
 
     def broken():

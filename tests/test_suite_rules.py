@@ -11,3 +11,21 @@ def test_no_declared_dependency_is_skipped_when_absent():
     offenders = [p.name for p in TESTS.glob("*.py")
                  if p.name != Path(__file__).name and "importorskip(" in p.read_text()]
     assert offenders == []
+
+
+def test_every_test_listed_slow_still_exists():
+    """conftest's slow lists name files and test functions: a rename must not quietly
+    move a slow test into the fast subset."""
+    import re
+
+    from conftest import ROOT, SLOW_MODULES, SLOW_TESTS
+
+    for module in SLOW_MODULES:
+        assert (ROOT / module).is_file(), module
+    for test in SLOW_TESTS:
+        path, _, name = test.partition("::")
+        assert (ROOT / path).is_file(), test
+        if path.startswith("tests/"):
+            assert re.search(rf"^def {re.escape(name)}\(", (ROOT / path).read_text(), re.M), test
+        elif path.startswith("fcs_design/"):                  # a doctest: module.function
+            assert f"def {name.rsplit('.', 1)[-1]}(" in (ROOT / path).read_text() or name.count(".") == 1, test
