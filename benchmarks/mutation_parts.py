@@ -33,12 +33,12 @@ def _pyproject():
 
 
 def parts():
-    """part -> (modules, tests); ``core`` is [tool.mutmut]'s own."""
+    """part -> (modules, tests, slow tests too); ``core`` is [tool.mutmut]'s own."""
     data = _pyproject()["tool"]
     base = data["mutmut"]
-    out = {"core": (list(base["only_mutate"]), list(base["pytest_add_cli_args_test_selection"]))}
+    out = {"core": (list(base["only_mutate"]), list(base["pytest_add_cli_args_test_selection"]), True)}
     for name, part in data["fcs_design"]["mutation"].items():
-        out[name] = (list(part["modules"]), list(part["tests"]))
+        out[name] = (list(part["modules"]), list(part["tests"]), bool(part.get("slow_tests", False)))
     return out
 
 
@@ -47,7 +47,7 @@ def _toml_list(values):
 
 
 def setup(name):
-    modules, tests = parts()[name]
+    modules, tests, slow = parts()[name]
     base = _pyproject()["tool"]["mutmut"]
     folder = RUNS / name
     folder.mkdir(parents=True, exist_ok=True)
@@ -63,9 +63,10 @@ def setup(name):
             value = modules
         elif key == "pytest_add_cli_args_test_selection":
             value = tests
-        elif key == "pytest_add_cli_args" and name != "core":
+        elif key == "pytest_add_cli_args" and not slow:
             # a part runs the fast tests of its files (tests/conftest.py's slow marker): a
             # mutant of a function every solve calls would otherwise wait for whole solves
+            # (slow_tests = true where the slow ones are the only ones, e.g. the flights)
             value = list(value) + ["-m", "not slow"]
         lines.append(f"{key} = {_toml_list(value)}")
     lines += ["", "[tool.pytest.ini_options]", 'testpaths = ["tests"]', 'markers = ["slow: left out of a part"]', ""]
@@ -76,7 +77,7 @@ def setup(name):
 def missing():
     import fnmatch
 
-    patterns = [m for modules, _ in parts().values() for m in modules]
+    patterns = [m for modules, _, _ in parts().values() for m in modules]
     wanted = sorted(str(p.relative_to(ROOT)) for d in COVERED for p in (ROOT / d).rglob("*.py")
                     if p.name != "__init__.py") + list(COVERED_FILES)
     return [m for m in wanted if not any(fnmatch.fnmatch(m, p) for p in patterns)]
@@ -84,7 +85,7 @@ def missing():
 
 def main(argv):
     if argv[:1] == ["list"]:
-        for name, (modules, tests) in parts().items():
+        for name, (modules, tests, _) in parts().items():
             print(f"{name}: {' '.join(m.removeprefix('fcs_design/') for m in modules)}  ({len(tests)} test files)")
     elif argv[:1] == ["setup"] and len(argv) == 2:
         if argv[1] not in parts():
