@@ -39,3 +39,43 @@ def test_a_repeated_design_point_adds_no_midpoint_and_coincident_midpoints_merge
     # 0.1 + 0.2 is not 0.3 in floating point: rounded to 9 digits, one point
     points = midpoints([0.0, 0.0, 1000.0, 1000.0], [0.2, 0.4, 0.1 + 0.2, 0.4])
     assert sum(1 for p in points if p.kind == "altitude" and abs(p.mach - 0.3) < 1e-9) == 1
+
+
+def test_a_row_given_out_of_mach_order_is_walked_in_mach_order():
+    points = midpoints([0.0, 0.0, 0.0], [0.9, 0.6, 0.7])
+    assert [(p.kind, p.mach) for p in points] == [("mach", 0.65), ("mach", 0.8)]
+    assert neighbour_pairs([0.0, 0.0, 0.0], [0.9, 0.6, 0.7]) == ((0, 2), (1, 2))
+
+
+def test_one_point_rows_and_three_rows_each_pair_with_the_row_above():
+    """The seed's three conditions: one point per altitude, each pair of neighbouring rows
+    has its altitude midpoint at the edge's middle, named after both rows' altitudes."""
+    points = midpoints([5000.0, 8000.0, 14000.0], [0.8, 0.8, 1.4], names=["C1", "C2", "C3"])
+    assert [(p.kind, p.altitude_m, p.mach, p.between) for p in points] == [
+        ("altitude", 6500.0, 0.8, ("5000 m", "8000 m")), ("altitude", 11000.0, 1.1, ("C2", "C3"))]
+
+
+def test_a_wider_lower_row_bounds_the_common_range_by_its_last_point():
+    points = midpoints([0.0, 0.0, 0.0, 1000.0, 1000.0], [0.6, 0.7, 0.9, 0.6, 0.9])
+    assert sorted(p.mach for p in points if p.kind == "altitude") == [0.6, 0.7, 0.9]
+    assert sorted(p.mach for p in points if p.kind == "cell") == [0.65, 0.8]
+
+
+def test_midpoint_altitudes_keep_their_fraction_of_a_metre():
+    points = midpoints([0.0, 1001.0], [0.8, 0.8])
+    assert [p.altitude_m for p in points] == [500.5]
+
+
+def test_midpoints_closer_than_rounding_are_one_point():
+    # the lower row has 0.3, the upper 0.1 + 0.2 (0.30000000000000004): one altitude point,
+    # and no cell of zero width between them
+    points = midpoints([0.0, 0.0, 0.0, 1000.0, 1000.0], [0.2, 0.3, 0.4, 0.1 + 0.2, 0.4])
+    assert sum(1 for p in points if p.altitude_m == 500.0 and p.mach == 0.3) == 1
+    assert len(points) == len({(p.altitude_m, p.mach) for p in points})
+
+
+def test_as_arrays_reads_altitude_and_mach():
+    from fcs_design.design.envelope import as_arrays
+
+    h, m = as_arrays(midpoints([0.0, 0.0], [0.6, 0.8]) + midpoints([0.0, 1000.0], [0.6, 0.6]))
+    assert h.tolist() == [0.0, 500.0] and m.tolist() == [0.7, 0.6]
