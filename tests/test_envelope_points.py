@@ -69,7 +69,7 @@ def test_midpoint_altitudes_keep_their_fraction_of_a_metre():
 def test_midpoints_closer_than_rounding_are_one_point():
     # the lower row has 0.3, the upper 0.1 + 0.2 (0.30000000000000004): one altitude point,
     # and no cell of zero width between them
-    points = midpoints([0.0, 0.0, 0.0, 1000.0, 1000.0], [0.2, 0.3, 0.4, 0.1 + 0.2, 0.4])
+    points = midpoints([0.0, 0.0, 0.0, 1000.0, 1000.0, 1000.0], [0.2, 0.3, 0.4, 0.2, 0.1 + 0.2, 0.4])
     assert sum(1 for p in points if p.altitude_m == 500.0 and p.mach == 0.3) == 1
     assert len(points) == len({(p.altitude_m, p.mach) for p in points})
 
