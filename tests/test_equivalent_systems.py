@@ -162,12 +162,10 @@ def test_condition_equivalents_grade_the_delay_a_modal_grade_cannot_see():
     from fcs_design.design.verify import check_condition
     from fcs_design.laws.closed_loop import LoopElements
     from fcs_design.qualities.equivalent_systems import condition_equivalents
-    from fcs_design.qualities.flying_qualities import level_bounds
-
     problem = fd.load_problem("problems/seed_fighter.yaml")
     design = fd.solve(problem)
     c = design.outcome.analysis.conditions[0]
-    bounds = {lv: level_bounds(problem.flying_qualities, lv) for lv in (1, 2, 3)}
+    bounds = problem.flying_qualities        # the equivalents are graded on its MIL-F-8785C rows
     plain = condition_equivalents(design.closed_loop["C1"], bounds)
     assert plain["pitch"]["delay_s"] < 0.02 and plain["pitch"]["levels_agree"]
     delayed = check_condition("C1", c.open_loop.longitudinal, c.open_loop.lateral, design.gains["C1"],
@@ -313,11 +311,9 @@ def test_lateral_fit_with_actuator_gives_delay_near_its_time_constant():
 @pytest.fixture(scope="module")
 def full_loops():
     import fcs_design as fd
-    from fcs_design.qualities.flying_qualities import level_bounds
     problem = fd.load_problem("problems/seed_fighter_full.yaml")
     design = fd.solve(problem)
-    bounds = {lv: level_bounds(problem.flying_qualities, lv) for lv in (1, 2, 3)}
-    return design, bounds
+    return design, problem.flying_qualities
 
 
 def test_seed_full_roll_fits_with_the_dutch_roll_where_the_first_order_form_is_noticeable(full_loops):
@@ -357,7 +353,7 @@ def test_condition_equivalents_refuses_an_unknown_roll_form(full_loops):
 
 def test_dutch_roll_level_applies_the_phi_beta_increase():
     from fcs_design.qualities.equivalent_systems import _dutch_roll_level
-    bounds = {lv: level_bounds(FlyingQualitiesSpec("IV", "A"), lv) for lv in (1, 2, 3)}
+    bounds = FlyingQualitiesSpec("IV", "A")     # graded on Table VI's rows, as the modes are
     # ζd 0.3, ωd 3.5: ζd·ωd 1.05 >= 0.35, Level 1 with a small |φ/β| ...
     assert _dutch_roll_level(0.3, 3.5, 1.0, bounds) == 1
     # ... not with |φ/β| = 8: ωd²|φ/β| = 98, Level 1 minimum 0.35 + 0.014 (98 - 20) = 1.442

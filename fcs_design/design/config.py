@@ -162,6 +162,13 @@ class DesignConfig:
     margin_frequencies: int = 40
     designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
 
+    def structure_key(self):
+        """Every field, hashable: what keys a designer's cached problem built for this config."""
+        import dataclasses
+
+        return tuple((f.name, tuple(sorted(v.items())) if isinstance(v, dict) else v)
+                     for f in dataclasses.fields(self) for v in (getattr(self, f.name),))
+
     def limit(self, gain):
         return self.limits.get(gain, LAWS[gain].limits)
 

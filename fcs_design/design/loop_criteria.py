@@ -44,14 +44,12 @@ class LoopCriteria:
 def _equivalents(problem, checks):
     from fcs_design.qualities.criteria import registered_criterion, selected
     from fcs_design.qualities.equivalent_systems import condition_equivalents
-    from fcs_design.qualities.flying_qualities import level_bounds
 
     spec = problem.flying_qualities
     if problem.loop.ideal or not any(c.name == "equivalent_systems" for c in selected(spec)):
         return {}, None
     limit = registered_criterion("equivalent_systems").max_conditions(spec)
-    bounds = {lv: level_bounds(spec, lv) for lv in (1, 2, 3)}
-    return {c.name: condition_equivalents(c.closed_loop, bounds) for c in checks[:limit]}, limit
+    return {c.name: condition_equivalents(c.closed_loop, spec) for c in checks[:limit]}, limit
 
 
 def grade_loop_criteria(problem, checks, margins):

@@ -39,6 +39,7 @@ import numpy as np
 from fcs_design.design.designer import DesignResult
 from fcs_design.design.envelope import neighbour_pairs
 from fcs_design.design.targets import REQUIREMENTS
+from fcs_design.lru import LRU
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["PoleMatching", "charpoly", "multiaffine_charpoly", "adjugate_rows", "adjugate_rows_at"]
@@ -824,19 +825,23 @@ def _clip_lat_guess(guess, t):
     return g
 
 
-_CACHE = {}
+# One structure at a time keeps memory flat in long studies; re-solving the same structure
+# (the exchange method's rounds, a relaxed solve after a failed one) reuses its Opti.
+_CACHE = LRU(1)
 
 
 def _structure(n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None):
     requirements = REQUIREMENTS if requirements is None else requirements
     posed = tuple((r.name, r.axis, r.quantity, r.sense) for r in requirements.values() if r.name in active)
-    key = (n, None if group is None else tuple(group), tuple(layouts.values()), posed, config.gains, config.schedule, config.objective, relaxed, config.signs,
-           tuple(config.limit(g) for g in config.gains), tuple(config.weight(g) for g in config.gains),
-           config.smoothness, config.max_iter, tuple(edges), tuple(points))
-    if key not in _CACHE:
-        _CACHE.clear()  # one structure at a time keeps memory flat in long studies
-        _CACHE[key] = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements)
-    return _CACHE[key]
+    # the whole config keys the structure (config.structure_key): a new option can never
+    # reuse a CasADi problem built without it
+    key = (n, None if group is None else tuple(group), tuple(layouts.values()), posed, relaxed,
+           config.structure_key(), tuple(edges), tuple(points))
+    structure = _CACHE.get(key)
+    if structure is None:
+        structure = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements)
+        _CACHE.put(key, structure)
+    return structure
 
 
 class PoleMatching:

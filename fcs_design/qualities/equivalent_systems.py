@@ -476,7 +476,9 @@ def delay_level(delay_s):
     >>> [delay_level(t) for t in (0.05, 0.15, 0.22, 0.3)]
     [1, 2, 3, 4]
     """
-    return next((k + 1 for k, bound in enumerate(DELAY_LEVEL_BOUNDS_S) if delay_s <= bound), 4)
+    from fcs_design.qualities.flying_qualities import level_of
+
+    return level_of(delay_s, tuple((None, bound) for bound in DELAY_LEVEL_BOUNDS_S))
 
 
 # --- fitting -------------------------------------------------------------------
@@ -728,34 +730,40 @@ def fit_lateral(system, inv_spiral_time_constant_per_s=0.0, start=None, band_rad
 
 # --- grading one closed loop -----------------------------------------------------
 
-def _band_level(value, bounds_by_level, low, high):
-    """The best Level whose [low, high] band holds ``value`` (4 when none does)."""
-    for level in (1, 2, 3):
-        b = bounds_by_level[level]
-        lo, hi = getattr(b, low, None), getattr(b, high, None)
-        if (lo is None or value >= lo) and (hi is None or value <= hi):
-            return level
-    return 4
+# The equivalents are graded by the same criteria, on the same MIL-F-8785C rows, as the modes
+# (fcs_design.qualities.criteria and the one bounds implementation of flying_qualities).
+
+def _pitch_level(zeta, cap, spec):
+    from fcs_design.qualities.flying_qualities import grade_values
+
+    return grade_values("short_period", {"damping_ratio": zeta, "cap": cap}, spec).level
 
 
-def _roll_level(time_constant_s, bounds_by_level):
-    for level in (1, 2, 3):
-        limit = getattr(bounds_by_level[level], "roll_time_constant_max_s", None)
-        if limit is None or time_constant_s <= limit:
-            return level
-    return 4
+def _roll_level(time_constant_s, spec):
+    from fcs_design.qualities.criteria.roll_mode import grade_roll
+
+    return grade_roll(_Equivalent(eigenvalues=(), time_constant_s=time_constant_s), spec).level
 
 
-def _dutch_roll_level(zeta, omega, phi_beta, bounds_by_level):
-    """The best Level whose Table VI minima (ζd, ωd, and ζd·ωd with the φ/β increase) hold."""
-    for level in (1, 2, 3):
-        b = bounds_by_level[level]
-        zeta_omega_min = b.dutch_roll_zeta_omega_required_radps(omega, phi_beta)
-        if ((b.dutch_roll_damping_min is None or zeta >= b.dutch_roll_damping_min)
-                and (b.dutch_roll_frequency_min_radps is None or omega >= b.dutch_roll_frequency_min_radps)
-                and (zeta_omega_min is None or zeta * omega >= zeta_omega_min)):
-            return level
-    return 4
+def _dutch_roll_level(zeta, omega, phi_beta, spec):
+    """Table VI's minima (ζd, ωd, and ζd·ωd with the φ/β increase) on the equivalent's ζd, ωd."""
+    from fcs_design.qualities.criteria.dutch_roll import grade_dutch_roll
+
+    return grade_dutch_roll(_Equivalent(damping_ratio=zeta, natural_frequency_radps=omega,
+                                        phi_beta_ratio=phi_beta), spec).level
+
+
+@dataclass(frozen=True)
+class _Equivalent:
+    """An equivalent system's parameters, read by the modal criteria as a mode would be."""
+
+    damping_ratio: float | None = None
+    natural_frequency_radps: float | None = None
+    phi_beta_ratio: float | None = None
+    time_constant_s: float | None = None
+    eigenvalues: tuple = ()
+    shape: str = "oscillatory"
+    note: str | None = None
 
 
 def _worst(*levels):
@@ -772,15 +780,15 @@ def _siso(model, output, surface):
 ROLL_FORMS = ("dutch_roll", "first_order")
 
 
-def condition_equivalents(modal, bounds_by_level, roll_form="dutch_roll"):
+def condition_equivalents(modal, spec, roll_form="dutch_roll"):
     """The pitch and roll LOES of one closed loop, graded, beside its modal grades.
 
     Parameters
     ----------
     modal : fcs_design.qualities.analysis.ModalAnalysis
         The closed loop (states: airframe then elements; inputs: surface commands).
-    bounds_by_level : dict
-        {1: b1, 2: b2, 3: b3} from :func:`fcs_design.qualities.flying_qualities.level_bounds`.
+    spec : fcs_design.qualities.flying_qualities.FlyingQualitiesSpec
+        The class, category and flight phase whose MIL-F-8785C rows grade the equivalents.
     roll_form : str
         ``dutch_roll`` (default): :func:`fit_lateral`, started from the closed loop's
         modes, its spiral fixed to the closed loop's spiral root; it falls back to
@@ -804,7 +812,7 @@ def condition_equivalents(modal, bounds_by_level, roll_form="dutch_roll"):
     out = {}
     lon, lat = modal.longitudinal, modal.lateral
     if lon is not None and "elevator" in lon.inputs and lon.n_alpha_g_per_rad:
-        out["pitch"] = _pitch_record(modal, bounds_by_level)
+        out["pitch"] = _pitch_record(modal, spec)
     if lat is not None and "aileron" in lat.inputs:
         dr, roll, spiral = modal.dutch_roll, modal.roll_subsidence, modal.spiral
         # a roll root coupled with the aileron actuator into a well-damped pair is still the
@@ -812,25 +820,23 @@ def condition_equivalents(modal, bounds_by_level, roll_form="dutch_roll"):
         modes_known = (roll is not None and all(m is not None and m.shape == shape
                                                 for m, shape in ((dr, "oscillatory"), (spiral, "real"))))
         if roll_form == "dutch_roll" and modes_known:
-            out["roll"] = _lateral_record(modal, bounds_by_level)
+            out["roll"] = _lateral_record(modal, spec)
         else:
-            out["roll"] = _first_order_record(modal, bounds_by_level)
+            out["roll"] = _first_order_record(modal, spec)
             if roll_form == "dutch_roll":
                 out["roll"]["note"] = ("first-order form: the closed loop has no identified roll, real spiral "
                                        "and oscillatory Dutch-roll modes to start the Dutch-roll form from")
     return out
 
 
-def _pitch_record(modal, bounds_by_level):
+def _pitch_record(modal, spec):
     lon, sp = modal.longitudinal, modal.short_period
     start = None
     if sp is not None and sp.damping_ratio is not None and sp.natural_frequency_radps is not None:
         start = (min(max(sp.damping_ratio, 0.02), 4.9), sp.natural_frequency_radps)
     e = fit_pitch(_siso(lon, "q", "elevator"), start=start)
     cap = e.natural_frequency_radps**2 / lon.n_alpha_g_per_rad
-    level = max(_band_level(e.damping_ratio, bounds_by_level, "short_period_damping_min",
-                            "short_period_damping_max"),
-                _band_level(cap, bounds_by_level, "cap_min", "cap_max"), e.delay_level)
+    level = max(_pitch_level(e.damping_ratio, cap, spec), e.delay_level)
     modal_level = None if modal.grade.short_period is None else modal.grade.short_period.level
     return {"damping_ratio": e.damping_ratio, "natural_frequency_radps": e.natural_frequency_radps,
             "cap": cap, "inv_t_theta2_per_s": e.inv_t_theta2_per_s, "delay_s": e.delay_s,
@@ -839,9 +845,9 @@ def _pitch_record(modal, bounds_by_level):
             "modal_level": modal_level, "levels_agree": level == modal_level}
 
 
-def _first_order_record(modal, bounds_by_level):
+def _first_order_record(modal, spec):
     e = fit_roll(_siso(modal.lateral, "p", "aileron"))
-    level = max(_roll_level(e.roll_time_constant_s, bounds_by_level), e.delay_level)
+    level = max(_roll_level(e.roll_time_constant_s, spec), e.delay_level)
     modal_level = None if modal.grade.roll_subsidence is None else modal.grade.roll_subsidence.level
     return {"form": "first_order", "roll_time_constant_s": e.roll_time_constant_s, "delay_s": e.delay_s,
             "delay_level": e.delay_level, "mismatch": e.mismatch,
@@ -849,16 +855,16 @@ def _first_order_record(modal, bounds_by_level):
             "modal_level": modal_level, "levels_agree": level == modal_level}
 
 
-def _lateral_record(modal, bounds_by_level):
+def _lateral_record(modal, spec):
     dr, roll, spiral = modal.dutch_roll, modal.roll_subsidence, modal.spiral
     start = {"inv_roll_per_s": -roll.eigenvalues[0].real, "dutch_roll_damping_ratio": dr.damping_ratio,
              "dutch_roll_frequency_radps": dr.natural_frequency_radps}
     e = fit_lateral(_siso(modal.lateral, "p", "aileron"),
                     inv_spiral_time_constant_per_s=-spiral.eigenvalues[0].real, start=start)
     # the LOES does not give φ/β: Table VI's increase uses the closed loop's modal |φ/β|
-    roll_level = _roll_level(e.roll_time_constant_s, bounds_by_level)
+    roll_level = _roll_level(e.roll_time_constant_s, spec)
     dutch_level = _dutch_roll_level(e.dutch_roll_damping_ratio, e.dutch_roll_frequency_radps,
-                                    dr.phi_beta_ratio, bounds_by_level)
+                                    dr.phi_beta_ratio, spec)
     level = max(roll_level, dutch_level, e.delay_level)
     g = modal.grade
     modal_roll = None if g.roll_subsidence is None else g.roll_subsidence.level

@@ -555,15 +555,10 @@ def _bounds(mode, spec):
     check grades thousands of conditions with a handful of specs); a fresh dict is
     returned each time, so a caller may change its copy.
     """
-    key = (mode, spec)
-    if key not in _BOUNDS_READ:
-        _BOUNDS_READ[key] = _read_bounds(mode, spec)
-    return dict(_BOUNDS_READ[key])
+    return dict(_read_bounds(mode, spec))
 
 
-_BOUNDS_READ = {}
-
-
+@functools.lru_cache(maxsize=1024)
 def _read_bounds(mode, spec):
     per_parameter = {}
     for parameter in _PARAMETERS[mode]:
@@ -624,15 +619,10 @@ def level_bounds(spec, level=1):
     """
     if level not in LEVELS:
         raise InputError(f"expected level one of 1, 2, 3, got {level!r}")
-    key = (spec, level)
-    if key not in _LEVEL_BOUNDS:          # frozen spec, constant tables, frozen result
-        _LEVEL_BOUNDS[key] = _level_bounds(spec, level)
-    return _LEVEL_BOUNDS[key]
+    return _level_bounds(spec, level)
 
 
-_LEVEL_BOUNDS = {}
-
-
+@functools.lru_cache(maxsize=1024)        # frozen spec, constant tables, frozen result
 def _level_bounds(spec, level):
     i = level - 1
 

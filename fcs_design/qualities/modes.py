@@ -65,6 +65,8 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from fcs_design.lru import LRU
 import scipy.linalg
 
 __all__ = [
@@ -872,8 +874,7 @@ def _with_notes(modes, notes):
 
 # The open loop of a condition is the same whatever its gains: a designer checking its
 # rounds, or a gain sweep, identifies it once. Bounded; entries are never mutated.
-_OPEN_LOOP_CACHE = {}
-_OPEN_LOOP_CACHE_SIZE = 8192
+_OPEN_LOOP_CACHE = LRU(8192)
 
 
 def _open_loop_modes(A0, names, axis, eigen):
@@ -884,9 +885,7 @@ def _open_loop_modes(A0, names, axis, eigen):
         return hit
     start = _analyse(A0, names, axis.canonical, eigen, validated=True, notes=False)
     result = (start, axis.groups(start))
-    if len(_OPEN_LOOP_CACHE) >= _OPEN_LOOP_CACHE_SIZE:
-        _OPEN_LOOP_CACHE.clear()
-    _OPEN_LOOP_CACHE[key] = result
+    _OPEN_LOOP_CACHE.put(key, result)
     return result
 
 
