@@ -735,18 +735,15 @@ def dutch_roll_figure(records, bounds_by_level, category, colours=None, ax=None)
             labels.append((*anchor, name, c))
     obstacles = _draw_moves(ax, moves)
 
+    # the regions' Levels by the grading's own implementation, on the bounds drawn
+    from fcs_design.qualities.flying_qualities import level_map
+
+    floors_of = {lv: (zmin, wmin, zwmin) for lv, zmin, wmin, zwmin in drawn}
+    per_parameter = {parameter: tuple((floors_of.get(lv, (None, None, None))[k], None) for lv in (1, 2, 3))
+                     for k, parameter in enumerate(("damping_ratio", "natural_frequency_radps", "zeta_omega"))}
+
     def level_at(z, w):
-        level = np.full(z.shape, 4)
-        for lv, zmin, wmin, zwmin in drawn:  # loosest first, so the strictest met wins
-            inside = np.ones(z.shape, dtype=bool)
-            if zmin is not None:
-                inside &= z >= zmin
-            if wmin is not None:
-                inside &= w >= wmin
-            if zwmin is not None:
-                inside &= z * w >= zwmin
-            level[inside] = lv
-        return level
+        return level_map({"damping_ratio": z, "natural_frequency_radps": w, "zeta_omega": z * w}, per_parameter)
 
     markers = [p for name, c, z0, w0, z1, w1 in points for p in ((z0, w0), (z1, w1)) if None not in p]
     region_names = _region_labels(ax, level_at, [lv for lv, *_ in drawn], markers + obstacles)

@@ -121,6 +121,7 @@ __all__ = [
     "grade_values",
     "check_value",
     "level_of",
+    "level_map",
     "absent_grade",
     "mode_grade",
     "not_permitted",
@@ -781,6 +782,25 @@ def check_value(parameter, value, per_level):
 def level_of(value, per_level):
     """The Level of ``value`` against ``per_level`` ((min, max) at Levels 1, 2, 3)."""
     return _level(value, per_level)
+
+
+def level_map(values, per_parameter):
+    """:func:`level_of` over arrays: ``values`` {parameter: array}, ``per_parameter`` {parameter:
+    ((min, max) at Levels 1, 2, 3)}; the worst Level over the parameters, point by point (a figure's regions)."""
+    import numpy as np
+
+    level = None
+    for parameter, per_level in per_parameter.items():
+        v = np.asarray(values[parameter], dtype=float)
+        meets = [np.ones(v.shape, dtype=bool) if lo is None and hi is None else
+                 (np.ones(v.shape, dtype=bool) if lo is None else v >= lo) & (np.ones(v.shape, dtype=bool)
+                                                                               if hi is None else v <= hi)
+                 for lo, hi in per_level[:len(LEVELS)]]
+        of = np.full(v.shape, WORSE_THAN_LEVEL_3)
+        for lv in reversed(LEVELS):                # as _level: this Level and every worse one met
+            of[np.logical_and.reduce(meets[lv - 1:])] = lv
+        level = of if level is None else np.maximum(level, of)
+    return level
 
 
 def absent_grade(mode, why):
