@@ -11,9 +11,9 @@ from fcs_design.design.verify import check_condition
 from fcs_design.errors import InputError
 from fcs_design.io.problem import load_problem
 from fcs_design.plant.linear_model import lateral_model, longitudinal_model
+from fcs_design.design.robustness import robustness
 from fcs_design.plant.perturbation import (
-    DEFAULT_DERIVATIVES, PerturbationSpec, perturbation_factors, perturbed_aircraft, perturbed_models,
-    robustness)
+    DEFAULT_DERIVATIVES, PerturbationSpec, perturbation_factors, perturbed_aircraft, perturbed_models)
 from fcs_design.qualities.analysis import build_models
 
 from conftest import SEED_PROBLEM

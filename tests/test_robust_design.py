@@ -8,7 +8,8 @@ import fcs_design as fd
 from fcs_design.design.config import DesignConfig, RobustConfig
 from fcs_design.design.run import robust_plants, solve_problem
 from fcs_design.design.verify import check_condition
-from fcs_design.plant.perturbation import perturbed_models, robustness
+from fcs_design.design.robustness import robustness
+from fcs_design.plant.perturbation import perturbed_models
 from fcs_design.qualities.analysis import analyze_problem
 
 from conftest import SEED_PROBLEM

@@ -61,7 +61,7 @@ class SolveOutcome:
     plants: Plants | None = None
     timings: Timings | None = None
     warnings: tuple = ()           # Level 1 holds, but the design margin or a gain limit says otherwise
-    robustness: tuple = ()         # plant.perturbation.ConditionRobustness on fresh samples (design.robust)
+    robustness: tuple = ()         # design.robustness.ConditionRobustness on fresh samples (design.robust)
     certificates: tuple = ()       # design.certificate.AxisCertificate per condition and axis (design.robust)
     margins: dict | None = None    # condition -> {loop: LoopMargins} (fcs_design.qualities.margins)
     margins_ok: bool = True        # >= 6 dB and 45 deg on every loop (MIL-F-9490D)
@@ -203,7 +203,7 @@ def solve_problem(problem, analysis=None, designer=None):
     robust = outcome.config.robust
     if robust is None:
         return outcome
-    from fcs_design.plant.perturbation import robustness
+    from fcs_design.design.robustness import robustness
 
     gains = {c.name: c.gains for c in outcome.checks}
     from fcs_design.design.certificate import certificates

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fcs_design.qualities.modes import LATERAL_STATES, LONGITUDINAL_STATES
+from fcs_design.states import LATERAL_STATES, LONGITUDINAL_STATES
 
 __all__ = ["LINEAR_MODELS", "LinearModel", "ApproximateModes", "longitudinal_model", "lateral_model",
            "n_alpha_constant_speed"]

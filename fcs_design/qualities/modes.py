@@ -67,6 +67,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fcs_design.lru import LRU
+from fcs_design.states import LATERAL_STATES, LONGITUDINAL_STATES
 import scipy.linalg
 
 __all__ = [
@@ -82,8 +83,7 @@ __all__ = [
     "follow_root_loci",
 ]
 
-LONGITUDINAL_STATES = ("u", "alpha", "q", "theta")
-LATERAL_STATES = ("beta", "phi", "p", "r")
+# the canonical states, declared at the bottom (fcs_design.states) and re-exported here
 
 _LN2 = math.log(2.0)
 
