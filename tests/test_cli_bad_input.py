@@ -139,7 +139,7 @@ import time
 
 import numpy as np
 
-from fcs_design.io import fields
+from fcs_design import fields
 
 B747 = yaml.safe_load((ROOT / "problems" / "b747_etkin.yaml").read_text())
 

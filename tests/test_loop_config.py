@@ -7,7 +7,7 @@ import yaml
 
 from fcs_design.commands import solve
 from fcs_design.errors import InputError
-from fcs_design.io.fields import Fields
+from fcs_design.fields import Fields
 from fcs_design.io.loop_config import LOOP_KEYS, loop_record, parse_loop
 from fcs_design.io.problem import load_problem
 from fcs_design.laws.closed_loop import IDEAL

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from fcs_design.errors import excerpt
-from fcs_design.io.fields import real_number
+from fcs_design.fields import real_number
 from fcs_design.laws.registry import LAWS, LOOPS, laws_of_loop
 
 __all__ = ["DESIGN_KEYS", "design_keys", "SCHEDULES", "OBJECTIVES", "INTERPOLATIONS", "DesignConfig", "parse_design"]
@@ -180,7 +180,7 @@ class DesignConfig:
 
 
 def parse_design(f):
-    """Validate a ``design`` section (a :class:`~fcs_design.io.fields.Fields`)."""
+    """Validate a ``design`` section (a :class:`~fcs_design.fields.Fields`)."""
     schedule = f.string("schedule", default="per_condition", choices=SCHEDULES)
     objective = f.string("objective", default="min_effort", choices=OBJECTIVES)
     margin = f.number("margin", default=0.10, low=0.0, high=0.45)

@@ -60,7 +60,7 @@ def recorded_loop(path):
     None for a hand-written file (it records none) or one whose record does not parse.
     """
     from fcs_design.errors import InputError as _Bad
-    from fcs_design.io.fields import Fields
+    from fcs_design.fields import Fields
     from fcs_design.io.loop_config import LOOP_KEYS, parse_loop
 
     try:

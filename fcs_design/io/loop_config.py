@@ -17,7 +17,7 @@ SI and radians. :func:`loop_record` writes the same names back (in degrees), so 
 
 Examples
 --------
->>> from fcs_design.io.fields import Fields
+>>> from fcs_design.fields import Fields
 >>> f = Fields({"loop": {"actuators": {"elevator": {"bandwidth_radps": 20.0, "position_limit_deg": 25.0}},
 ...                      "washout": {"yaw": {"time_constant_s": 1.0}}}}, "p.yaml", "", ("loop",))
 >>> e = parse_loop(f.mapping("loop", LOOP_KEYS))
@@ -57,7 +57,7 @@ PADE_ORDER_MAX = 6
 
 
 def parse_loop(f):
-    """LoopElements from the ``loop`` mapping (a :class:`~fcs_design.io.fields.Fields`)."""
+    """LoopElements from the ``loop`` mapping (a :class:`~fcs_design.fields.Fields`)."""
     actuators = []
     if f.has("actuators"):
         block = f.mapping("actuators", _SURFACES)

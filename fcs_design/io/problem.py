@@ -39,7 +39,7 @@ from fcs_design.plant.linear_model import LINEAR_MODELS, n_alpha_constant_speed
 from fcs_design.design.config import DesignConfig, design_keys, parse_design
 from fcs_design.laws.closed_loop import IDEAL, LoopElements
 from fcs_design.errors import InputError, excerpt
-from fcs_design.io.fields import Fields, load_yaml
+from fcs_design.fields import Fields, load_yaml
 from fcs_design.qualities.flying_qualities import (AIRCRAFT_CLASSES, CATEGORIES, FLIGHT_PHASES,
                                                    FlyingQualitiesSpec)
 

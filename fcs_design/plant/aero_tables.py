@@ -260,7 +260,7 @@ def load_table(path, kind, angle_unit="deg"):
     required = _REQUIRED[kind]
     known = {**required, **OPTIONAL_COLUMNS[kind]}
     scale = {"deg": 180.0 / math.pi, "rad": 1.0}[angle_unit]
-    from fcs_design.io.fields import read_input
+    from fcs_design.fields import read_input
 
     text = read_input(path, f"{kind} table")          # bounded, regular file, a UTF-8 BOM allowed
     try:

@@ -17,7 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from fcs_design.plant.aero_tables import AeroTable, load_table
-from fcs_design.io.fields import Fields, load_yaml
+from fcs_design.fields import Fields, load_yaml
 
 __all__ = ["Aircraft", "load_aircraft"]
 
