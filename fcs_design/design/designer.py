@@ -25,14 +25,15 @@ class AxisPlants:
     axis : str
     loops : tuple of Interconnection
         One per condition, all with the same states.
-    guess : numpy.ndarray (N, 4)
-        Initial airframe modal parameters from the open loop: (ζsp, ωsp, ζp, ωp) or
-        (ζd, ωd, 1/T_R, λs).
+    open_loop_modes : tuple
+        Per condition, the open loop's identified modes of this axis
+        (:class:`~fcs_design.qualities.modes.LongitudinalModes` / ``LateralModes``, or None):
+        what a designer may start from. The initial guess is the designer's own.
     """
 
     axis: str
     loops: tuple
-    guess: np.ndarray
+    open_loop_modes: tuple
 
     @property
     def states(self):
@@ -60,7 +61,8 @@ class AxisPlants:
         return np.array([loop.element_poles for loop in self.loops])
 
     def take(self, order):
-        return AxisPlants(self.axis, tuple(self.loops[i] for i in order), self.guess[order])
+        return AxisPlants(self.axis, tuple(self.loops[i] for i in order),
+                          tuple(self.open_loop_modes[i] for i in order))
 
 
 @dataclass(frozen=True)

@@ -328,14 +328,48 @@ class _Structure:
             quantities.update(self._axis(opti, n, layout))
         self._requirements(opti, quantities, relaxed)
         self._objective(opti, ca, n, config, relaxed)
-        opti.solver("ipopt", {"print_time": False, "error_on_fail": False, "expand": EXPAND,
-                                     # bounds on single variables reach IPOPT as bounds, not rows
-                                     # of the KKT system (measured, full loops: 169 -> 82
-                                     # iterations and 40 -> 30 ms each at 300 conditions)
-                                     "detect_simple_bounds": True},
-                    {"print_level": 0, "sb": "yes", "max_iter": config.max_iter, "tol": 1e-9,
-                     "acceptable_tol": 1e-7})
+        self._ipopt(adaptive=False)
         self.build_time_s = time.perf_counter() - t0
+
+    def _ipopt(self, adaptive):
+        """IPOPT with the monotone barrier update (the default), or the adaptive one for a restart."""
+        self.opti.solver("ipopt", {"print_time": False, "error_on_fail": False, "expand": EXPAND,
+                                   # bounds on single variables reach IPOPT as bounds, not rows
+                                   # of the KKT system (measured, full loops: 169 -> 82
+                                   # iterations and 40 -> 30 ms each at 300 conditions)
+                                   "detect_simple_bounds": True},
+                         {"print_level": 0, "sb": "yes", "max_iter": self.config.max_iter, "tol": 1e-9,
+                          "acceptable_tol": 1e-7, **({"mu_strategy": "adaptive"} if adaptive else {})})
+
+    def _solve_ipopt(self):
+        """Solve from the initial values set; one restart with the adaptive barrier where the
+        monotone one fails.
+
+        Why: the ill-conditioned matching of a high-order loop (30 ms of delay as a Padé of
+        order 3: a 13th-order lateral polynomial) is decided by round-off. Measured on one
+        machine the monotone barrier solves it in 80 iterations, on another it ends
+        Infeasible_Problem_Detected after 343; the adaptive barrier solves it there in 106.
+        Every problem the monotone barrier solves is solved as before.
+        """
+        opti = self.opti
+        value = self._attempt()
+        stats = opti.stats()
+        if stats.get("success", False) or self.relaxed:
+            return value, stats, None
+        first = f"{stats.get('return_status', 'unknown')} in {int(stats.get('iter_count', -1))} iterations"
+        self._ipopt(adaptive=True)
+        try:
+            value = self._attempt()
+            stats = opti.stats()
+        finally:
+            self._ipopt(adaptive=False)
+        return value, stats, first
+
+    def _attempt(self):
+        try:
+            return self.opti.solve_limited().value
+        except RuntimeError:   # IPOPT gave up (e.g. infeasible): read its last iterate
+            return self.opti.debug.value
 
     # -- decision variables of the schedule ------------------------------------------
     def _gains(self, opti, n, config):
@@ -659,12 +693,13 @@ class _Structure:
         opti.set_value(parts["p_scale"], _coefficient_scale(A))
         for g, p in parts["p_sign"].items():
             opti.set_value(p, np.array([loop.damping_sign(g) for loop in ap.loops], dtype=float).reshape(1, n))
+        open_guess = _modal_guess(ap)
         if axis == "longitudinal":
             opti.set_value(self.p_nalpha, plants.n_alpha_g_per_rad.reshape(1, n))
-            guess = _clip_lon_guess(ap.guess, targets, plants.n_alpha_g_per_rad)
+            guess = _clip_lon_guess(open_guess, targets, plants.n_alpha_g_per_rad)
         else:
             floor = np.array([_washout_rate(loop) for loop in ap.loops]) * ROLL_OVER_WASHOUT
-            guess = _clip_lat_guess(ap.guess, targets)
+            guess = _clip_lat_guess(open_guess, targets)
             guess[:, 2] = np.maximum(guess[:, 2], 1.05 * floor)
         for var, col in zip(parts["modal"], guess.T):
             opti.set_initial(var, col.reshape(1, n))
@@ -681,7 +716,7 @@ class _Structure:
                                   for p, r in zip(poles, rates)])
             quads, linear, quad_rates, linear_rate = _extra_guess(poles, layout.n_extra - layout.washouts)
             factor_rates = [quad_rates[:, q] for q in range(quad_rates.shape[1])] + ([linear_rate] if linear is not None else [])
-            lines, cap = _separation(factor_rates, ap.guess[:, 2] if axis == "lateral" else None)
+            lines, cap = _separation(factor_rates, open_guess[:, 2] if axis == "lateral" else None)
             for q, (a, b, decay) in enumerate(extra["quads"]):
                 opti.set_initial(a, quads[:, q, 0].reshape(1, n))
                 opti.set_initial(b, quads[:, q, 1].reshape(1, n))
@@ -728,13 +763,9 @@ class _Structure:
         if x0 is not None:
             opti.set_initial(opti.x, x0)
         t0 = time.perf_counter()
-        try:
-            value = opti.solve_limited().value
-        except RuntimeError:   # IPOPT gave up (e.g. infeasible): read its last iterate
-            value = opti.debug.value
+        value, stats, restarted = self._solve_ipopt()
         self.x = np.asarray(value(opti.x)).reshape(-1)
         elapsed = time.perf_counter() - t0
-        stats = opti.stats()
         gains = {g: np.asarray(value(k)).reshape(-1) * np.ones(self.n_nominal) for g, k in self.gains.items()}
         if self.config.schedule == "fixed":
             coefficients = {g: float(value(v[0])) for g, v in self.gain_vars.items()}
@@ -752,14 +783,43 @@ class _Structure:
         return DesignResult(
             designer=PoleMatching.name, schedule=self.config.schedule, objective=self.config.objective,
             relaxed=self.relaxed, gains=gains, coefficients=coefficients, qbar_ref_pa=qref,
-            success=bool(stats.get("success", False)), summary=f"IPOPT {status} in {iterations} iterations",
+            success=bool(stats.get("success", False)),
+            summary=f"IPOPT {status} in {iterations} iterations"
+                    + ("" if restarted is None else f" (restarted with the adaptive barrier after {restarted})"),
             build_time_s=self.build_time_s, solve_time_s=elapsed, violations=tuple(violations),
             report={"name": "ipopt (casadi Opti)", "status": status, "iterations": iterations,
+                    **({"restarted_after": restarted} if restarted else {}),
                     **({"not_posed": list(self.not_posed)} if self.not_posed else {}),
                     "variables": int(opti.nx), "constraints": int(opti.ng),
                     # CasADi's own timers: the NLP functions (f, g, gradients, Jacobian, Hessian)
                     "nlp_functions_s": sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")),
                     "hessian_s": stats.get("t_wall_nlp_hess_l", 0.0)})
+
+
+def _guess(modes, axis):
+    """Initial modal parameters of one condition from its open loop, plain defaults where a mode is missing:
+    (ζsp, ωsp, ζp, ωp) or (ζd, ωd, 1/T_R, λs), the designer's own starting point."""
+    if axis == "longitudinal":
+        sp = modes.short_period if modes else None
+        ph = modes.phugoid if modes else None
+        return [_or(sp, "damping_ratio", 0.6), _or(sp, "natural_frequency_radps", 3.0),
+                _or(ph, "damping_ratio", 0.1), _or(ph, "natural_frequency_radps", 0.05)]
+    dr = modes.dutch_roll if modes else None
+    roll = modes.roll_subsidence if modes else None
+    spiral = modes.spiral if modes else None
+    rate = 1.0 / roll.time_constant_s if roll is not None and roll.time_constant_s else 2.0
+    spiral_eig = spiral.eigenvalues[0].real if spiral is not None else -0.01
+    return [_or(dr, "damping_ratio", 0.2), _or(dr, "natural_frequency_radps", 2.0), rate, spiral_eig]
+
+
+def _or(mode, attribute, default):
+    value = None if mode is None else getattr(mode, attribute)
+    return default if value is None else float(value)
+
+
+def _modal_guess(axis_plants):
+    """(N, 4) initial modal parameters of an axis's plants."""
+    return np.array([_guess(m, axis_plants.axis) for m in axis_plants.open_loop_modes], dtype=float)
 
 
 def _separation(rates, open_roll):

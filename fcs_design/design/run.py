@@ -77,26 +77,6 @@ class SolveOutcome:
     total_time_s: float | None = None   # wall-clock time of the whole solve, every round [s]
 
 
-def _guess(modes, axis):
-    """Initial modal parameters from the open loop, with plain defaults where a mode is missing."""
-    if axis == "longitudinal":
-        sp = modes.short_period if modes else None
-        ph = modes.phugoid if modes else None
-        return [_or(sp, "damping_ratio", 0.6), _or(sp, "natural_frequency_radps", 3.0),
-                _or(ph, "damping_ratio", 0.1), _or(ph, "natural_frequency_radps", 0.05)]
-    dr = modes.dutch_roll if modes else None
-    roll = modes.roll_subsidence if modes else None
-    spiral = modes.spiral if modes else None
-    rate = 1.0 / roll.time_constant_s if roll is not None and roll.time_constant_s else 2.0
-    spiral_eig = spiral.eigenvalues[0].real if spiral is not None else -0.01
-    return [_or(dr, "damping_ratio", 0.2), _or(dr, "natural_frequency_radps", 2.0), rate, spiral_eig]
-
-
-def _or(mode, attribute, default):
-    value = None if mode is None else getattr(mode, attribute)
-    return default if value is None else float(value)
-
-
 def build_plants(analysis, config, elements=None):
     """Every condition's closed-loop structure, stacked for a designer.
 
@@ -120,7 +100,7 @@ def build_plants(analysis, config, elements=None):
         gains = config.gains_of(axis)
         if not gains:
             continue
-        loops, guesses = [], []
+        loops, modes = [], []
         for c in analysis.conditions:
             model = getattr(c.open_loop, axis)
             where = f"{c.spec.field_path}.state_space.{axis}"
@@ -136,9 +116,8 @@ def build_plants(analysis, config, elements=None):
                 raise InputError("the design grades CAP and needs n_alpha (g/rad)", file=problem.path,
                                  field=f"{where}.n_alpha")
             loops.append(build(model, gains, elements))
-            modes = getattr(c.open_loop, "longitudinal_modes" if axis == "longitudinal" else "lateral_modes")
-            guesses.append(_guess(modes, axis))
-        axes[axis] = AxisPlants(axis, tuple(loops), np.array(guesses, dtype=float))
+            modes.append(getattr(c.open_loop, "longitudinal_modes" if axis == "longitudinal" else "lateral_modes"))
+        axes[axis] = AxisPlants(axis, tuple(loops), tuple(modes))
     conditions = analysis.conditions
     lon_models = [c.open_loop.longitudinal for c in conditions]
     n_alpha = (np.array([m.n_alpha_g_per_rad for m in lon_models], dtype=float)
