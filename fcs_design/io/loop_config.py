@@ -1,4 +1,4 @@
-"""The ``loop:`` section of a problem file: actuators, washouts, sensor lags, delay.
+"""The ``loop:`` section of a problem file: actuators, washouts, sensor lags, delay, filters.
 
 ::
 
@@ -10,6 +10,15 @@
       sensors: {q: {lag_s: 0.01}}               # 1/(lag s + 1) on a measured signal
       delay_s: 0.0                              # transport delay of every command
       pade_order: 1                             # its Pade order in the linear design model (see LoopElements)
+      filters:                                  # any measurement element of the registry, in path order,
+        - {kind: notch, law: K_q, frequency_radps: 60.0, depth_db: 20.0, damping_ratio: 0.5}   # on one law
+        - {kind: lead_lag, signal: r, lead_s: 0.2, lag_s: 0.05}                               # on a signal
+
+A law's path is its signal's sensor lag, its washout, then the filters that apply to it
+(``law:`` that law, or ``signal:`` the signal it feeds back) in the order listed. Kinds
+(:data:`~fcs_design.laws.elements.ELEMENT_KINDS`): ``lag`` (lag_s), ``washout``
+(time_constant_s), ``lead_lag`` (lead_s, lag_s), ``notch`` (frequency_radps, depth_db,
+damping_ratio), ``integrator`` (none), and any kind registered by the user.
 
 Degrees stop here: the :class:`~fcs_design.laws.closed_loop.LoopElements` built are
 SI and radians. :func:`loop_record` writes the same names back (in degrees), so that
@@ -29,14 +38,21 @@ Examples
 
 from __future__ import annotations
 
-import math
-
-from fcs_design.laws.closed_loop import Actuator, LoopElements, SensorLag, Washout
+from fcs_design.io.fields import Fields
+from fcs_design.laws.closed_loop import LoopElements, SensorLag, Washout
+from fcs_design.laws.elements import ELEMENT_KINDS, FirstOrderActuator, SecondOrderActuator, filter_kinds
+# Bounds (each kind's module holds its own): wide enough for any real actuator or
+# filter, tight enough that a unit slip (Hz for rad/s, ms for s) or a typo is refused.
+from fcs_design.laws.elements.actuator import BANDWIDTH_MAX_RADPS, POSITION_LIMIT_MAX_DEG, RATE_LIMIT_MAX_DEGPS
+from fcs_design.laws.elements.lag import LAG_MAX_S
+from fcs_design.laws.elements.pade import DELAY_MAX_S, PADE_ORDER_MAX
+from fcs_design.laws.elements.second_order_actuator import DAMPING_MAX
+from fcs_design.laws.elements.washout import TIME_CONSTANT_MAX_S
 from fcs_design.laws.registry import LAWS, LOOPS
 
 __all__ = ["LOOP_KEYS", "WASHOUT_SIGNALS", "parse_loop", "loop_record"]
 
-LOOP_KEYS = ("actuators", "washout", "sensors", "delay_s", "pade_order")
+LOOP_KEYS = ("actuators", "washout", "sensors", "delay_s", "pade_order", "filters")
 _ACTUATOR_KEYS = ("bandwidth_radps", "natural_frequency_radps", "damping_ratio", "position_limit_deg",
                   "rate_limit_degps")
 # the loop named in the file -> the rate its washout acts on
@@ -44,16 +60,6 @@ WASHOUT_SIGNALS = {"yaw": "r", "roll": "p", "pitch": "q"}
 _SIGNALS = tuple(dict.fromkeys(law.signal for law in LAWS.values()))
 _SURFACES = tuple(surface for _, surface in LOOPS.values())
 
-# Bounds: wide enough for any real actuator or filter, tight enough that a unit slip
-# (Hz for rad/s, ms for s) or a typo is refused.
-BANDWIDTH_MAX_RADPS = 1000.0
-DAMPING_MAX = 5.0
-POSITION_LIMIT_MAX_DEG = 90.0
-RATE_LIMIT_MAX_DEGPS = 2000.0
-TIME_CONSTANT_MAX_S = 100.0
-LAG_MAX_S = 5.0
-DELAY_MAX_S = 1.0
-PADE_ORDER_MAX = 6
 
 
 def parse_loop(f):
@@ -67,10 +73,7 @@ def parse_loop(f):
         block = f.mapping("washout", tuple(WASHOUT_SIGNALS))
         for loop, signal in WASHOUT_SIGNALS.items():
             if block.has(loop):
-                w = block.mapping(loop, ("time_constant_s",))
-                tau = w.number("time_constant_s", low=0.0, low_inclusive=False, high=TIME_CONSTANT_MAX_S,
-                               unit="s")
-                washouts.append(Washout(signal, tau))
+                washouts.append(Washout.parse(block.mapping(loop, ("time_constant_s",)), signal, None))
     lags = []
     if f.has("sensors"):
         block = f.mapping("sensors", _SIGNALS)
@@ -83,34 +86,39 @@ def parse_loop(f):
     order = f.number("pade_order", default=1, low=1, high=PADE_ORDER_MAX)
     if order != int(order):
         raise f.error("pade_order", f"expected a whole number 1 <= pade_order <= {PADE_ORDER_MAX}, got {order:g}")
+    filters = _filters(f) if f.has("filters") else ()
     return LoopElements(actuators=tuple(actuators), washouts=tuple(washouts), sensor_lags=tuple(lags),
-                        delay_s=delay, pade_order=int(order))
+                        delay_s=delay, pade_order=int(order), filters=filters)
 
 
 def _actuator(a, surface):
+    """The actuator kind the keys name: each kind's class reads its own keys."""
     second = a.has("natural_frequency_radps") or a.has("damping_ratio")
     if second and a.has("bandwidth_radps"):
         raise a.error("bandwidth_radps", "expected either bandwidth_radps (first order) or "
                                          "natural_frequency_radps + damping_ratio (second order), got both")
-    if second:
-        wn = a.number("natural_frequency_radps", low=0.0, low_inclusive=False, high=BANDWIDTH_MAX_RADPS,
-                      unit="rad/s")
-        zeta = a.number("damping_ratio", low=0.0, low_inclusive=False, high=DAMPING_MAX)
-        wa = None
-    else:
-        wa = a.number("bandwidth_radps", low=0.0, low_inclusive=False, high=BANDWIDTH_MAX_RADPS, unit="rad/s")
-        wn = zeta = None
-    pos = a.number("position_limit_deg", default=None, low=0.0, low_inclusive=False,
-                   high=POSITION_LIMIT_MAX_DEG, unit="deg")
-    rate = a.number("rate_limit_degps", default=None, low=0.0, low_inclusive=False,
-                    high=RATE_LIMIT_MAX_DEGPS, unit="deg/s")
-    return Actuator(surface, bandwidth_radps=wa, natural_frequency_radps=wn, damping_ratio=zeta,
-                    position_limit_rad=None if pos is None else math.radians(pos),
-                    rate_limit_radps=None if rate is None else math.radians(rate))
+    return (SecondOrderActuator if second else FirstOrderActuator).parse(a, surface)
 
 
-def _deg(x):
-    return None if x is None else round(math.degrees(x), 9)
+def _filters(f):
+    """The ``filters`` list: each entry a registered measurement kind on one signal or one law."""
+    kinds = filter_kinds()
+    out = []
+    for where, item in f.items("filters"):
+        probe = Fields(item, f.file, where, tuple(item) if isinstance(item, dict) else ())
+        kind = probe.string("kind", choices=kinds)
+        cls = ELEMENT_KINDS[kind]
+        entry = Fields(item, f.file, where, ("kind", "law", "signal") + tuple(cls.parameters))
+        if entry.has("law") == entry.has("signal"):
+            raise entry.error("law", f"expected exactly one of law (one of {', '.join(LAWS)}) or signal "
+                                     f"(one of {', '.join(_SIGNALS)}), got {'both' if entry.has('law') else 'neither'}")
+        if entry.has("law"):
+            law = entry.string("law", choices=tuple(LAWS))
+            signal = LAWS[law].signal
+        else:
+            law, signal = None, entry.string("signal", choices=_SIGNALS)
+        out.append(cls.parse(entry, signal, law))
+    return tuple(out)
 
 
 def loop_record(elements):
@@ -118,20 +126,14 @@ def loop_record(elements):
 
     Parsing this back with :func:`parse_loop` gives the same elements.
     """
-    actuators = {}
-    for a in elements.actuators:
-        rec = ({"bandwidth_radps": a.bandwidth_radps} if a.natural_frequency_radps is None else
-               {"natural_frequency_radps": a.natural_frequency_radps, "damping_ratio": a.damping_ratio})
-        if a.position_limit_rad is not None:
-            rec["position_limit_deg"] = _deg(a.position_limit_rad)
-        if a.rate_limit_radps is not None:
-            rec["rate_limit_degps"] = _deg(a.rate_limit_radps)
-        actuators[a.surface] = rec
+    actuators = {a.surface: a.record() for a in elements.actuators}
     loops = {signal: loop for loop, signal in WASHOUT_SIGNALS.items()}
+    filters = {"filters": [f.record() for f in elements.filters]} if elements.filters else {}
     return {
         "actuators": actuators,
         "washout": {loops.get(w.signal, w.signal): {"time_constant_s": w.time_constant_s} for w in elements.washouts},
         "sensors": {s.signal: {"lag_s": s.lag_s} for s in elements.sensor_lags},
         "delay_s": float(elements.delay_s),
         "pade_order": int(elements.pade_order),
+        **filters,        # only when there are some: the records of older loops stay as they were
     }

@@ -40,70 +40,40 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fcs_design.laws.elements import (ELEMENT_KINDS, FirstOrderActuator, LoopElement, MeasurementElement,
+                                      PadeDelay, SecondOrderActuator, SensorLag, Washout, pade)
 from fcs_design.laws.registry import LAWS
 
-__all__ = ["Actuator", "Washout", "SensorLag", "LoopElements", "Interconnection", "build", "IDEAL"]
+__all__ = ["Actuator", "Washout", "SensorLag", "LoopElements", "Interconnection", "ElementSlot", "build", "IDEAL",
+           "pade", "ELEMENT_KINDS"]
 
 
-@dataclass(frozen=True)
-class Actuator:
-    """A surface actuator: first order unless a natural frequency is given.
+def Actuator(surface, bandwidth_radps=None, natural_frequency_radps=None, damping_ratio=None,
+             position_limit_rad=None, rate_limit_radps=None):
+    """A surface actuator: first order ωa/(s + ωa) unless a natural frequency is given.
 
-    Position and rate limits are not part of the linear loop; they are kept for time
-    responses and exports.
+    Returns a :class:`~fcs_design.laws.elements.FirstOrderActuator` or a
+    :class:`~fcs_design.laws.elements.SecondOrderActuator`.
     """
-
-    surface: str
-    bandwidth_radps: float | None = None          # first order ωa/(s + ωa)
-    natural_frequency_radps: float | None = None  # second order
-    damping_ratio: float | None = None
-    position_limit_rad: float | None = None
-    rate_limit_radps: float | None = None
-
-    def statespace(self):
-        """(A, B, C, D) from command to deflection."""
-        if self.natural_frequency_radps is not None:
-            w, z = self.natural_frequency_radps, self.damping_ratio
-            return (np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]]), np.array([[0.0], [w * w]]),
-                    np.array([[1.0, 0.0]]), np.zeros((1, 1)))
-        w = self.bandwidth_radps
-        return np.array([[-w]]), np.array([[w]]), np.array([[1.0]]), np.zeros((1, 1))
-
-    @property
-    def state_names(self):
-        base = f"actuator_{self.surface}"
-        return (base, f"{base}_rate") if self.natural_frequency_radps is not None else (base,)
-
-
-@dataclass(frozen=True)
-class Washout:
-    """s/(s + 1/τ) on a fed-back signal: passes changes, removes steady values."""
-
-    signal: str
-    time_constant_s: float
-
-    def statespace(self):
-        a = 1.0 / self.time_constant_s     # z' = −a z + a y, output y − z
-        return np.array([[-a]]), np.array([[a]]), np.array([[-1.0]]), np.ones((1, 1))
-
-
-@dataclass(frozen=True)
-class SensorLag:
-    """A first-order lag 1/(τ s + 1) on a measured signal."""
-
-    signal: str
-    lag_s: float
-
-    def statespace(self):
-        a = 1.0 / self.lag_s
-        return np.array([[-a]]), np.array([[a]]), np.array([[1.0]]), np.zeros((1, 1))
+    if natural_frequency_radps is not None:
+        return SecondOrderActuator(surface, natural_frequency_radps, damping_ratio, position_limit_rad,
+                                   rate_limit_radps)
+    return FirstOrderActuator(surface, bandwidth_radps, position_limit_rad, rate_limit_radps)
 
 
 @dataclass(frozen=True)
 class LoopElements:
-    """Everything between the laws and the airframe; empty means ideal loops."""
+    """Everything between the laws and the airframe; empty means ideal loops.
 
-    actuators: tuple = ()      # Actuator
+    ``actuators``, ``washouts``, ``sensor_lags``, ``delay_s`` and ``pade_order`` are the
+    problem file's historical keys; ``filters`` holds any measurement element of the
+    registry (:mod:`fcs_design.laws.elements`), on a signal or on one law. A law's
+    measurement path is its signal's sensor lag, then its washout, then the filters
+    that apply to it in the order given; a surface's command path is the delay, then
+    its actuator.
+    """
+
+    actuators: tuple = ()      # ActuatorElement, one per surface at most
     washouts: tuple = ()       # Washout
     sensor_lags: tuple = ()    # SensorLag
     delay_s: float = 0.0       # transport delay of every command (Padé in the linear loop)
@@ -113,6 +83,7 @@ class LoopElements:
     # and ready with order 1; with order 2 IPOPT stops at its iteration limit). The margins
     # use the exact delay whatever the order.
     pade_order: int = 1
+    filters: tuple = ()        # MeasurementElement, in path order
 
     def actuator(self, surface):
         return next((a for a in self.actuators if a.surface == surface), None)
@@ -124,33 +95,26 @@ class LoopElements:
         return next((s for s in self.sensor_lags if s.signal == signal and s.lag_s > 0.0), None)
 
     @property
+    def delay(self):
+        """The command delay as an element, or None."""
+        return PadeDelay(float(self.delay_s), self.pade_order) if self.delay_s > 0.0 else None
+
+    def command_path(self, surface):
+        """The elements from ``surface``'s command to its deflection, in order."""
+        return tuple(e for e in (self.delay, self.actuator(surface)) if e is not None)
+
+    def measurement_path(self, gain):
+        """The elements from law ``gain``'s signal to its gain, in order."""
+        signal = LAWS[gain].signal
+        first = tuple(e for e in (self.sensor_lag(signal), self.washout(signal)) if e is not None)
+        return first + tuple(f for f in self.filters if f.applies_to(gain, signal))
+
+    @property
     def ideal(self):
-        return not (self.actuators or self.washouts or self.sensor_lags or self.delay_s > 0.0)
+        return not (self.actuators or self.washouts or self.sensor_lags or self.filters or self.delay_s > 0.0)
 
 
 IDEAL = LoopElements()
-
-
-def pade(delay_s, order):
-    """(A, B, C, D) of the [order/order] Padé approximant of e^{−s τ}."""
-    from math import factorial
-
-    n = order
-    # numerator/denominator coefficients of s^k, highest power first
-    coef = [factorial(2 * n - k) * factorial(n) / (factorial(2 * n) * factorial(k) * factorial(n - k))
-            for k in range(n + 1)]
-    den = np.array([c * delay_s ** k for k, c in enumerate(coef)])[::-1]
-    num = np.array([c * (-delay_s) ** k for k, c in enumerate(coef)])[::-1]
-    num, den = num / den[0], den / den[0]
-    # controllable canonical form of num/den (same degree: D = num[0])
-    A = np.zeros((n, n))
-    A[0, :] = -den[1:]
-    A[1:, :-1] = np.eye(n - 1)
-    B = np.zeros((n, 1))
-    B[0, 0] = 1.0
-    D = np.array([[num[0]]])
-    C = (num[1:] - num[0] * den[1:]).reshape(1, n)
-    return A, B, C, D
 
 
 def _series(first, second):
@@ -189,6 +153,8 @@ class Interconnection:
         Open-loop poles of the elements alone (actuators, filters, Padé).
     airframe_B : numpy.ndarray (n_airframe, surfaces)
         The airframe's own control derivatives.
+    parts : tuple of ElementSlot
+        Every element placed, with its path and its states (command paths first).
     """
 
     axis: str
@@ -201,6 +167,12 @@ class Interconnection:
     surfaces: tuple
     element_poles: np.ndarray
     airframe_B: np.ndarray
+    parts: tuple = ()
+
+    def own_factor_rates(self):
+        """Open-loop decay rates [1/s] of the elements' roots that want a real factor of their
+        own (:attr:`~fcs_design.laws.elements.LoopElement.own_real_factor`: washouts), one per state."""
+        return tuple(r for slot in self.parts if slot.element.own_real_factor for r in slot.element.pole_rates())
 
     def control_derivative(self, gain):
         """The airframe's derivative of the gain's signal rate by its surface (e.g. Mδe for K_q)."""
@@ -301,7 +273,19 @@ def build(model, gains, elements=IDEAL):
     element_poles = layout.element_poles.copy()
     return Interconnection(axis=model.axis, states=layout.states, n_airframe=na, gains=gains, A=A,
                            command=command, signal=signal, surfaces=tuple(model.inputs),
-                           element_poles=element_poles, airframe_B=np.array(model.B, dtype=float))
+                           element_poles=element_poles, airframe_B=np.array(model.B, dtype=float),
+                           parts=layout.parts)
+
+
+@dataclass(frozen=True)
+class ElementSlot:
+    """One element placed in a loop: on ``path`` (``("u", surface)`` or ``("y", gain)``),
+    its states ``first .. first + size − 1``."""
+
+    element: LoopElement
+    path: tuple
+    first: int
+    size: int
 
 
 @dataclass(frozen=True)
@@ -313,6 +297,7 @@ class _Layout:
     paths: dict            # surface -> ((A, B, C, D) or None, offset, size)
     signal: dict           # gain -> measured row
     element_poles: np.ndarray
+    parts: tuple           # ElementSlot
 
 
 # One layout per (airframe states, surfaces, laws, elements): a check of thousands of
@@ -334,34 +319,40 @@ def _layout(model_states, inputs, na, gains, elements):
     return hit
 
 
-def _make_layout(model_states, inputs, na, gains, elements):
-    """The loop's states and its element rows (the airframe's rows are filled by :func:`build`)."""
-    paths = {}
-    delay = pade(float(elements.delay_s), elements.pade_order) if elements.delay_s > 0.0 else None
-    for surface in inputs:
-        actuator = elements.actuator(surface)
-        path = _series(delay, None if actuator is None else actuator.statespace())
-        names = ((tuple(f"delay_{surface}_{i}" for i in range(elements.pade_order)) if delay is not None else ())
-                 + (actuator.state_names if actuator is not None else ()))
-        paths[surface] = (names, path)
-    measures = {}
-    for g in gains:
-        signal = LAWS[g].signal
-        lag, washout = elements.sensor_lag(signal), elements.washout(signal)
-        path = _series(None if lag is None else lag.statespace(), None if washout is None else washout.statespace())
-        names = (("sensor_" + signal,) if lag is not None else ()) + (("washout_" + signal,) if washout else ())
-        measures[g] = (names, path)
+def _chain(chain, where):
+    """The series (A, B, C, D) of ``chain`` (None if empty) and its elements' state names."""
+    path, names = None, []
+    for element in chain:
+        path = _series(path, element.statespace())
+        names.append(tuple(element.state_names(where)))
+    return path, names
 
-    states = list(model_states)
-    offsets = {}
-    for key, (names, _) in [(("u", s), paths[s]) for s in paths] + [(("y", g), measures[g]) for g in measures]:
+
+def _make_layout(model_states, inputs, na, gains, elements):
+    """The loop's states and its element rows (the airframe's rows are filled by :func:`build`).
+
+    Command paths come first (per surface, in the model's input order), then measurement
+    paths (per law, in the order given); each path's states in its elements' order.
+    """
+    paths = {("u", s): (elements.command_path(s),) + _chain(elements.command_path(s), s) for s in inputs}
+    for g in gains:
+        chain = elements.measurement_path(g)
+        for e in chain:
+            if not isinstance(e, MeasurementElement):
+                raise ValueError(f"{e!r} is not a measurement element: it cannot sit on {g}'s signal")
+        paths[("y", g)] = (chain,) + _chain(chain, LAWS[g].signal)
+    states, offsets, parts, seen = list(model_states), {}, [], set(model_states)
+    for key, (chain, _, names) in paths.items():
         offsets[key] = len(states)
-        states += list(names)
+        for element, own in zip(chain, names):
+            own = tuple(_unique(name, seen) for name in own)
+            parts.append(ElementSlot(element, key, len(states), len(own)))
+            states += own
     n = len(states)
     A = np.zeros((n, n))
     placed = {}
     for surface in inputs:
-        names, path = paths[surface]
+        _, path, _ = paths[("u", surface)]
         o, k = offsets[("u", surface)], 0 if path is None else path[0].shape[0]
         if path is not None:
             A[o:o + k, o:o + k] = path[0]
@@ -370,7 +361,7 @@ def _make_layout(model_states, inputs, na, gains, elements):
     for g in gains:
         raw = np.zeros(n)
         raw[model_states.index(LAWS[g].signal)] = 1.0
-        names, path = measures[g]
+        _, path, _ = paths[("y", g)]
         if path is None:
             signal[g] = raw
             continue
@@ -384,4 +375,14 @@ def _make_layout(model_states, inputs, na, gains, elements):
     element_poles = np.linalg.eigvals(A[na:, na:]) if n > na else np.zeros(0, dtype=complex)
     for array in (A, element_poles, *signal.values()):
         array.flags.writeable = False
-    return _Layout(tuple(states), A, placed, signal, element_poles)
+    return _Layout(tuple(states), A, placed, signal, element_poles, tuple(parts))
+
+
+def _unique(name, seen):
+    """``name``, or ``name_2``, ``name_3``... if a state of the loop has it already (two notches on one law)."""
+    out, k = name, 1
+    while out in seen:
+        k += 1
+        out = f"{name}_{k}"
+    seen.add(out)
+    return out

@@ -1,0 +1,77 @@
+"""Second-order actuator ω²/(s² + 2ζω s + ω²) from the command to the deflection.
+
+States: the deflection and its rate (``actuator_<surface>``, ``actuator_<surface>_rate``),
+so that time responses limit both. JSBSim's ``<actuator>`` has a first-order lag only:
+the export writes a ``<second_order_filter>`` ω²/(s² + 2ζω s + ω²) before an
+``<actuator>`` holding the limits.
+
+>>> a = SecondOrderActuator("rudder", 40.0, 0.7)
+>>> a.state_names("rudder"), a.bandwidth_radps is None
+(('actuator_rudder', 'actuator_rudder_rate'), True)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from fcs_design.laws.elements.actuator import BANDWIDTH_MAX_RADPS, ActuatorElement
+from fcs_design.laws.elements.base import register_element, sub_element, xml_number
+
+__all__ = ["SecondOrderActuator", "DAMPING_MAX"]
+
+DAMPING_MAX = 5.0
+
+
+@register_element
+@dataclass(frozen=True)
+class SecondOrderActuator(ActuatorElement):
+    """ω²/(s² + 2ζω s + ω²)."""
+
+    surface: str
+    natural_frequency_radps: float
+    damping_ratio: float
+    position_limit_rad: float | None = None
+    rate_limit_radps: float | None = None
+
+    kind: ClassVar[str] = "second_order_actuator"
+    keys: ClassVar[tuple] = ("natural_frequency_radps", "damping_ratio")
+
+    def statespace(self):
+        w, z = self.natural_frequency_radps, self.damping_ratio
+        return (np.array([[0.0, 1.0], [-w * w, -2.0 * z * w]]), np.array([[0.0], [w * w]]),
+                np.array([[1.0, 0.0]]), np.zeros((1, 1)))
+
+    def state_names(self, where=None):
+        base = f"actuator_{self.surface}"
+        return base, f"{base}_rate"
+
+    def dynamics_record(self):
+        return {"natural_frequency_radps": self.natural_frequency_radps, "damping_ratio": self.damping_ratio}
+
+    def dynamics_text(self):
+        return f"second order, ωn {self.natural_frequency_radps:g} rad/s, ζ {self.damping_ratio:g}"
+
+    def jsbsim_dynamics(self, channel, axis, source):
+        return second_order_component(channel, f"SAS {axis} {self.surface} actuator dynamics", source,
+                                      f"fcs/sas/{self.surface}-dynamics-rad", self.natural_frequency_radps,
+                                      self.damping_ratio)
+
+    @classmethod
+    def parse(cls, a, surface):
+        wn = a.number("natural_frequency_radps", low=0.0, low_inclusive=False, high=BANDWIDTH_MAX_RADPS,
+                      unit="rad/s")
+        zeta = a.number("damping_ratio", low=0.0, low_inclusive=False, high=DAMPING_MAX)
+        return cls(surface, wn, zeta, *cls.parse_limits(a))
+
+
+def second_order_component(channel, name, source, output, w, z):
+    """A JSBSim ``<second_order_filter>`` w²/(s² + 2ζw s + w²) from ``source`` to ``output``; returns ``output``."""
+    f = sub_element(channel, "second_order_filter", name=name)
+    sub_element(f, "input", source)
+    for tag, value in zip(("c1", "c2", "c3", "c4", "c5", "c6"), (0.0, 0.0, w * w, 1.0, 2.0 * z * w, w * w)):
+        sub_element(f, tag, xml_number(value))
+    sub_element(f, "output", output)
+    return output
