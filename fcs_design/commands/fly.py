@@ -36,6 +36,7 @@ def _loop_flown(problem, sas_xml, dt_s):
     exported = any(s["modelled_in"] == "fcs_jsbsim.xml" for s in surfaces.values())
     return {"ideal": problem.loop.ideal, "surfaces": surfaces,
             "washout": rec["washout"], "sensors": rec["sensors"], "delay_s": rec["delay_s"],
+            **({"filters": rec["filters"]} if "filters" in rec else {}),
             "filters_modelled_in": "fcs_jsbsim.xml",
             # JSBSim runs <flight_control> after the systems: the exported actuator reads the pilot's command
             # of the previous frame
@@ -59,6 +60,9 @@ def _flown_line(loop):
     parts += [f"{k} sensor lag {v['lag_s']:g} s" for k, v in loop["sensors"].items() if v["lag_s"] > 0.0]
     if loop["delay_s"] > 0.0:
         parts.append(f"delay {loop['delay_s']:g} s")
+    from fcs_design.io.loop_config import filter_lines
+
+    parts += filter_lines(loop)
     return ", ".join(parts)
 
 

@@ -259,7 +259,11 @@ def _layout(axis_plants):
         if not np.all(rows == rows[0]):
             raise ValueError(f"{g}: the measured signal must be built alike at every condition")
         signal_rows.append(tuple((int(j), float(rows[0, j])) for j in np.flatnonzero(rows[0])))
-    washouts = sum(name.startswith("washout_") for name in axis_plants.states) if axis_plants.axis == "lateral" else 0
+    # the slow filter roots (washouts) each get a real factor of their own; the elements say which
+    counts = {len(loop.own_factor_rates()) for loop in axis_plants.loops}
+    if len(counts) > 1:
+        raise ValueError("the loop elements must be alike at every condition")
+    washouts = counts.pop() if axis_plants.axis == "lateral" else 0
     return _AxisLayout(axis_plants.axis, A.shape[1], gains, surfaces,
                        tuple((int(i), int(j)) for i, j in a_entries),
                        tuple(tuple(int(i) for i in rows) for rows in command_entries), tuple(signal_rows),
@@ -783,9 +787,9 @@ def _sample_scales(config, gains):
 
 
 def _washout_rate(loop):
-    """The fastest washout filter pole of a loop, 1/τ [1/s] (0 without one)."""
-    rates = [-loop.A[i, i] for i, name in enumerate(loop.states) if name.startswith("washout_")]
-    return max(rates, default=0.0)
+    """The fastest root of a loop's slow filters (washouts: the elements declaring
+    ``own_real_factor``), 1/τ [1/s] (0 without one)."""
+    return max(loop.own_factor_rates(), default=0.0)
 
 
 def _plant_gains(result, group):

@@ -331,7 +331,7 @@ def _loop_fields(elements):
     yaw = rec["washout"].get("yaw")
     return {"actuators": rec["actuators"], "washout_time_constant_s": None if yaw is None else yaw["time_constant_s"],
             "washout": rec["washout"], "sensors": rec["sensors"], "delay_s": rec["delay_s"],
-            "pade_order": rec["pade_order"]}
+            "pade_order": rec["pade_order"], **({"filters": rec["filters"]} if "filters" in rec else {})}
 
 
 def gains_csv(schedule):
@@ -547,12 +547,9 @@ def _xml_number(x):
 def second_order_filter(channel, name, source, output, w, z):
     """A JSBSim ``<second_order_filter>`` w²/(s² + 2ζw s + w²) from ``source`` to ``output``
     (JSBSim's actuator lag is first order only); returns ``output``."""
-    f = _sub(channel, "second_order_filter", name=name)
-    _sub(f, "input", source)
-    for tag, value in zip(("c1", "c2", "c3", "c4", "c5", "c6"), (0.0, 0.0, w * w, 1.0, 2.0 * z * w, w * w)):
-        _sub(f, tag, _xml_number(value))
-    _sub(f, "output", output)
-    return output
+    from fcs_design.laws.elements.second_order_actuator import second_order_component
+
+    return second_order_component(channel, name, source, output, w, z)
 
 
 def _table_data(parent, lines, depth):
@@ -597,33 +594,28 @@ ENGAGE_PROPERTY = "fcs/sas/engage"
 
 
 def _measurement(channel, axis, gain, elements):
-    """The property a law's gain reads: the signal after its sensor lag and washout.
+    """The property a law's gain reads: the signal after every element of its measurement path.
 
-    Writes a ``<lag_filter>`` c1/(s + c1), c1 = 1/lag, and a ``<washout_filter>``
-    s/(s + c1), c1 = 1/tau, when the loop has them: the transfer functions of
-    :class:`~fcs_design.laws.closed_loop.SensorLag` and ``Washout``.
+    Each element writes its own JSBSim components (:meth:`~fcs_design.laws.elements.
+    MeasurementElement.jsbsim`): a sensor lag a ``<lag_filter>`` c1/(s + c1), a washout a
+    ``<washout_filter>`` s/(s + c1), a lead-lag a ``<lead_lag_filter>``, a notch a
+    ``<second_order_filter>``, each the transfer function of its own state space.
     """
     law = LAWS[gain]
     source = law.jsbsim_signal
     if elements is None:
         return source
-    lag, washout = elements.sensor_lag(law.signal), elements.washout(law.signal)
-    if lag is not None:
-        source = _first_order_filter(channel, "lag_filter", f"SAS {axis} {law.signal} sensor", source,
-                                     1.0 / lag.lag_s, f"fcs/sas/{law.signal}-sensed")
-    if washout is not None:
-        source = _first_order_filter(channel, "washout_filter", f"SAS {axis} {law.signal} washout", source,
-                                     1.0 / washout.time_constant_s, f"fcs/sas/{law.signal}-washed")
+    used = {c.findtext("output") for c in channel}
+    for element in elements.measurement_path(gain):
+        source = element.jsbsim(channel, source, axis, None)
+        if source in used:           # the same kind twice on one path: its output renamed
+            output = channel[-1].find("output")
+            k = 2
+            while f"{source}-{k}" in used:
+                k += 1
+            source = output.text = f"{source}-{k}"
+        used.add(source)
     return source
-
-
-def _first_order_filter(channel, tag, name, source, c1, output):
-    """A JSBSim ``<lag_filter>`` or ``<washout_filter>`` with its c1 [1/s]; returns ``output``."""
-    component = _sub(channel, tag, name=name)
-    _sub(component, "input", source)
-    _sub(component, "c1", _xml_number(c1))
-    _sub(component, "output", output)
-    return output
 
 
 def _actuator(system, channel, axis, surface, elements):
@@ -633,16 +625,16 @@ def _actuator(system, channel, axis, surface, elements):
     joins the pilot's: the only place a switch can sit once the actuator is ours, so
     that with the SAS off the pilot still flies through the same actuator.
 
-    A first-order actuator is JSBSim's ``<actuator>`` with ``<lag>`` ωa (ωa/(s + ωa)),
-    ``<rate_limit>`` and ``<clipto>``; a second-order one is a ``<second_order_filter>``
-    ω²/(s² + 2ζω s + ω²) followed by an ``<actuator>`` holding the limits (JSBSim's
-    actuator has a first-order lag only). The delay is the actuator's
-    ``<delay type="time">`` (JSBSim rounds it to whole frames).
+    Each element of the command path writes itself: a first-order actuator is JSBSim's
+    ``<actuator>`` with ``<lag>`` ωa (ωa/(s + ωa)), ``<rate_limit>`` and ``<clipto>``; a
+    second-order one is a ``<second_order_filter>`` ω²/(s² + 2ζω s + ω²) followed by an
+    ``<actuator>`` holding the limits (JSBSim's actuator has a first-order lag only). The
+    delay is the actuator's ``<delay type="time">`` (JSBSim rounds it to whole frames).
     """
     if elements is None:
         return
-    actuator = elements.actuator(surface)
-    if actuator is None and not elements.delay_s > 0.0:
+    actuator, delay = elements.actuator(surface), elements.delay
+    if actuator is None and delay is None:
         return
     # declared, so that the file loads with nothing connected to it; the aircraft's FCS sets it
     declared = ET.Element("property", value="0")
@@ -662,22 +654,13 @@ def _actuator(system, channel, axis, surface, elements):
     _sub(demand, "input", engaged)
     source = f"fcs/sas/{surface}-demand-rad"
     _sub(demand, "output", source)
-    if actuator is not None and actuator.natural_frequency_radps is not None:
-        source = second_order_filter(channel, f"SAS {axis} {surface} actuator dynamics", source,
-                                     f"fcs/sas/{surface}-dynamics-rad", actuator.natural_frequency_radps,
-                                     actuator.damping_ratio)
+    if actuator is not None:
+        source = actuator.jsbsim_dynamics(channel, axis, source)
     component = _sub(channel, "actuator", name=f"SAS {axis} {surface} actuator")
     _sub(component, "input", source)
-    if elements.delay_s > 0.0:
-        _sub(component, "delay", _xml_number(elements.delay_s), type="time")
-    if actuator is not None and actuator.bandwidth_radps is not None:
-        _sub(component, "lag", _xml_number(actuator.bandwidth_radps))
-    if actuator is not None and actuator.rate_limit_radps is not None:
-        _sub(component, "rate_limit", _xml_number(actuator.rate_limit_radps))
-    if actuator is not None and actuator.position_limit_rad is not None:
-        clip = _sub(component, "clipto")
-        _sub(clip, "min", _xml_number(-actuator.position_limit_rad))
-        _sub(clip, "max", _xml_number(actuator.position_limit_rad))
+    for element in (delay, actuator):
+        if element is not None:
+            element.jsbsim_actuator(component)
     _sub(component, "output", position_property(surface))
 
 

@@ -50,7 +50,7 @@ from fcs_design.laws.elements.second_order_actuator import DAMPING_MAX
 from fcs_design.laws.elements.washout import TIME_CONSTANT_MAX_S
 from fcs_design.laws.registry import LAWS, LOOPS
 
-__all__ = ["LOOP_KEYS", "WASHOUT_SIGNALS", "parse_loop", "loop_record"]
+__all__ = ["LOOP_KEYS", "WASHOUT_SIGNALS", "parse_loop", "loop_record", "filter_lines"]
 
 LOOP_KEYS = ("actuators", "washout", "sensors", "delay_s", "pade_order", "filters")
 _ACTUATOR_KEYS = ("bandwidth_radps", "natural_frequency_radps", "damping_ratio", "position_limit_deg",
@@ -137,3 +137,16 @@ def loop_record(elements):
         "pade_order": int(elements.pade_order),
         **filters,        # only when there are some: the records of older loops stay as they were
     }
+
+
+def filter_lines(record):
+    """Each ``filters`` entry of a loop record (results.json, gains.json) described by its own kind.
+
+    >>> filter_lines({"filters": [{"kind": "notch", "law": "K_q", "frequency_radps": 60.0, "depth_db": 20.0,
+    ...                            "damping_ratio": 0.5}]})
+    ['K_q notch at 60 rad/s, 20 dB deep, width ζ 0.5']
+    """
+    if not record or not record.get("filters"):
+        return []
+    f = Fields({"filters": record["filters"]}, "loop record", "loop", ("filters",))
+    return [element.describe() for element in _filters(f)]

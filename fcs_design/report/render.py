@@ -375,7 +375,8 @@ def margins_markdown(record):
 
 def loop_markdown(loop):
     """The actuators, filters and delay between the laws and the airframe, in the problem file's names."""
-    if not loop or not (loop["actuators"] or loop["washout"] or loop["sensors"] or loop["delay_s"]):
+    if not loop or not (loop["actuators"] or loop["washout"] or loop["sensors"] or loop["delay_s"]
+                        or loop.get("filters")):
         return "Ideal loops: no actuator, filter, sensor lag or delay (the laws drive the surfaces directly)."
     lines = []
     for surface, a in loop["actuators"].items():
@@ -391,6 +392,9 @@ def loop_markdown(loop):
     if loop["delay_s"]:
         lines.append(f"- transport delay {loop['delay_s']:g} s (Padé order {loop['pade_order']} in the design, "
                      "exact in the margins)")
+    from fcs_design.io.loop_config import filter_lines
+
+    lines += [f"- {line}" for line in filter_lines(loop)]     # each filter kind describes itself
     return "\n".join(lines)
 
 
