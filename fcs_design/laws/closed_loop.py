@@ -345,7 +345,7 @@ def _make_layout(model_states, inputs, na, gains, elements):
     for key, (chain, _, names) in paths.items():
         offsets[key] = len(states)
         for element, own in zip(chain, names):
-            own = tuple(_unique(name, seen) for name in own)
+            own = _unique(own, seen)
             parts.append(ElementSlot(element, key, len(states), len(own)))
             states += own
     n = len(states)
@@ -378,11 +378,12 @@ def _make_layout(model_states, inputs, na, gains, elements):
     return _Layout(tuple(states), A, placed, signal, element_poles, tuple(parts))
 
 
-def _unique(name, seen):
-    """``name``, or ``name_2``, ``name_3``... if a state of the loop has it already (two notches on one law)."""
-    out, k = name, 1
-    while out in seen:
+def _unique(names, seen):
+    """An element's state ``names``, or ``name@2``, ``name@3``... for the second, third element
+    of a kind on one path (two notches on one law)."""
+    out, k = tuple(names), 1
+    while any(n in seen for n in out):
         k += 1
-        out = f"{name}_{k}"
-    seen.add(out)
+        out = tuple(f"{n}@{k}" for n in names)
+    seen.update(out)
     return out
