@@ -21,7 +21,8 @@ from fcs_design.io.loop_config import loop_record
 from fcs_design.io.problem import load_problem
 from fcs_design.laws.closed_loop import LoopElements, build
 from fcs_design.laws.elements import (ELEMENT_KINDS, FirstOrderActuator, Integrator, LeadLag, MeasurementElement,
-                                      Notch, PadeDelay, SecondOrderActuator, SensorLag, Washout, register_element)
+                                      Notch, PadeDelay, SecondOrderActuator, SensorLag, Washout, filter_kinds,
+                                      register_element, unregister_element)
 from fcs_design.laws.elements.base import sub_element, xml_number
 from fcs_design.plant.linear_model import LinearModel
 
@@ -169,7 +170,7 @@ BAD_FILTERS = [
     ([{"kind": "lead_lag", "signal": "r", "lead_s": 0.1, "lag_s": 0.0}],
      "loop.filters[0].lag_s: expected 0 < lag_s <= 10 s, got 0"),
     ([{"kind": "bandpass", "signal": "r"}], "loop.filters[0].kind: expected one of lag, washout, lead_lag, notch, "
-                                            "integrator, got 'bandpass'"),
+                                            "integrator"),
     ([{"kind": "lag", "signal": "r", "law": "K_r", "lag_s": 0.1}],
      "loop.filters[0].law: expected exactly one of law"),
     ([{"kind": "lag", "law": "K_z", "lag_s": 0.1}], "loop.filters[0].law: expected one of K_q, K_r, K_p"),
@@ -277,7 +278,8 @@ class DoubleLag(MeasurementElement):
 def toy_kind():
     register_element(DoubleLag)
     yield DoubleLag
-    del ELEMENT_KINDS["toy_double_lag"]
+    unregister_element("toy_double_lag")
+    assert "toy_double_lag" not in ELEMENT_KINDS
 
 
 def test_a_users_own_kind_registers_and_flows_to_closed_loop_check_and_gains_json(tmp_path, capsys, toy_kind):

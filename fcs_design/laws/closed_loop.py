@@ -5,8 +5,12 @@ The airframe ẋ = A x + B δ (one axis, canonical states first) is joined to
 * per surface, the command path: an optional transport delay (Padé) and an optional
   actuator (first order ωa/(s + ωa), or second order ω²/(s² + 2ζω s + ω²)), from the
   surface command u to the deflection δ;
-* per fed-back signal, the measurement path: an optional first-order sensor lag and
-  an optional washout s/(s + 1/τ);
+* per law, the measurement path: its signal's optional first-order sensor lag and
+  washout s/(s + 1/τ), then the filters (notch, lead-lag, integrator, any registered
+  kind) on that signal or on that law alone;
+
+Every element is one class of :mod:`fcs_design.laws.elements` giving its own state
+space; the paths are the series of their elements, in order.
 * the control laws of :mod:`fcs_design.laws.registry`: u_surface = u_pilot + Σ K y.
 
 Every element is linear with fixed parameters and every gain multiplies one signal
@@ -19,7 +23,8 @@ command of surface s enters, c_g the row that measures the signal of gain g. The
 designer evaluates this with CasADi symbols for K, the independent check with
 numbers; both read the same :class:`Interconnection`, the single description of the
 loop. Element states come after the airframe states and are named after their
-element (``actuator_elevator``, ``washout_r``, ...).
+element (``actuator_elevator``, ``washout_r``, ``notch_K_q``, ...); what each state
+belongs to is :attr:`Interconnection.parts`, never read from its name.
 
 Examples
 --------

@@ -152,13 +152,16 @@ class Response:
 
 def _actuator_slots(loop, elements):
     """(surface, position index, rate index or None, position limit, rate limit) per actuator state."""
+    from fcs_design.laws.elements import ActuatorElement
+
+    # the loop says which states are an actuator's (its position first, then its rate if second order)
+    placed = {slot.path[1]: slot for slot in loop.parts if isinstance(slot.element, ActuatorElement)}
     slots = []
     for surface in loop.surfaces:
-        base = f"actuator_{surface}"
-        if base not in loop.states:
+        slot = placed.get(surface)
+        if slot is None:
             continue
-        i = loop.states.index(base)
-        j = loop.states.index(base + "_rate") if base + "_rate" in loop.states else None
+        i, j = slot.first, slot.first + 1 if slot.size > 1 else None
         a = elements.actuator(surface) if elements is not None else None
         slots.append((surface, i, j, None if a is None else a.position_limit_rad,
                       None if a is None else a.rate_limit_radps))

@@ -6,7 +6,8 @@ is a :class:`MeasurementElement` (or :class:`CommandElement`) subclass decorated
 """
 
 from fcs_design.laws.elements.base import (ELEMENT_KINDS, CommandElement, LoopElement, MeasurementElement,
-                                           element_kind, filter_kinds, register_element)
+                                           element_kind, filter_kinds, register_element,
+                                           unregister_element)
 from fcs_design.laws.elements.lag import SensorLag
 from fcs_design.laws.elements.washout import Washout
 from fcs_design.laws.elements.lead_lag import LeadLag
@@ -16,6 +17,6 @@ from fcs_design.laws.elements.actuator import ActuatorElement, FirstOrderActuato
 from fcs_design.laws.elements.second_order_actuator import SecondOrderActuator
 from fcs_design.laws.elements.pade import PadeDelay, pade
 
-__all__ = ["ELEMENT_KINDS", "LoopElement", "MeasurementElement", "CommandElement", "register_element",
+__all__ = ["ELEMENT_KINDS", "LoopElement", "MeasurementElement", "CommandElement", "register_element", "unregister_element",
            "element_kind", "filter_kinds", "SensorLag", "Washout", "LeadLag", "Notch", "Integrator",
            "ActuatorElement", "FirstOrderActuator", "SecondOrderActuator", "PadeDelay", "pade"]

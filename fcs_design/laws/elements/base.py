@@ -34,7 +34,7 @@ from typing import ClassVar
 import numpy as np
 
 __all__ = ["LoopElement", "MeasurementElement", "CommandElement", "ELEMENT_KINDS", "register_element",
-           "element_kind", "filter_kinds", "xml_number", "sub_element"]
+           "unregister_element", "element_kind", "filter_kinds", "xml_number", "sub_element"]
 
 # kind -> class: the one registry of element kinds (filled by register_element)
 ELEMENT_KINDS = {}
@@ -54,6 +54,11 @@ def register_element(cls):
         raise ValueError(f"{cls.__name__}.placement: expected 'command' or 'measurement', got {cls.placement!r}")
     ELEMENT_KINDS[kind] = cls
     return cls
+
+
+def unregister_element(kind):
+    """Forget a kind registered by :func:`register_element` (a test's or an example's own)."""
+    ELEMENT_KINDS.pop(kind, None)
 
 
 def element_kind(kind):
