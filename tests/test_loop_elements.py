@@ -329,3 +329,15 @@ def test_export_writes_each_kind_on_its_path():
                               {"kind": "notch", "signal": "r", "frequency_radps": 12.0, "depth_db": 20.0,
                                "damping_ratio": 0.5}]
     assert math.isclose(loop_record(loop)["filters"][1]["depth_db"], 20.0)
+
+
+def test_fly_says_which_filters_it_flew(tmp_path):
+    from fcs_design.commands.fly import _flown_line, _loop_flown
+
+    problem = load_problem(full_problem_file(tmp_path))
+    flown = _loop_flown(problem, None, 1.0 / 120.0)
+    assert flown["filters"] == FILTERS and flown["filters_modelled_in"] == "fcs_jsbsim.xml"
+    line = _flown_line(flown)
+    assert line.endswith("yaw washout 1 s, K_q notch at 60 rad/s, 20 dB deep, width ζ 0.5, "
+                         "r lead-lag (0.1 s + 1)/(0.05 s + 1)"), line
+    assert "filters" not in _loop_flown(load_problem(FULL), None, 1.0 / 120.0)
