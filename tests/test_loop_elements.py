@@ -341,3 +341,11 @@ def test_fly_says_which_filters_it_flew(tmp_path):
     assert line.endswith("yaw washout 1 s, K_q notch at 60 rad/s, 20 dB deep, width ζ 0.5, "
                          "r lead-lag (0.1 s + 1)/(0.05 s + 1)"), line
     assert "filters" not in _loop_flown(load_problem(FULL), None, 1.0 / 120.0)
+
+
+def test_each_kind_describes_itself_in_one_line():
+    lines = [e.describe() for e, _ in ANALYTIC]
+    assert all(line and "\n" not in line for line in lines)
+    limited = SecondOrderActuator("rudder", 40.0, 0.7, math.radians(30.0), math.radians(60.0))
+    assert limited.describe() == "rudder actuator: second order, ωn 40 rad/s, ζ 0.7; limits ±30°, ±60°/s"
+    assert FirstOrderActuator("elevator", 20.0).describe() == "elevator actuator: first order, 20 rad/s"

@@ -17,6 +17,7 @@ from fcs_design.laws.elements.actuator import ActuatorElement, FirstOrderActuato
 from fcs_design.laws.elements.second_order_actuator import SecondOrderActuator
 from fcs_design.laws.elements.pade import PadeDelay, pade
 
-__all__ = ["ELEMENT_KINDS", "LoopElement", "MeasurementElement", "CommandElement", "register_element", "unregister_element",
+__all__ = ["ELEMENT_KINDS", "LoopElement", "MeasurementElement", "CommandElement", "register_element",
+           "unregister_element",
            "element_kind", "filter_kinds", "SensorLag", "Washout", "LeadLag", "Notch", "Integrator",
            "ActuatorElement", "FirstOrderActuator", "SecondOrderActuator", "PadeDelay", "pade"]

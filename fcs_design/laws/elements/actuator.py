@@ -78,9 +78,9 @@ class ActuatorElement(CommandElement):
         return None if pos is None else math.radians(pos), None if rate is None else math.radians(rate)
 
     def describe(self):
-        limits = ", ".join(x for x in (f"±{math.degrees(self.position_limit_rad):g}°" if self.position_limit_rad else "",
-                                       f"±{math.degrees(self.rate_limit_radps):g}°/s" if self.rate_limit_radps else "")
-                           if x)
+        rec = self.record()
+        limits = ", ".join(x for x in (f"±{rec['position_limit_deg']:g}°" if "position_limit_deg" in rec else "",
+                                       f"±{rec['rate_limit_degps']:g}°/s" if "rate_limit_degps" in rec else "") if x)
         return f"{self.surface} actuator: {self.dynamics_text()}{'; limits ' + limits if limits else ''}"
 
 
