@@ -38,7 +38,7 @@ Examples
 
 from __future__ import annotations
 
-from fcs_design.io.fields import Fields
+from fcs_design.fields import Fields
 from fcs_design.laws.closed_loop import LoopElements, SensorLag, Washout
 from fcs_design.laws.elements import ELEMENT_KINDS, FirstOrderActuator, SecondOrderActuator, filter_kinds
 # Bounds (each kind's module holds its own): wide enough for any real actuator or
