@@ -109,6 +109,7 @@ class Problem:
     design: DesignConfig = field(default_factory=DesignConfig)
     loop: LoopElements = IDEAL     # actuators, filters, delay between the laws and the airframe
     linear_model: str = "standard"   # fcs_design.plant.linear_model.LINEAR_MODELS
+    source: object = None          # fcs_design.sim.jsbsim_problem.JSBSimImport for aircraft: {jsbsim: ...}
 
     @property
     def folder(self):
@@ -178,7 +179,8 @@ def load_problem(path, base_dir=None):
                                category=category,
                                flight_phase=fq.string("flight_phase", default=None,
                                                       choices=FLIGHT_PHASES[category]))
-    aircraft_file = top.path_("aircraft", default=None)
+    jsbsim = _jsbsim_aircraft(top)
+    aircraft_file = None if jsbsim is not None else top.path_("aircraft", default=None)
     aircraft = None if aircraft_file is None else load_aircraft(aircraft_file)
 
     conditions, names = [], set()
@@ -198,8 +200,14 @@ def load_problem(path, base_dir=None):
                                unit=f"m ({model_name} atmosphere)")
         mach = cond.number("mach", low=MACH_MIN, high=MACH_MAX)
         fc = flight_condition(cname, altitude, mach, model)
-        user = _user_state_space(cond, fc) if cond.has("state_space") else {}
+        user, fc = _user_state_space(cond, fc) if cond.has("state_space") else ({}, fc)
         conditions.append(ConditionSpec(name=cname, condition=fc, state_space=user, field_path=where))
+    source = None
+    if jsbsim is not None:
+        from fcs_design.sim.jsbsim_problem import import_problem_conditions
+
+        conditions, source = import_problem_conditions(
+            jsbsim, [(c.name, c.condition.altitude_m, c.condition.mach, c.field_path) for c in conditions], path)
     if aircraft is None and any(len(c.state_space) == 0 for c in conditions):
         bare = next(c for c in conditions if not c.state_space)
         raise InputError("expected an 'aircraft' file, or a state_space block in every condition; "
@@ -212,18 +220,30 @@ def load_problem(path, base_dir=None):
         loop = parse_loop(top.mapping("loop", LOOP_KEYS))
     return Problem(name=name, path=str(path), aircraft=aircraft, atmosphere=model_name,
                    extrapolation=extrapolation, flying_qualities=spec,
-                   conditions=tuple(conditions), design=design, linear_model=linear_model, loop=loop)
+                   conditions=tuple(conditions), design=design, linear_model=linear_model, loop=loop,
+                   source=source)
+
+
+def _jsbsim_aircraft(top):
+    """``aircraft: {jsbsim: ...}`` parsed (:mod:`fcs_design.sim.jsbsim_problem`), or None for a file."""
+    if not isinstance(top.raw("aircraft", default=None), Mapping):
+        return None
+    from fcs_design.sim.jsbsim_problem import parse_aircraft
+
+    return parse_aircraft(top)
 
 
 def _user_state_space(cond, fc):
-    from fcs_design.plant.state_space_input import SPEED_UNITS, to_canonical
+    from fcs_design.plant.state_space_input import AXES, SPEED_UNITS, to_canonical
 
-    block = cond.mapping("state_space", _AXES)
+    block = cond.mapping("state_space", _AXES + ("airspeed_mps", "density_kgpm3"))
+    fc = _source_condition(block, fc)
     out = {}
     for axis in _AXES:
         if not block.has(axis):
             continue
-        keys = ("states", "A", "B", "inputs", "speed_unit") + (("n_alpha",) if axis == "longitudinal" else ())
+        keys = ("states", "A", "B", "inputs", "speed_unit", "axes", "trim_alpha_rad") \
+            + (("n_alpha",) if axis == "longitudinal" else ())
         f = block.mapping(axis, keys)
         states = f.raw("states")
         if not isinstance(states, list) or not all(isinstance(s, str) for s in states):
@@ -237,7 +257,14 @@ def _user_state_space(cond, fc):
         n_alpha = f.number("n_alpha", default=None, low=0.0, low_inclusive=False, unit="g/rad") \
             if axis == "longitudinal" else None
         try:
-            model = to_canonical(axis, states, A, B, inputs, airspeed_mps=fc.airspeed_mps, speed_unit=unit)
+            axes = f.string("axes", default="stability", choices=AXES)
+            trim_alpha = f.number("trim_alpha_rad", default=None, low=-1.0, high=1.0, low_inclusive=False,
+                                  high_inclusive=False, unit="rad")
+            if axes == "body" and trim_alpha is None:
+                raise f.error("trim_alpha_rad", "required with axes: body (the trim angle of attack between body "
+                                                "and stability axes, -1 < trim_alpha_rad < 1 rad)")
+            model = to_canonical(axis, states, A, B, inputs, airspeed_mps=fc.airspeed_mps, speed_unit=unit,
+                                 axes=axes, trim_alpha_rad=trim_alpha)
         except InputError as exc:
             raise exc.located(file=cond.file, field_prefix=f.path) from None
         basis = None if n_alpha is None else "given"
@@ -247,7 +274,20 @@ def _user_state_space(cond, fc):
                                              fc.airspeed_mps, fc.gravity_mps2)
             basis = None if n_alpha is None else "constant_speed_zero"
         out[axis] = UserStateSpace(axis=axis, model=model, n_alpha_g_per_rad=n_alpha, n_alpha_basis=basis)
-    return out
+    return out, fc
+
+
+def _source_condition(block, fc):
+    """The condition with the model source's own trim airspeed and density, where the block gives them."""
+    if not (block.has("airspeed_mps") or block.has("density_kgpm3")):
+        return fc
+    from dataclasses import replace
+
+    speed = block.number("airspeed_mps", default=fc.airspeed_mps, low=0.0, low_inclusive=False, high=3000.0,
+                         unit="m/s")
+    rho = block.number("density_kgpm3", default=fc.density_kgpm3, low=0.0, low_inclusive=False, high=2.0,
+                       unit="kg/m^3")
+    return replace(fc, airspeed_mps=speed, density_kgpm3=rho, dynamic_pressure_pa=0.5 * rho * speed**2)
 
 
 def _problem_name(top, path):

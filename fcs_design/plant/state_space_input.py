@@ -13,20 +13,30 @@ Accepted user states are, longitudinally, ``u`` (a speed perturbation in
 ``r`` [rad/s] and ``phi`` [rad]. The conversion is a permutation with a
 diagonal scaling, x_c = T x_user, using the small-angle relations α = w/U0,
 β = v/U0 and Δu/U0 = u/U0, so A_c = T A T⁻¹ and B_c = T B keep the eigenvalues.
+
+Axes: the canonical states are stability axes (x along the trim velocity). A model
+in body axes (``axes="body"``, a simulator's linearisation: JSBSim's p and r are
+body rates) is rotated by the trim angle of attack α0 about y
+(:func:`body_to_stability`): p_s = p cos α0 + r sin α0, r_s = -p sin α0 + r cos α0;
+longitudinally the body speeds (u, w) rotate the same way into (ΔV, U0 Δα), and with
+states (u, α) the body u is ΔV cos α0 - U0 sin α0 Δα. β, φ, q, θ are the same in both.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from fcs_design.errors import InputError, excerpt
 
-__all__ = ["SPEED_UNITS", "CanonicalModel", "to_canonical"]
+__all__ = ["SPEED_UNITS", "AXES", "CanonicalModel", "to_canonical", "body_to_stability"]
 
 # Metres per second per unit.
 SPEED_UNITS = {"m/s": 1.0, "ft/s": 0.3048, "kt": 1852 / 3600, "km/h": 1 / 3.6}
+#: The axes a user's rates and speeds are in: the canonical stability axes, or body axes.
+AXES = ("stability", "body")
 
 _CANONICAL_STATES = {
     "longitudinal": ("u", "alpha", "q", "theta"),
@@ -81,7 +91,7 @@ class CanonicalModel:
 
 
 def to_canonical(axis, states, A, B=None, inputs=None, airspeed_mps=None,
-                 speed_unit="m/s"):
+                 speed_unit="m/s", axes="stability", trim_alpha_rad=None):
     """Convert a user's rigid-body state-space model to canonical states.
 
     Parameters
@@ -102,6 +112,10 @@ def to_canonical(axis, states, A, B=None, inputs=None, airspeed_mps=None,
         ``w`` or ``v``), i.e. always for the longitudinal axis.
     speed_unit : {"m/s", "ft/s", "kt", "km/h"}, optional
         Unit of the speed states ``u``, ``w``, ``v``.
+    axes : {"stability", "body"}, optional
+        The axes of the user's rates and speeds; ``body`` needs ``trim_alpha_rad``.
+    trim_alpha_rad : float, optional
+        Trim angle of attack α0 [rad] between body and stability axes.
 
     Returns
     -------
@@ -190,6 +204,17 @@ def to_canonical(axis, states, A, B=None, inputs=None, airspeed_mps=None,
         input_names = _input_names(inputs, B_user.shape[1])
         B_canonical = transform @ B_user
 
+    if axes not in AXES:
+        raise InputError(f"expected axes one of {list(AXES)}, got {excerpt(axes)}", field="axes")
+    if axes == "body":
+        if trim_alpha_rad is None or not np.isfinite(float(trim_alpha_rad)) or abs(float(trim_alpha_rad)) >= 1.0:
+            raise InputError(f"expected trim_alpha_rad (|alpha0| < 1 rad) with body axes, got "
+                             f"{excerpt(trim_alpha_rad)}", field="trim_alpha_rad")
+        w_speed = axis == "longitudinal" and "w" in states
+        S = body_to_stability(axis, float(trim_alpha_rad), w_speed)
+        A_canonical = S @ A_canonical @ np.linalg.inv(S)
+        B_canonical = None if B_canonical is None else S @ B_canonical
+        transform = S @ transform
     return CanonicalModel(
         axis=axis,
         states=canonical,
@@ -198,6 +223,30 @@ def to_canonical(axis, states, A, B=None, inputs=None, airspeed_mps=None,
         inputs=input_names,
         transform=transform,
     )
+
+
+def body_to_stability(axis, trim_alpha_rad, w_speed=True):
+    """S (4 x 4), canonical stability-axis states = S @ the same states in body axes.
+
+    Lateral [β, φ, p, r]: (p, r) rotated by α0 about y. Longitudinal [u/U0, α, q, θ]:
+    with a body w speed, (u, w)/U0 rotated into (ΔV/U0, Δα); with α itself a state,
+    ΔV/U0 = (Δu_b/U0 + sin α0 Δα)/cos α0.
+
+    Examples
+    --------
+    >>> S = body_to_stability("lateral", 0.1)
+    >>> round(float(S[2, 2]), 6), round(float(S[2, 3]), 6), round(float(S[3, 2]), 6)
+    (0.995004, 0.099833, -0.099833)
+    """
+    c, s = math.cos(trim_alpha_rad), math.sin(trim_alpha_rad)
+    S = np.eye(4)
+    if axis == "lateral":
+        S[2, 2], S[2, 3], S[3, 2], S[3, 3] = c, s, -s, c
+    elif w_speed:
+        S[0, 0], S[0, 1], S[1, 0], S[1, 1] = c, s, -s, c
+    else:
+        S[0, 0], S[0, 1] = 1.0 / c, s / c
+    return S
 
 
 def _state_map(axis, states):

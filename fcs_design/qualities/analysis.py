@@ -68,7 +68,8 @@ class ProblemAnalysis:
             flagged = [e.describe() for e in c.extrapolation if e.extrapolated or e.sign_changes]
             if flagged:
                 lines.append(f"warning: {c.name}: " + "; ".join(flagged))
-        return lines
+        # a JSBSim source's own lines: augmentation found or removed, linearisation cross-check
+        return lines + list(getattr(getattr(self.problem, "source", None), "notes", ()))
 
 
 def analyze_models(longitudinal, lateral, spec, eigen=(None, None), open_loop=(None, None)):

@@ -1,0 +1,161 @@
+"""``aircraft: {jsbsim: ...}`` in a problem file: the conditions' models from a JSBSim aircraft.
+
+::
+
+    aircraft:
+      jsbsim: A4                  # a stock aircraft, or path/to/NAME.xml (relative to the problem file)
+      root: null                  # with a path: the JSBSim root holding engine/ and systems/
+      remove: [fcs/yaw-damper-final]   # existing augmentation to take out (components by output property)
+      properties: {}              # JSBSim properties set before each trim (weight, CG, configuration)
+      cross_check: true           # FGLinearization beside our central differences (warning above 2 %)
+
+Each condition (altitude_m, mach) becomes a condition with its own ``state_space``
+models, built by :func:`fcs_design.plant.state_space_input.to_canonical` exactly as a
+bring-your-own model is (longitudinal states ΔV, α, q, θ along the trim velocity;
+lateral β, φ and JSBSim's body p, r, declared ``axes: body`` with the trim α), and
+airspeed, density and dynamic pressure JSBSim's own at the trim.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from fcs_design.errors import InputError, excerpt
+
+__all__ = ["AIRCRAFT_KEYS", "JSBSimImport", "parse_aircraft", "import_problem_conditions", "model_blocks"]
+
+AIRCRAFT_KEYS = ("jsbsim", "root", "remove", "properties", "cross_check")
+
+
+@dataclass(frozen=True)
+class JSBSimImport:
+    """What a JSBSim problem was built from, for the commands, the report and ``fly``."""
+
+    source: object                 # jsbsim_source.JSBSimSource
+    properties: dict
+    surfaces: dict                 # surface -> [aerodynamic properties]
+    signs: dict                    # property -> sign of the pilot's command
+    conditions: tuple              # jsbsim_source.ImportedCondition
+    notes: tuple = ()              # lines for the user: augmentation found or removed, cross-check warnings
+    cross_check: bool = True
+
+
+@dataclass(frozen=True)
+class _Spec:
+    name: str
+    root: object
+    remove: tuple
+    properties: dict = field(default_factory=dict)
+    cross_check: bool = True
+    field_path: str = "aircraft"
+
+
+def parse_aircraft(top):
+    """The ``aircraft`` mapping of a problem (``top`` its :class:`~fcs_design.io.fields.Fields`)."""
+    f = top.mapping("aircraft", AIRCRAFT_KEYS)
+    name = f.string("jsbsim")
+    root = f.string("root", default=None)
+    remove = f.raw("remove", default=[])
+    if not isinstance(remove, list) or not all(isinstance(r, str) for r in remove):
+        raise f.error("remove", f"expected a list of JSBSim properties, got {excerpt(remove)}")
+    props = f.raw("properties", default={})
+    if not isinstance(props, dict) or not all(isinstance(k, str) and isinstance(v, (int, float))
+                                             and not isinstance(v, bool) for k, v in props.items()):
+        raise f.error("properties", f"expected a mapping of JSBSim property to number, got {excerpt(props)}")
+    cross = f.raw("cross_check", default=True)
+    if not isinstance(cross, bool):
+        raise f.error("cross_check", f"expected true or false, got {excerpt(cross)}")
+    return _Spec(name, root, tuple(remove), dict(props), cross, f.path)
+
+
+def model_blocks(imported):
+    """(longitudinal, lateral) keyword arguments of ``to_canonical`` for one imported condition (SI, rad)."""
+    lin = imported.linearisation
+    states, A, B, inputs = lin.longitudinal()
+    lon = dict(axis="longitudinal", states=states, A=A, B=B, inputs=inputs, speed_unit="m/s", axes="stability")
+    states, A, B, inputs = lin.lateral()
+    lat = dict(axis="lateral", states=states, A=A, B=B, inputs=inputs, speed_unit="m/s", axes="body",
+               trim_alpha_rad=lin.trim.alpha_rad)
+    return lon, lat
+
+
+def import_problem_conditions(spec, conditions, path):
+    """ConditionSpecs with JSBSim's models; ``conditions`` are (name, altitude_m, mach, field path).
+
+    Returns ``(condition specs, JSBSimImport)``.
+
+    Raises
+    ------
+    InputError
+        An unknown aircraft, one the injection cannot fly, or a condition that does not trim.
+    """
+    try:
+        import jsbsim  # noqa: F401
+    except ImportError:
+        raise InputError("a JSBSim aircraft needs the jsbsim package (pip install jsbsim)", file=path,
+                         field=f"{spec.field_path}.jsbsim") from None
+    from pathlib import Path
+
+    from fcs_design.io.problem import ConditionSpec, FlightCondition, UserStateSpace
+    from fcs_design.plant.linear_model import n_alpha_constant_speed
+    from fcs_design.plant.state_space_input import to_canonical
+    from fcs_design.sim import jsbsim_source as js
+
+    base = Path(path).parent
+    try:
+        source = js.resolve_source(spec.name, spec.root, base, spec.remove)
+        surfaces, signs, imported = js.import_conditions(
+            source, [(n, h, m) for n, h, m, _ in conditions], spec.properties, cross=spec.cross_check)
+    except js.SourceError as exc:
+        raise InputError(str(exc), file=path, field=f"{spec.field_path}.jsbsim") from None
+    except js.TrimError as exc:
+        name = str(exc).split("'")[1] if "'" in str(exc) else None
+        where = next((w for n, _, _, w in conditions if n == name), spec.field_path)
+        raise InputError(str(exc), file=path, field=where) from None
+    out = []
+    for (cname, altitude, mach, where), item in zip(conditions, imported):
+        t = item.linearisation.trim
+        fc = FlightCondition(name=cname, altitude_m=float(altitude), mach=float(mach), airspeed_mps=t.airspeed_mps,
+                             density_kgpm3=t.density_kgpm3, dynamic_pressure_pa=t.dynamic_pressure_pa,
+                             temperature_K=t.temperature_K, pressure_Pa=t.pressure_Pa,
+                             speed_of_sound_mps=t.speed_of_sound_mps, gravity_mps2=t.gravity_mps2)
+        models = {}
+        for block in model_blocks(item):
+            model = to_canonical(airspeed_mps=t.airspeed_mps, **block)
+            n_alpha, basis = None, None
+            if model.axis == "longitudinal":
+                n_alpha = n_alpha_constant_speed(model.A, model.B[:, 0], t.airspeed_mps, t.gravity_mps2)
+                basis = None if n_alpha is None else "constant_speed_zero"
+            models[model.axis] = UserStateSpace(model.axis, model, n_alpha, basis)
+        out.append(ConditionSpec(name=cname, condition=fc, state_space=models, field_path=where))
+    record = JSBSimImport(source, spec.properties, surfaces, signs, tuple(imported),
+                          _notes(source, imported), spec.cross_check)
+    return out, record
+
+
+def _notes(source, imported):
+    """Augmentation found (or verified removed) and cross-check disagreements, one line each."""
+    lines = []
+    found = {}
+    for item in imported:
+        for prop, signal, value in item.linearisation.augmentation:
+            found.setdefault((prop, signal), []).append((item.name, value))
+    unit = {"p": "rad per rad/s", "q": "rad per rad/s", "r": "rad per rad/s", "alpha": "rad/rad", "beta": "rad/rad"}
+    for (prop, signal), values in found.items():
+        lines.append(f"note: {source.name}'s own flight control moves {prop} with {signal} ("
+                     + ", ".join(f"{n} {v:.4g}" for n, v in values)
+                     + f" {unit[signal]}): existing augmentation, part of the airframe designed for"
+                     + ("" if source.remove else "; take it out with aircraft.remove: [its component's output]"))
+    if source.remove:
+        lines.append(f"note: removed {', '.join(source.remove)} from {source.name}: "
+                     + ("verified, no surface moves with p, q, r, alpha or beta" if not found else
+                        "other augmentation remains (above)"))
+    for item in imported:
+        lines += [f"warning: {w}" for w in item.warnings]
+    return tuple(lines)
+
+
+def worst_cross_check(record):
+    """The largest relative disagreement with FGLinearization over every condition and axis."""
+    values = [c["worst_relative"] for item in record.conditions for c in item.linearisation.cross_check.values()]
+    return max(values) if values else float("nan")
