@@ -141,6 +141,11 @@ def main(argv=None):
     from fcs_design.report.render import gain_schedule
 
     problem = load_problem(args.problem)
+    if getattr(problem, "source", None) is not None:         # aircraft: {jsbsim: ...}: fly that aircraft
+        from fcs_design.sim import jsbsim_fly
+
+        return jsbsim_fly.run(args, problem, cli.output_folder(args, problem) if args.out
+                              else Path("reports") / problem.name / "fly")
     if problem.aircraft is None or problem.aircraft.longitudinal_table is None \
             or problem.aircraft.lateral_table is None:
         raise InputError("flying needs an aircraft file with longitudinal and lateral tables",

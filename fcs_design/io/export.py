@@ -65,6 +65,8 @@ __all__ = [
     "UNITS",
     "ScheduledCondition",
     "GainSchedule",
+    "ExportAircraft",
+    "export_aircraft",
     "gains_json",
     "gains_csv",
     "jsbsim_system",
@@ -173,6 +175,68 @@ class GainSchedule:
     qbar_ref_pa: float
     interpolation: str = "qbar"
     loop: object = None        # fcs_design.laws.closed_loop.LoopElements; None: ideal loops, not recorded
+    aircraft: object = None    # ExportAircraft: the problem's own aircraft text and signals; None: the generic text
+
+
+@dataclass(frozen=True)
+class ExportAircraft:
+    """What the exported file says about, and reads from, the problem's own aircraft.
+
+    Attributes
+    ----------
+    sign_convention : str
+        The sign-convention comment, written from the problem's own models.
+    installation : str or None
+        How the commands reach the surfaces (None: the generic "drive no surface by themselves").
+    stability_rates : bool
+        Feed p and r in stability axes (p cos α + r sin α, r cos α - p sin α, computed from
+        JSBSim's body rates): the laws were designed in stability axes for an aircraft whose
+        body axes are not (a JSBSim aircraft trims at α0 ≠ 0).
+    trim_referenced : bool
+        Feed α and β as their change since engagement (:data:`ENGAGE_PROPERTY` from 0 to 1):
+        tracked while disengaged, held while engaged, so engaging in trimmed flight steps no surface.
+    """
+
+    sign_convention: str
+    installation: str | None = None
+    stability_rates: bool = False
+    trim_referenced: bool = False
+
+
+def export_aircraft(analysis):
+    """The :class:`ExportAircraft` of a problem, from its own models (its first condition's).
+
+    ``analysis`` is the :class:`~fcs_design.qualities.analysis.ProblemAnalysis`; a problem
+    whose models come from a JSBSim aircraft (``problem.source``) also gets the
+    stability-axis rates, the trim-referenced α and β and the installation text.
+    """
+    problem = analysis.problem
+    first = analysis.conditions[0]
+    lon, lat = first.open_loop.longitudinal, first.open_loop.lateral
+    moments = []
+    for model, state, surface, what in ((lon, "q", "elevator", "pitch"), (lat, "p", "aileron", "roll"),
+                                        (lat, "r", "rudder", "yaw")):
+        if model is not None and surface in model.inputs:
+            value = float(model.B[model.states.index(state), model.inputs.index(surface)])
+            moments.append(f"{what} acceleration per rad of {surface} {value:+.4g} 1/s^2")
+    source = getattr(problem, "source", None)
+    if source is not None:
+        surfaces = "; ".join(f"{s}: " + ", ".join(f"{p} ({'+' if source.signs[p] > 0 else '-'})" for p in props)
+                             for s, props in source.surfaces.items())
+        where = (f"Surface deflections are radians at the surfaces {source.source.name}'s aerodynamics reads, "
+                 f"after its own gearing, positive as its pilot's positive command moves them ({surfaces}).")
+        installation = (f"fcs-design fly installs this file in a copy of {source.source.name}: each command is "
+                        f"added at the surface positions its aerodynamics reads (fcs-design/surface/...), faded in "
+                        f"over 1 s by fcs-design/sas-engage; installed elsewhere, add them there the same way.")
+    else:
+        name = problem.aircraft.name if problem.aircraft is not None else problem.name
+        where = (f"Surface deflections are positive in {name}'s own model sense (its tables', or its "
+                 f"state-space B's).")
+        installation = None
+    text = (where + f" At {first.name} its models give " + ", ".join(moments)
+            + ": a rate damper's gain has the sign that opposes its surface's moment. Each law's output is "
+              "added to the pilot's surface command.")
+    return ExportAircraft(text, installation, stability_rates=source is not None, trim_referenced=source is not None)
 
 
 def _psf(pa):
@@ -596,7 +660,49 @@ def position_property(surface):
 ENGAGE_PROPERTY = "fcs/sas/engage"
 
 
-def _measurement(channel, axis, gain, elements):
+STABILITY_RATES = {"p": "fcs/sas/p-stability-rad_sec", "r": "fcs/sas/r-stability-rad_sec"}
+
+
+def _signal(channel, axis, law, aircraft):
+    """The property a law reads before its sensor: JSBSim's own, or in stability axes / from trim."""
+    if aircraft is None:
+        return law.jsbsim_signal
+    if aircraft.stability_rates and law.signal in STABILITY_RATES:
+        return STABILITY_RATES[law.signal]
+    if aircraft.trim_referenced and law.signal in ("alpha", "beta"):
+        reference = f"fcs/sas/{law.signal}-reference-rad"
+        hold = _sub(channel, "switch", name=f"SAS {axis} {law.signal} reference")
+        _sub(hold, "default", value=law.jsbsim_signal)       # tracks while disengaged
+        test = _sub(hold, "test", logic="AND", value=reference)
+        test.text = f"{ENGAGE_PROPERTY} GE 0.5"                 # held while engaged
+        _sub(hold, "output", reference)
+        change = _sub(channel, "summer", name=f"SAS {axis} {law.signal} from trim")
+        _sub(change, "input", law.jsbsim_signal)
+        _sub(change, "input", f"-{reference}")
+        output = f"fcs/sas/{law.signal}-from-trim-rad"
+        _sub(change, "output", output)
+        return output
+    return law.jsbsim_signal
+
+
+def _stability_rates(system):
+    """A channel computing p and r in stability axes from JSBSim's body rates and α."""
+    channel = _sub(system, "channel", name="SAS stability-axis rates")
+    for name, (first, second, sign) in {"p": ("p", "r", ""), "r": ("r", "p", "-")}.items():
+        component = _sub(channel, "fcs_function", name=f"SAS stability-axis {name}")
+        total = _sub(_sub(component, "function"), "sum")
+        a = _sub(total, "product")
+        _sub(a, "property", f"velocities/{first}-aero-rad_sec")
+        _sub(_sub(a, "cos"), "property", "aero/alpha-rad")
+        b = _sub(total, "product")
+        if sign:
+            _sub(b, "value", "-1")
+        _sub(b, "property", f"velocities/{second}-aero-rad_sec")
+        _sub(_sub(b, "sin"), "property", "aero/alpha-rad")
+        _sub(component, "output", STABILITY_RATES[name])
+
+
+def _measurement(channel, axis, gain, elements, aircraft=None):
     """The property a law's gain reads: the signal after its sensor lag and washout.
 
     Writes a ``<lag_filter>`` c1/(s + c1), c1 = 1/lag, and a ``<washout_filter>``
@@ -604,7 +710,7 @@ def _measurement(channel, axis, gain, elements):
     :class:`~fcs_design.laws.closed_loop.SensorLag` and ``Washout``.
     """
     law = LAWS[gain]
-    source = law.jsbsim_signal
+    source = _signal(channel, axis, law, aircraft)
     if elements is None:
         return source
     lag, washout = elements.sensor_lag(law.signal), elements.washout(law.signal)
@@ -729,12 +835,27 @@ def jsbsim_system(schedule):
     by_channel = [g for _, gains in _channels().values() for g in gains if g in names]
     _comment(system, "Laws, added to the pilot's command: "
                      + "; ".join(f"{_law(g)} [{LAWS[g].gain_unit}]" for g in by_channel) + ".")
-    _comment(system, SIGN_CONVENTION)
+    aircraft = schedule.aircraft
+    _comment(system, SIGN_CONVENTION if aircraft is None else aircraft.sign_convention)
+    installation = ("These outputs drive no surface by themselves: add them to the aircraft's surface commands "
+                    "(converting to its sign convention and to normalised units if its FCS works in -1..1)."
+                    if aircraft is None or aircraft.installation is None else aircraft.installation)
     _comment(system, "Units: commands written in rad to " + ", ".join(
         JSBSIM_OUTPUTS[s] for s, gains in _channels().values() if set(gains) & set(names))
-        + "; rates read in rad/s, angles in rad. These outputs drive no surface by themselves: "
-          "add them to the aircraft's surface commands (converting to its sign convention "
-          "and to normalised units if its FCS works in -1..1).")
+        + "; rates read in rad/s, angles in rad. " + installation)
+    if aircraft is not None and aircraft.trim_referenced and {"K_alpha", "K_beta"} & set(names):
+        _comment(system, f"alpha and beta are fed back as their change since engagement: engage by setting "
+                         f"{ENGAGE_PROPERTY} from 0 to 1 in trimmed flight (declared 0 here).")
+        engage = ET.Element("property", value="0")
+        engage.text = ENGAGE_PROPERTY
+        system.insert(0, engage)
+        for signal in ("alpha", "beta"):
+            if f"K_{signal}" in names:
+                declared = ET.Element("property", value="0")
+                declared.text = f"fcs/sas/{signal}-reference-rad"
+                system.insert(1, declared)
+    if aircraft is not None and aircraft.stability_rates and {"K_p", "K_r"} & set(names):
+        _stability_rates(system)
     if kind == "per_condition" and table is not None and table.kind != "qbar":
         why = (f"Conditions {table.shared} share one dynamic pressure with different gains, so the gains are "
                if table.shared else "The gains are ")
@@ -774,7 +895,7 @@ def jsbsim_system(schedule):
         outputs = []
         for g in present:
             feedback = LAWS[g].signal
-            source = _measurement(channel, axis, g, schedule.loop)
+            source = _measurement(channel, axis, g, schedule.loop, schedule.aircraft)
             name = f"SAS {axis} {feedback} feedback"
             output = (JSBSIM_OUTPUTS[surface] if len(present) == 1
                       else f"fcs/sas/{surface}-{feedback}-rad")

@@ -207,7 +207,7 @@ def analysis_files(analysis, record):
 
 def gain_schedule(outcome, record):
     """The designed gains as an export schedule."""
-    from fcs_design.io.export import GainSchedule, ScheduledCondition
+    from fcs_design.io.export import GainSchedule, ScheduledCondition, export_aircraft
 
     d = outcome.design
     names = tuple(record["design"]["gains"])
@@ -217,7 +217,8 @@ def gain_schedule(outcome, record):
                        for r, c, check in zip(record["conditions"], outcome.analysis.conditions, outcome.checks))
     return GainSchedule(problem=record["problem"], schedule=d.schedule, gain_names=names,
                         conditions=conditions, coefficients=dict(d.coefficients), qbar_ref_pa=d.qbar_ref_pa,
-                        interpolation=outcome.config.interpolation, loop=outcome.analysis.problem.loop)
+                        interpolation=outcome.config.interpolation, loop=outcome.analysis.problem.loop,
+                        aircraft=export_aircraft(outcome.analysis))
 
 
 def solve_files(outcome, record, with_report=True):

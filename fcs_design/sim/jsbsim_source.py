@@ -486,6 +486,7 @@ def _set_condition(fdm, altitude_m, mach, properties=None):
     for surface in SURFACE_NAMES:
         fdm[TEST_INPUT[surface]] = 0.0
     fdm[SAS_ENGAGE] = 0.0
+    fdm["fcs/sas/engage"] = 0.0           # the export's switch (fcs_design.io.export.ENGAGE_PROPERTY)
     fdm["ic/h-sl-ft"] = altitude_m / FT
     fdm["ic/mach"] = mach
     fdm["ic/gamma-deg"] = 0.0
