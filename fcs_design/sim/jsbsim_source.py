@@ -173,12 +173,22 @@ def quiet():
         finally:
             sys.stdout.flush()
             sys.stderr.flush()
+            _flush_c_stdio()          # JSBSim's C++ streams write through C stdio's buffers
             os.dup2(saved[0], 1)
             os.dup2(saved[1], 2)
             os.close(saved[0])
             os.close(saved[1])
             sink.seek(0)
             captured.append(sink.read().decode("utf-8", "replace"))
+
+
+def _flush_c_stdio():
+    import ctypes
+
+    try:
+        ctypes.CDLL(None).fflush(None)
+    except (OSError, AttributeError):
+        pass
 
 
 def _default_root():
@@ -504,29 +514,50 @@ def trim_condition(fdm, altitude_m, mach, surfaces, properties=None):
     Raises
     ------
     TrimError
-        With JSBSim's reason, when its trim fails.
+        With JSBSim's reason (its trim report's failed controls), when its trim fails.
     """
+    import jsbsim
+
     with quiet() as out:
         _set_condition(fdm, altitude_m, mach, properties)
+        # JSBSim writes its trim report (which control failed on which acceleration) only above level 0
+        jsbsim.FGJSBBase().debug_lvl = 1
+        fdm.set_debug_level(1)
         try:
             fdm.do_trim(1)
             failed = None
-        except Exception as exc:    # JSBSim's TrimFailureException
+        except Exception as exc:    # JSBSim's TrimFailureError
             failed = str(exc) or "trim failed"
+        finally:
+            jsbsim.FGJSBBase().debug_lvl = 0
+            fdm.set_debug_level(0)
     if failed is not None:
-        raise TrimError(_trim_reason(out, failed))
+        raise TrimError(_trim_reason(out, failed, fdm))
     return _trim_record(fdm, altitude_m, mach, surfaces)
 
 
-def _trim_reason(out, failed):
+def _trim_reason(out, failed, fdm=None):
+    """JSBSim's failed trim controls, in its own units (deg, ft/s^2, rad/s^2), from its trim report.
+
+    Without the report (JSBSim wrote it elsewhere), what its trim left: α, throttle and
+    elevator against the accelerations, read from the executive (SI).
+    """
     import re
 
     text = re.sub(r"\x1b\[[0-9;]*m", "", "".join(out))
-    lines = [ln.strip() for ln in text.splitlines() if ln.strip()]
-    notes = [ln for ln in lines if "not" in ln.lower() and ("converge" in ln.lower() or "trim" in ln.lower())
-             or "saturat" in ln.lower() or "limit" in ln.lower()]
-    reason = "; ".join(dict.fromkeys(notes[-3:])) if notes else failed
-    return reason[:240]
+    rows = re.findall(r"^\s*([A-Za-z][A-Za-z ]+?)\s*:\s*(\S+)\s+(\w+)\s*:\s*(\S+)\s+Tolerance:\s*(\S+)\s+Failed",
+                      text, flags=re.M)
+    if not rows:
+        if fdm is None:
+            return failed
+        throttle = fdm["fcs/throttle-cmd-norm[0]"]
+        return (f"not converged: alpha {fdm['aero/alpha-deg']:.3g} deg, throttle {throttle:.3g}"
+                f"{' (full)' if throttle >= 0.999 else ''}, pitch trim {fdm['fcs/pitch-trim-cmd-norm']:.3g} leave "
+                f"udot {fdm['accelerations/udot-ft_sec2'] * FT:.3g} m/s^2, wdot {fdm['accelerations/wdot-ft_sec2'] * FT:.3g}"
+                f" m/s^2, qdot {fdm['accelerations/qdot-rad_sec2']:.3g} rad/s^2")
+    return "not converged: " + ", ".join(f"{control.strip().lower()} {value} leaves {acc} {residual} "
+                                         f"(tolerance {tol})" for control, value, acc, residual, tol in rows) \
+        + " (JSBSim's units: deg, ft/s^2, rad/s^2)"
 
 
 def _trim_record(fdm, altitude_m, mach, surfaces):
