@@ -7,7 +7,8 @@
       root: null                  # with a path: the JSBSim root holding engine/ and systems/
       remove: [fcs/yaw-damper-final]   # existing augmentation to take out (components by output property)
       properties: {}              # JSBSim properties set before each trim (weight, CG, configuration)
-      cross_check: true           # FGLinearization beside our central differences (warning above 2 %)
+      cross_check: auto           # FGLinearization beside our central differences (warning above 2 %);
+                                  # auto: except with a piston engine, where FGLinearization takes ~18 s a condition
 
 Each condition (altitude_m, mach) becomes a condition with its own ``state_space``
 models, built by :func:`fcs_design.plant.state_space_input.to_canonical` exactly as a
@@ -46,7 +47,7 @@ class _Spec:
     root: object
     remove: tuple
     properties: dict = field(default_factory=dict)
-    cross_check: bool = True
+    cross_check: object = "auto"
     field_path: str = "aircraft"
 
 
@@ -62,9 +63,9 @@ def parse_aircraft(top):
     if not isinstance(props, dict) or not all(isinstance(k, str) and isinstance(v, (int, float))
                                              and not isinstance(v, bool) for k, v in props.items()):
         raise f.error("properties", f"expected a mapping of JSBSim property to number, got {excerpt(props)}")
-    cross = f.raw("cross_check", default=True)
-    if not isinstance(cross, bool):
-        raise f.error("cross_check", f"expected true or false, got {excerpt(cross)}")
+    cross = f.raw("cross_check", default="auto")
+    if not isinstance(cross, bool) and cross != "auto":
+        raise f.error("cross_check", f"expected true, false or auto, got {excerpt(cross)}")
     return _Spec(name, root, tuple(remove), dict(props), cross, f.path)
 
 
@@ -104,8 +105,9 @@ def import_problem_conditions(spec, conditions, path):
     base = Path(path).parent
     try:
         source = js.resolve_source(spec.name, spec.root, base, spec.remove)
+        cross = spec.cross_check if spec.cross_check != "auto" else not js.has_piston_engine(source)
         surfaces, signs, imported = js.import_conditions(
-            source, [(n, h, m) for n, h, m, _ in conditions], spec.properties, cross=spec.cross_check)
+            source, [(n, h, m) for n, h, m, _ in conditions], spec.properties, cross=cross)
     except js.SourceError as exc:
         raise InputError(str(exc), file=path, field=f"{spec.field_path}.jsbsim") from None
     except js.TrimError as exc:
@@ -128,8 +130,11 @@ def import_problem_conditions(spec, conditions, path):
                 basis = None if n_alpha is None else "constant_speed_zero"
             models[model.axis] = UserStateSpace(model.axis, model, n_alpha, basis)
         out.append(ConditionSpec(name=cname, condition=fc, state_space=models, field_path=where))
-    record = JSBSimImport(source, spec.properties, surfaces, signs, tuple(imported),
-                          _notes(source, imported), spec.cross_check)
+    notes = _notes(source, imported)
+    if not cross and spec.cross_check == "auto":
+        notes += (f"note: {source.name} has a piston engine: the FGLinearization cross-check is skipped (about 18 s "
+                  "a condition); set aircraft.cross_check: true to run it",)
+    record = JSBSimImport(source, spec.properties, surfaces, signs, tuple(imported), notes, cross)
     return out, record
 
 

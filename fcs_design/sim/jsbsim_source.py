@@ -733,6 +733,20 @@ class ImportedCondition:
     warnings: tuple
 
 
+def has_piston_engine(source):
+    """Whether any engine of the aircraft is a piston engine (its file's root element)."""
+    root = ET.parse(source.aircraft_dir / f"{source.name}.xml").getroot()
+    folder = _engine_paths(root, source)
+    for engine in root.iter("engine"):
+        path = folder / f"{engine.get('file')}.xml"
+        try:
+            if ET.parse(path).getroot().tag == "piston_engine":
+                return True
+        except (OSError, ET.ParseError):
+            continue
+    return False
+
+
 def import_conditions(source, conditions, properties=None, cross=True):
     """Trim and linearise every (name, altitude_m, mach) of ``conditions`` on an injected copy.
 
