@@ -194,3 +194,31 @@ def test_the_a4_flies_its_design_back(flown_a4):
     assert "fcs-design" not in open(stock).read()
     xml = (folder / "fcs_jsbsim.xml").read_text()
     assert "seed fighter" not in xml and "A4" in xml and "fcs/sas/r-stability-rad_sec" in xml
+
+
+def test_engaging_an_alpha_law_in_trim_steps_no_surface(tmp_path):
+    """The PA-28's pitch law feeds alpha back: referenced to its value at engagement, engaging moves nothing."""
+    from fcs_design.design.run import solve_problem
+    from fcs_design.io.export import export_files
+    from fcs_design.io.results import solve_record
+    from fcs_design.report.render import gain_schedule
+    from fcs_design.sim import flight, jsbsim_fly
+    from fcs_design.sim import jsbsim_source as js
+
+    data = yaml.safe_load((ROOT / "problems" / "jsbsim_pa28.yaml").read_text())
+    data["conditions"] = data["conditions"][:1]
+    problem = load_problem(data)
+    outcome = solve_problem(problem)
+    gains = outcome.checks[0].gains
+    alpha0 = problem.source.conditions[0].linearisation.trim.alpha_rad
+    # fed back absolutely, the law would step the elevator by K_alpha * alpha0 on engaging
+    assert math.degrees(abs(gains["K_alpha"] * alpha0)) > 1.0
+    sas = export_files(gain_schedule(outcome, solve_record(outcome)))["fcs_jsbsim.xml"]
+    assert "fcs/sas/alpha-from-trim-rad" in sas
+    path = js.injected_copy(problem.source.source, tmp_path, problem.source.signs, system_xml=sas)
+    f, moved = jsbsim_fly.fly_condition(path, problem.source, problem.conditions[0], problem.source.conditions[0],
+                                        outcome.analysis.conditions[0].open_loop, outcome.checks[0].closed_loop,
+                                        1e-3, "ab3", maneuvers=(flight.MANEUVERS["elevator_pulse"],), loops=(True,))
+    assert moved <= jsbsim_fly.ENGAGE_TOLERANCE_RAD
+    (sp,) = [m for m in f.modes if m.mode == "short_period"]
+    assert abs(sp.relative_error["damping_ratio"]) <= 0.05
