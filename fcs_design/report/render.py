@@ -205,6 +205,15 @@ def analysis_files(analysis, record):
     return files
 
 
+def _source_lines(problem):
+    """A JSBSim source's paragraph (trim, cross-check, augmentation), or nothing."""
+    if getattr(problem, "source", None) is None:
+        return []
+    from fcs_design.sim.jsbsim_problem import report_paragraph
+
+    return [report_paragraph(problem.source), ""]
+
+
 def gain_schedule(outcome, record):
     """The designed gains as an export schedule."""
     from fcs_design.io.export import GainSchedule, ScheduledCondition, export_aircraft
@@ -453,6 +462,7 @@ def _solve_report(outcome, record):
     md = [f"# {p.name}: stability augmentation design", "", verdict, "",
           f"Aircraft class {spec.aircraft_class}, category {spec.category}{_phase(spec)} (MIL-F-8785C). Control laws: "
           + "; ".join(d["control_laws"][g] for g in d["gains"]) + f" ({d['gain_units']}).", "",
+          *_source_lines(p),
           f"Schedule `{d['schedule']}`, objective `{d['objective']}`, design margin {d['margin']:g} inside every "
           f"Level 1 boundary{' (not kept everywhere: see the design warnings)' if d['warnings'] else ''}. One CasADi/IPOPT problem over {d['size']['conditions']} conditions "
           f"({d['size']['variables']} variables, {d['size']['constraints']} constraints): {s['status']} in "

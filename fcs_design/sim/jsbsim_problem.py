@@ -164,3 +164,22 @@ def worst_cross_check(record):
     """The largest relative disagreement with FGLinearization over every condition and axis."""
     values = [c["worst_relative"] for item in record.conditions for c in item.linearisation.cross_check.values()]
     return max(values) if values else float("nan")
+
+
+def report_paragraph(record):
+    """One Markdown paragraph on where the models came from."""
+    import math
+
+    src = record.source
+    trims = "; ".join(f"{c.name} α {math.degrees(c.linearisation.trim.alpha_rad):.3f}°, V "
+                      f"{c.linearisation.trim.airspeed_mps:.2f} m/s, q̄ {c.linearisation.trim.dynamic_pressure_pa:.1f} Pa"
+                      for c in record.conditions)
+    worst = worst_cross_check(record)
+    cross = (f"JSBSim's FGLinearization at the same trims agrees to {worst:.2g} (relative, worst entry that "
+             "matters)" if record.cross_check and worst == worst else "FGLinearization cross-check not run")
+    notes = " ".join(n.split(": ", 1)[1][0].upper() + n.split(": ", 1)[1][1:] + "." for n in record.notes
+                     if n.startswith("note:"))
+    return (f"Models from JSBSim's {'stock ' if src.stock else ''}`{src.name}`, trimmed straight and level and "
+            f"linearised by central differences at each condition ({trims}); inputs injected at the surfaces "
+            f"its aerodynamics reads, after its own gearing (rad of surface); p, r rotated from body to stability "
+            f"axes. {cross}. {notes}").strip()
