@@ -222,3 +222,22 @@ def test_engaging_an_alpha_law_in_trim_steps_no_surface(tmp_path):
     assert moved <= jsbsim_fly.ENGAGE_TOLERANCE_RAD
     (sp,) = [m for m in f.modes if m.mode == "short_period"]
     assert abs(sp.relative_error["damping_ratio"]) <= 0.05
+
+
+def test_own_aircraft_file_with_a_root_and_a_bad_removal(tmp_path, capsys):
+    import shutil
+
+    root = jsbsim.get_default_root_dir()
+    shutil.copytree(f"{root}/aircraft/A4", tmp_path / "mine")
+    data = a4_problem()
+    data["aircraft"] = {"jsbsim": "mine/A4.xml", "root": root}
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(data))
+    p = load_problem(path)
+    assert not p.source.source.stock and p.source.source.aircraft_dir == (tmp_path / "mine").resolve()
+    stock = load_problem(a4_problem())
+    assert np.allclose(p.conditions[0].state_space["lateral"].model.A, stock.conditions[0].state_space["lateral"].model.A)
+    data["aircraft"]["remove"] = ["fcs/no-such-damper"]
+    path.write_text(yaml.safe_dump(data))
+    code, _, err = run(solve, [path, "--out", tmp_path / "out"], capsys)
+    assert code == 2 and "fcs/no-such-damper" in err and "aircraft.jsbsim" in err
