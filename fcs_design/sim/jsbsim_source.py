@@ -339,7 +339,7 @@ def _sub(parent, tag, text=None, **attributes):
     return element
 
 
-def _engine_paths(root, source):
+def _engine_paths(_root, source):
     """The folder JSBSim finds engines in: the aircraft's own Engines/ or the root's engine/."""
     own = source.aircraft_dir / "Engines"
     return own if own.is_dir() else source.root / "engine"
@@ -351,7 +351,7 @@ def injected_copy(source, dest, signs, system_xml=None):
     ``signs`` maps each aerodynamic surface property to the sign with which the
     pilot's command moves it (:func:`command_signs`); ``system_xml`` is a designed
     ``<system>`` (its text) installed as ``fcs_sas.xml``, its commands
-    (``fcs/<surface>-sas-cmd-rad``... per :data:`fcs_design.io.export.JSBSIM_OUTPUTS`) faded in and
+    (:data:`fcs_design.io.export.JSBSIM_OUTPUTS`, ``fcs/sas/<surface>-cmd-rad``) faded in and
     injected. Returns the aircraft folder (the ``aircraft_path`` JSBSim loads from).
     """
     tree = ET.parse(source.aircraft_dir / f"{source.name}.xml")
