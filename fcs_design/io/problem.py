@@ -36,7 +36,7 @@ from fcs_design.plant import atmosphere as atm
 from fcs_design.plant.aero_tables import EXTRAPOLATION_POLICIES
 from fcs_design.plant.aircraft import Aircraft, load_aircraft
 from fcs_design.plant.linear_model import LINEAR_MODELS, n_alpha_constant_speed
-from fcs_design.design.config import DESIGN_KEYS, DesignConfig, parse_design
+from fcs_design.design.config import DesignConfig, design_keys, parse_design
 from fcs_design.laws.closed_loop import IDEAL, LoopElements
 from fcs_design.errors import InputError, excerpt
 from fcs_design.io.fields import Fields, load_yaml
@@ -173,12 +173,14 @@ def load_problem(path, base_dir=None):
     model = atm.get_model(model_name)
     extrapolation = top.string("extrapolation", default="linear", choices=EXTRAPOLATION_POLICIES)
     linear_model = top.string("linear_model", default="standard", choices=LINEAR_MODELS)
-    fq = top.mapping("flying_qualities", ("class", "category", "flight_phase"))
+    fq = top.mapping("flying_qualities", ("class", "category", "flight_phase", "criteria"))
     category = fq.string("category", choices=CATEGORIES)
+    criteria, options = _criteria(fq)
     spec = FlyingQualitiesSpec(aircraft_class=fq.string("class", choices=AIRCRAFT_CLASSES),
                                category=category,
                                flight_phase=fq.string("flight_phase", default=None,
-                                                      choices=FLIGHT_PHASES[category]))
+                                                      choices=FLIGHT_PHASES[category]),
+                               criteria=criteria, criterion_options=options)
     jsbsim = _jsbsim_aircraft(top)
     aircraft_file = None if jsbsim is not None else top.path_("aircraft", default=None)
     aircraft = None if aircraft_file is None else load_aircraft(aircraft_file)
@@ -212,7 +214,7 @@ def load_problem(path, base_dir=None):
         bare = next(c for c in conditions if not c.state_space)
         raise InputError("expected an 'aircraft' file, or a state_space block in every condition; "
                          f"condition '{bare.name}' has neither", file=path, field="aircraft")
-    design = parse_design(top.mapping("design", DESIGN_KEYS)) if top.has("design") else DesignConfig()
+    design = parse_design(top.mapping("design", design_keys())) if top.has("design") else DesignConfig()
     loop = IDEAL
     if top.has("loop"):
         from fcs_design.io.loop_config import LOOP_KEYS, parse_loop
@@ -288,6 +290,49 @@ def _source_condition(block, fc):
     rho = block.number("density_kgpm3", default=fc.density_kgpm3, low=0.0, low_inclusive=False, high=2.0,
                        unit="kg/m^3")
     return replace(fc, airspeed_mps=speed, density_kgpm3=rho, dynamic_pressure_pa=0.5 * rho * speed**2)
+
+
+def _criteria(fq):
+    """``flying_qualities.criteria``: a list of names, or {name: {option: value}}; absent: every criterion.
+
+    Returns (names or None, ((name, ((option, value), ...)), ...)).
+    """
+    from fcs_design.qualities.criteria import registered, registered_criterion
+
+    if not fq.has("criteria"):
+        return None, ()
+    raw = fq.raw("criteria")
+    known = tuple(c.name for c in registered())
+    if isinstance(raw, list):
+        entries = [(f"{fq.field('criteria')}[{i}]", name, {}) for i, name in enumerate(raw)]
+    elif isinstance(raw, dict):
+        entries = [(f"{fq.field('criteria')}.{name}", name, opts if opts is not None else {})
+                   for name, opts in raw.items()]
+    else:
+        raise fq.error("criteria", "expected a list of criterion names or a mapping name -> options")
+    names, options = [], []
+    for where, name, opts in entries:
+        if not isinstance(name, str) or name not in known:
+            raise InputError(f"expected a criterion one of {', '.join(known)}, got {excerpt(name)}",
+                             file=fq.file, field=where)
+        if not isinstance(opts, dict):
+            raise InputError(f"expected a mapping of options, got {excerpt(opts)}", file=fq.file, field=where)
+        ranges = registered_criterion(name).option_ranges
+        for option, value in opts.items():
+            if option not in ranges:
+                allowed = ", ".join(ranges) or "none"
+                raise InputError(f"unknown option {excerpt(option)} (options: {allowed})", file=fq.file,
+                                 field=f"{where}.{option}")
+            low, high = ranges[option]
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:
+                raise InputError(f"expected a number in [{low:g}, {high:g}], got {excerpt(value)}",
+                                 file=fq.file, field=f"{where}.{option}")
+        if name in names:
+            raise InputError(f"criterion {name} is listed twice", file=fq.file, field=where)
+        names.append(name)
+        if opts:
+            options.append((name, tuple(sorted(opts.items()))))
+    return tuple(names), tuple(options)
 
 
 def _problem_name(top, path):

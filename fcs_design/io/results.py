@@ -9,12 +9,13 @@ from __future__ import annotations
 import math
 
 from fcs_design.laws.registry import LAWS, in_order
+from fcs_design.qualities.criteria import MODAL, registered_criterion
 from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3
 
 __all__ = ["condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
            "to_json"]
 
-_MODE_ORDER = ("short_period", "phugoid", "roll_subsidence", "dutch_roll", "spiral", "roll_spiral")
+_MODE_ORDER = MODAL
 
 
 def _rounded(x, digits=6):
@@ -44,17 +45,31 @@ def _mode_record(mode, grade, extra=None):
         rec.update({k: None for k in ("shape", "eigenvalues", "natural_frequency_radps", "damping_ratio",
                                       "time_constant_s", "time_to_double_s", "time_to_half_s")})
     rec.update(extra or {})
-    rec["level"] = None if grade is None else grade.level
-    rec["margin"] = None if grade is None else _rounded(grade.margin, 4)
-    rec["limiting"] = None if grade is None else grade.limiting
-    rec["checks"] = [] if grade is None else [
-        {"parameter": c.parameter, "value": _rounded(c.value), "level": c.level,
-         "level1_bound": c.level1_bound, "level1_min": _rounded(c.level1_min), "level1_max": _rounded(c.level1_max),
-         "margin": _rounded(c.margin, 4)} for c in grade.checks]
+    rec.update(_grade_fields(grade))
     notes = [n for n in ((mode.note if mode else None), (grade.note if grade else None)) if n]
     if mode is None and not notes:
         notes = ["mode absent or not identified"]
     rec["note"] = "; ".join(notes) if notes else None
+    return rec
+
+
+def _grade_fields(grade):
+    return {"level": None if grade is None else grade.level,
+            "margin": None if grade is None else _rounded(grade.margin, 4),
+            "limiting": None if grade is None else grade.limiting,
+            "checks": [] if grade is None else [
+                {"parameter": c.parameter, "value": _rounded(c.value), "level": c.level,
+                 "level1_bound": c.level1_bound, "level1_min": _rounded(c.level1_min),
+                 "level1_max": _rounded(c.level1_max), "margin": _rounded(c.margin, 4)} for c in grade.checks]}
+
+
+def grade_record(name, grade, values=None):
+    """A criterion's grade as results.json holds it (any criterion beyond the modal checklist)."""
+    criterion = registered_criterion(name)
+    rec = {"title": criterion.title, "source": criterion.source, "designed": criterion.designed}
+    rec.update({k: _rounded(v) for k, v in (values or {}).items()})
+    rec.update(_grade_fields(grade))
+    rec["note"] = grade.note
     return rec
 
 
@@ -93,6 +108,12 @@ def modal_record(modal, approximations=None):
     }
     if lat is not None and lat.roll_spiral is not None:
         rec["roll_spiral"] = _mode_record(lat.roll_spiral, g.roll_spiral)
+    from fcs_design.qualities.criteria import Evidence
+
+    for name, grade in g.items():        # criteria beyond the modal checklist (a user's own)
+        if name not in MODAL:
+            evidence = Evidence(lon, lat, n_alpha, modal.longitudinal, modal.lateral)
+            rec[name] = grade_record(name, grade, registered_criterion(name).values(evidence, grade))
     # an axis with no model has no modes to identify: say so, rather than "not identified"
     for axis_model, names in ((modal.longitudinal, ("short_period", "phugoid")),
                               (modal.lateral, ("roll_subsidence", "dutch_roll", "spiral"))):
@@ -232,6 +253,28 @@ def format_table(records, section="open_loop"):
     return "\n".join(lines)
 
 
+def _json_ready(d):
+    return {k: (_json_ready(v) if isinstance(v, dict) else (round(float(v), 6) if isinstance(v, float) else v))
+            for k, v in d.items()}
+
+
+def _add_loop_criteria(rec, loop_criteria):
+    """A condition's equivalent systems and its margin / equivalent-system criteria (computed by the pipeline)."""
+    if loop_criteria is None:
+        return
+    name = rec["name"]
+    if name in loop_criteria.equivalents:
+        rec["equivalent_systems"] = _json_ready(loop_criteria.equivalents[name])
+    rec["criteria"] = {n: grade_record(n, g) for n, g in loop_criteria.grades.get(name, {}).items()}
+
+
+def _add_equivalents_fitted(record, loop_criteria):
+    if loop_criteria is not None and loop_criteria.equivalents_max_conditions is not None:
+        record["equivalent_systems"] = {"max_conditions": loop_criteria.equivalents_max_conditions,
+                                        "fitted": list(loop_criteria.equivalents_fitted),
+                                        "of": len(record["conditions"])}
+
+
 def solve_record(outcome):
     """The whole ``results.json`` of a solve: the analysis plus closed loops, gains and the solver."""
 
@@ -256,6 +299,8 @@ def solve_record(outcome):
             from fcs_design.qualities.time_response import responses_record
 
             rec["responses"] = responses_record(outcome.responses, rec["name"])
+        _add_loop_criteria(rec, outcome.loop_criteria)
+    _add_equivalents_fitted(record, outcome.loop_criteria)
     d, cfg, t = outcome.design, outcome.config, outcome.targets
     record["all_level1"] = outcome.all_level1
     record["margins_ok"] = outcome.margins_ok
@@ -266,6 +311,7 @@ def solve_record(outcome):
         "control_laws": {g: law.law for g, law in LAWS.items()},
         "gains": list(names),
         "gain_units": _gain_units(),
+        "designer": d.designer,
         "schedule": cfg.schedule,
         "objective": cfg.objective,
         "margin": cfg.margin,
@@ -377,6 +423,8 @@ def check_record(outcome, gains_file):
         rec["closed_loop"]["failures"] = list(check.failures)
         rec["margins"] = margins_record(outcome.margins[rec["name"]])
         rec["responses"] = responses_record(outcome.responses, rec["name"])
+        _add_loop_criteria(rec, outcome.loop_criteria)
+    _add_equivalents_fitted(record, outcome.loop_criteria)
     record["checked_gains_file"] = str(gains_file)
     record["loop"] = loop_record(outcome.problem.loop)
     record["dropped_gains"] = [{"condition": c, "gain": g} for c, g in outcome.dropped]
