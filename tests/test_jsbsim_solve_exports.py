@@ -90,8 +90,10 @@ def test_written_xml_has_one_law_per_designed_gain(tmp_path_factory, run):
     out = solved(tmp_path_factory, run)
     gains_file = read(out, "gains.json")
     root = ET.parse(out / "fcs_jsbsim.xml").getroot()
-    signals = {"K_q": "velocities/q-aero-rad_sec", "K_alpha": "aero/alpha-rad", "K_p": "velocities/p-aero-rad_sec",
-               "K_r": "velocities/r-aero-rad_sec", "K_beta": "aero/beta-rad"}
+    # alpha and beta are read as their change since engagement (issue 20), the rates as JSBSim gives them
+    signals = {"K_q": "velocities/q-aero-rad_sec", "K_alpha": "fcs/sas/alpha-from-trim-rad",
+               "K_p": "velocities/p-aero-rad_sec", "K_r": "velocities/r-aero-rad_sec",
+               "K_beta": "fcs/sas/beta-from-trim-rad"}
     designed = set(gains_file["conditions"][0]["gains"])
     inputs = [e.findtext("input").strip() for e in root.iter() if e.tag in ("scheduled_gain", "pure_gain")
               and e.findtext("input") and e.findtext("input").strip() in signals.values()]

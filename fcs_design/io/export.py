@@ -201,6 +201,7 @@ class ExportAircraft:
     installation: str | None = None
     stability_rates: bool = False
     trim_referenced: bool = False
+    engage_default: float = 1.0    # the declared ENGAGE_PROPERTY when trim_referenced declares it
 
 
 def export_aircraft(analysis):
@@ -236,7 +237,10 @@ def export_aircraft(analysis):
     text = (where + f" At {first.name} its models give " + ", ".join(moments)
             + ": a rate damper's gain has the sign that opposes its surface's moment. Each law's output is "
               "added to the pilot's surface command.")
-    return ExportAircraft(text, installation, stability_rates=source is not None, trim_referenced=source is not None)
+    # α and β from their value at engagement in every export; a JSBSim source is flown engaging in trim
+    # (declared 0), the aircraft generated from tables trims at α = β = 0 engaged from the start (declared 1)
+    return ExportAircraft(text, installation, stability_rates=source is not None, trim_referenced=True,
+                          engage_default=0.0 if source is not None else 1.0)
 
 
 def _psf(pa):
@@ -844,9 +848,14 @@ def jsbsim_system(schedule):
         JSBSIM_OUTPUTS[s] for s, gains in _channels().values() if set(gains) & set(names))
         + "; rates read in rad/s, angles in rad. " + installation)
     if aircraft is not None and aircraft.trim_referenced and {"K_alpha", "K_beta"} & set(names):
-        _comment(system, f"alpha and beta are fed back as their change since engagement: engage by setting "
-                         f"{ENGAGE_PROPERTY} from 0 to 1 in trimmed flight (declared 0 here).")
-        engage = ET.Element("property", value="0")
+        declared_engage = _xml_number(aircraft.engage_default)
+        _comment(system, f"alpha and beta are fed back as their change since engagement: {ENGAGE_PROPERTY} from 0 "
+                         f"to 1 in trimmed flight latches their reference (tracked while it is 0, held while it is "
+                         f"1). Declared {declared_engage} here"
+                         + (": left at 1 from the start, the reference stays 0 and alpha and beta are fed back "
+                            "absolutely, as for an aircraft that trims at alpha = beta = 0."
+                            if aircraft.engage_default else "."))
+        engage = ET.Element("property", value=declared_engage)
         engage.text = ENGAGE_PROPERTY
         system.insert(0, engage)
         for signal in ("alpha", "beta"):
