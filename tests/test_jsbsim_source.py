@@ -241,3 +241,43 @@ def test_own_aircraft_file_with_a_root_and_a_bad_removal(tmp_path, capsys):
     path.write_text(yaml.safe_dump(data))
     code, _, err = run(solve, [path, "--out", tmp_path / "out"], capsys)
     assert code == 2 and "fcs/no-such-damper" in err and "aircraft.jsbsim" in err
+
+
+def test_alpha_reference_latches_when_the_sas_is_engaged(tmp_path):
+    """Any export: alpha tracked while fcs/sas/engage is 0 (no command), held from the moment it goes to 1."""
+    from test_export import load_in_jsbsim
+
+    from fcs_design.io.export import ExportAircraft, GainSchedule, ScheduledCondition, jsbsim_system
+
+    c = ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {"K_q": 0.0, "K_alpha": 0.5})
+    schedule = GainSchedule("demo", "fixed", ("K_q", "K_alpha"), (c,), {"K_q": 0.0, "K_alpha": 0.5}, 24190.0,
+                            aircraft=ExportAircraft("signs", trim_referenced=True, engage_default=1.0))
+    fdm = load_in_jsbsim(jsbsim, tmp_path, jsbsim_system(schedule))
+    fdm["ic/h-sl-ft"], fdm["ic/mach"], fdm["ic/alpha-deg"] = 16000.0, 0.8, 3.0
+    assert fdm.run_ic()
+    alpha = fdm["aero/alpha-rad"]          # JSBSim's FCS reads the alpha of the previous frame
+    assert fdm.run()
+    # declared 1 and never toggled: the reference stays 0, alpha fed back absolutely (the table aircraft's case)
+    assert fdm["fcs/sas/elevator-cmd-rad"] == pytest.approx(0.5 * alpha, rel=1e-6)
+    fdm["fcs/sas/engage"] = 0.0
+    for _ in range(3):
+        fdm.run()
+    assert fdm["fcs/sas/elevator-cmd-rad"] == 0.0            # tracking: no command however large alpha is
+    latched = fdm["aero/alpha-rad"]
+    fdm["fcs/sas/engage"] = 1.0
+    for _ in range(50):
+        alpha = fdm["aero/alpha-rad"]
+        fdm.run()
+    reference = fdm["fcs/sas/alpha-reference-rad"]
+    assert reference == pytest.approx(latched, abs=1e-3) and alpha != pytest.approx(reference, abs=1e-5)
+    assert fdm["fcs/sas/elevator-cmd-rad"] == pytest.approx(0.5 * (alpha - reference), rel=1e-6, abs=1e-12)
+
+
+def test_body_axes_longitudinal_speeds_rotate_and_keep_the_eigenvalues():
+    A = np.array([[-0.0069, 0.0139, 0.0, -32.2], [-0.0906, -0.315, 774.0, 0.0], [0.0001, -0.001, -0.4285, 0.0],
+                  [0.0, 0.0, 1.0, 0.0]])
+    body = to_canonical("longitudinal", ("u", "w", "q", "theta"), A, airspeed_mps=774 * FT, speed_unit="ft/s",
+                        axes="body", trim_alpha_rad=0.05)
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(body.A)), np.sort_complex(np.linalg.eigvals(A)))
+    S = body_to_stability("longitudinal", 0.05)
+    assert body.transform[0, 1] == pytest.approx(S[0, 1] / 774.0)   # ΔV/U0 picks up sin(a0) w/U0
