@@ -281,3 +281,16 @@ def test_body_axes_longitudinal_speeds_rotate_and_keep_the_eigenvalues():
     assert np.allclose(np.sort_complex(np.linalg.eigvals(body.A)), np.sort_complex(np.linalg.eigvals(A)))
     S = body_to_stability("longitudinal", 0.05)
     assert body.transform[0, 1] == pytest.approx(S[0, 1] / 774.0)   # ΔV/U0 picks up sin(a0) w/U0
+
+
+def test_a_condition_sets_its_own_jsbsim_properties():
+    data = a4_problem((("full", 3048.0, 0.6), ("light", 3048.0, 0.6)))
+    data["conditions"][1]["properties"] = {"propulsion/tank[0]/contents-lbs": 500.0}
+    p = load_problem(data)
+    full, light = (c.linearisation.trim for c in p.source.conditions)
+    assert light.alpha_rad < full.alpha_rad - 0.001          # 2500 lb less fuel trims at a lower alpha
+    assert p.source.conditions[1].properties == {"propulsion/tank[0]/contents-lbs": 500.0}
+    bad = a4_problem()
+    bad["conditions"][0]["properties"] = {"fcs/x": "heavy"}
+    with pytest.raises(InputError, match=r"conditions\[0\]\.properties"):
+        load_problem(bad)

@@ -185,12 +185,13 @@ def load_problem(path, base_dir=None):
     aircraft_file = None if jsbsim is not None else top.path_("aircraft", default=None)
     aircraft = None if aircraft_file is None else load_aircraft(aircraft_file)
 
-    conditions, names = [], set()
+    conditions, names, jsbsim_properties = [], set(), []
     items = top.items("conditions")
     if not items:
         raise top.error("conditions", "expected at least one condition, got an empty list")
     for where, item in items:
-        cond = Fields(item, path, where, ("name", "altitude_m", "mach", "state_space"))
+        cond = Fields(item, path, where, ("name", "altitude_m", "mach", "state_space")
+                      + (("properties",) if jsbsim is not None else ()))
         cname = cond.string("name")
         if not 0 < len(cname) <= CONDITION_NAME_MAX or not cname.isprintable():
             raise cond.error("name", f"expected a printable name of 1 to {CONDITION_NAME_MAX} characters, "
@@ -204,12 +205,15 @@ def load_problem(path, base_dir=None):
         fc = flight_condition(cname, altitude, mach, model)
         user, fc = _user_state_space(cond, fc) if cond.has("state_space") else ({}, fc)
         conditions.append(ConditionSpec(name=cname, condition=fc, state_space=user, field_path=where))
+        if jsbsim is not None:
+            jsbsim_properties.append(cond.raw("properties", default={}))
     source = None
     if jsbsim is not None:
         from fcs_design.sim.jsbsim_problem import import_problem_conditions
 
         conditions, source = import_problem_conditions(
-            jsbsim, [(c.name, c.condition.altitude_m, c.condition.mach, c.field_path) for c in conditions], path)
+            jsbsim, [(c.name, c.condition.altitude_m, c.condition.mach, c.field_path, props)
+                     for c, props in zip(conditions, jsbsim_properties)], path)
     if aircraft is None and any(len(c.state_space) == 0 for c in conditions):
         bare = next(c for c in conditions if not c.state_space)
         raise InputError("expected an 'aircraft' file, or a state_space block in every condition; "

@@ -103,7 +103,7 @@ def fly_condition(path, record, spec, imported, open_modal, closed_modal, dt_s, 
         predicted = campaign._predicted(closed_modal if sas else open_modal)
         for maneuver in maneuvers:
             fdm = js.open_copy(record.source, path, dt_s, integrator)
-            t = js.trim_condition(fdm, spec.condition.altitude_m, spec.condition.mach, surfaces, record.properties)
+            t = js.trim_condition(fdm, spec.condition.altitude_m, spec.condition.mach, surfaces, imported.properties)
             trims[sas] = _as_trim(t, surfaces)
             engage[sas] = max(engage.get(sas, 0.0), _engage(fdm, sas, surfaces))
             history = _fly(fdm, maneuver, spec.name, sas, surfaces)

@@ -6,7 +6,8 @@
       jsbsim: A4                  # a stock aircraft, or path/to/NAME.xml (relative to the problem file)
       root: null                  # with a path: the JSBSim root holding engine/ and systems/
       remove: [fcs/yaw-damper-final]   # existing augmentation to take out (components by output property)
-      properties: {}              # JSBSim properties set before each trim (weight, CG, configuration)
+      properties: {}              # JSBSim properties set before each trim (weight, CG, configuration);
+                                  # a condition may add its own: {name: ..., properties: {...}}
       cross_check: auto           # FGLinearization beside our central differences (warning above 2 %);
                                   # auto: except with a piston engine, where FGLinearization takes ~18 s a condition
 
@@ -51,6 +52,13 @@ class _Spec:
     field_path: str = "aircraft"
 
 
+def _properties(value, error):
+    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, (int, float))
+                                              and not isinstance(v, bool) for k, v in value.items()):
+        raise error(f"expected a mapping of JSBSim property to number, got {excerpt(value)}")
+    return dict(value)
+
+
 def parse_aircraft(top):
     """The ``aircraft`` mapping of a problem (``top`` its :class:`~fcs_design.io.fields.Fields`)."""
     f = top.mapping("aircraft", AIRCRAFT_KEYS)
@@ -59,10 +67,7 @@ def parse_aircraft(top):
     remove = f.raw("remove", default=[])
     if not isinstance(remove, list) or not all(isinstance(r, str) for r in remove):
         raise f.error("remove", f"expected a list of JSBSim properties, got {excerpt(remove)}")
-    props = f.raw("properties", default={})
-    if not isinstance(props, dict) or not all(isinstance(k, str) and isinstance(v, (int, float))
-                                             and not isinstance(v, bool) for k, v in props.items()):
-        raise f.error("properties", f"expected a mapping of JSBSim property to number, got {excerpt(props)}")
+    props = _properties(f.raw("properties", default={}), lambda m: f.error("properties", m))
     cross = f.raw("cross_check", default="auto")
     if not isinstance(cross, bool) and cross != "auto":
         raise f.error("cross_check", f"expected true, false or auto, got {excerpt(cross)}")
@@ -81,7 +86,9 @@ def model_blocks(imported):
 
 
 def import_problem_conditions(spec, conditions, path):
-    """ConditionSpecs with JSBSim's models; ``conditions`` are (name, altitude_m, mach, field path).
+    """ConditionSpecs with JSBSim's models; ``conditions`` are (name, altitude_m, mach, field path, properties).
+
+    A condition's ``properties`` (weight, CG, configuration) are set after the aircraft's.
 
     Returns ``(condition specs, JSBSimImport)``.
 
@@ -103,19 +110,23 @@ def import_problem_conditions(spec, conditions, path):
     from fcs_design.sim import jsbsim_source as js
 
     base = Path(path).parent
+    per_condition = []
+    for _, _, _, where, props in conditions:
+        own = _properties(props, lambda m, w=where: InputError(m, file=path, field=f"{w}.properties"))
+        per_condition.append({**spec.properties, **own})
     try:
         source = js.resolve_source(spec.name, spec.root, base, spec.remove)
         cross = spec.cross_check if spec.cross_check != "auto" else not js.has_piston_engine(source)
         surfaces, signs, imported = js.import_conditions(
-            source, [(n, h, m) for n, h, m, _ in conditions], spec.properties, cross=cross)
+            source, [(n, h, m, props) for (n, h, m, _, _), props in zip(conditions, per_condition)], cross=cross)
     except js.SourceError as exc:
         raise InputError(str(exc), file=path, field=f"{spec.field_path}.jsbsim") from None
     except js.TrimError as exc:
         name = str(exc).split("'")[1] if "'" in str(exc) else None
-        where = next((w for n, _, _, w in conditions if n == name), spec.field_path)
+        where = next((w for n, _, _, w, _ in conditions if n == name), spec.field_path)
         raise InputError(str(exc), file=path, field=where) from None
     out = []
-    for (cname, altitude, mach, where), item in zip(conditions, imported):
+    for (cname, altitude, mach, where, _), item in zip(conditions, imported):
         t = item.linearisation.trim
         fc = FlightCondition(name=cname, altitude_m=float(altitude), mach=float(mach), airspeed_mps=t.airspeed_mps,
                              density_kgpm3=t.density_kgpm3, dynamic_pressure_pa=t.dynamic_pressure_pa,

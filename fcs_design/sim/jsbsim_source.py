@@ -731,6 +731,7 @@ class ImportedCondition:
     linearisation: Linearisation
     fglinearization: np.ndarray
     warnings: tuple
+    properties: dict = field(default_factory=dict)    # set before its trim
 
 
 def has_piston_engine(source):
@@ -747,8 +748,10 @@ def has_piston_engine(source):
     return False
 
 
-def import_conditions(source, conditions, properties=None, cross=True):
-    """Trim and linearise every (name, altitude_m, mach) of ``conditions`` on an injected copy.
+def import_conditions(source, conditions, cross=True):
+    """Trim and linearise every (name, altitude_m, mach, properties) of ``conditions`` on an injected copy.
+
+    ``properties`` (JSBSim property -> value: weight, CG, configuration) are set before the trim.
 
     Returns ``(surface_map, signs, [ImportedCondition])``.
 
@@ -764,7 +767,7 @@ def import_conditions(source, conditions, properties=None, cross=True):
     with tempfile.TemporaryDirectory(prefix="fcs-jsbsim-") as tmp:
         path = injected_copy(source, tmp, signs)
         fdm = open_copy(source, path)
-        for name, altitude_m, mach in conditions:
+        for name, altitude_m, mach, properties in conditions:
             try:
                 trim = trim_condition(fdm, altitude_m, mach, found, properties)
             except TrimError as exc:
@@ -787,5 +790,5 @@ def import_conditions(source, conditions, properties=None, cross=True):
                         warnings.append(f"{name}: d{row}/d{col} {a:.5g} by central differences against "
                                         f"{b:.5g} by FGLinearization (more than {100 * CROSS_CHECK_TOLERANCE:g} %)")
                 lin = Linearisation(lin.trim, lin.jacobian, lin.inputs, checks, lin.augmentation)
-            out.append(ImportedCondition(name, lin, theirs, tuple(warnings)))
+            out.append(ImportedCondition(name, lin, theirs, tuple(warnings), dict(properties or {})))
     return found, signs, out
