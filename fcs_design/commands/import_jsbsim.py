@@ -100,7 +100,14 @@ def main(argv=None):
     data = {"name": name, "aircraft": aircraft,
             "flying_qualities": {"class": args.fq_class, "category": args.category},
             "conditions": [{"name": n, "altitude_m": h, "mach": m} for n, h, m in args.cond]}
-    problem = load_problem(data, base_dir=Path.cwd())
+    try:
+        problem = load_problem(data, base_dir=Path.cwd())
+    except InputError as exc:       # no file yet: name the command line's aircraft and option
+        where = {"aircraft": "aircraft", "conditions": "--cond"}
+        field = exc.field or ""
+        raise InputError(exc.message, file=f"import_jsbsim {args.aircraft}",
+                         field=where.get(field.split(".")[0].split("[")[0], field) + field[len(field.split(".")[0]):]
+                         if field else None) from None
     command = "python -m fcs_design.import_jsbsim " + " ".join(sys.argv[1:] if argv is None else argv)
     text = problem_text(name, args.aircraft, args.fq_class, args.category, problem, command)
     if out.exists() and not out.is_file():

@@ -365,11 +365,16 @@ def injected_copy(source, dest, signs, system_xml=None):
             e.text = f"fcs-design/surface/{prop}"
         elif prop == _MAG_ELEVATOR and magnitude:
             e.text = f"fcs-design/surface/{_MAG_ELEVATOR}"
+    # JSBSim runs every <system> (in file order), then <autopilot>, then <flight_control>: the injection
+    # goes last in <flight_control>, or, for an aircraft whose control system is all <system>s, in a
+    # <system> after them; the SAS (reading only the state) in a <system> before it
     fcs = root.find("flight_control")
     if fcs is None:
-        raise SourceError(f"{source.name}: expected a <flight_control> section, found none")
+        fcs = ET.Element("system", name="fcs-design injection")
+        root.append(fcs)
     if system_xml is not None:
-        index = list(root).index(fcs)
+        systems = [e for e in root.findall("system") if e is not fcs]
+        index = list(root).index(systems[-1]) + 1 if systems else list(root).index(fcs)
         root.insert(index, ET.Element("system", file="fcs_sas"))
     channel = _sub(fcs, "channel", name="fcs-design injection")
     declared = [SAS_ENGAGE] + list(TEST_INPUT.values()) + list(SAS_COMMAND.values())
@@ -472,20 +477,34 @@ def command_signs(source):
             fdm["ic/vc-kts"] = 150.0
             fdm.run_ic()
             for surface in SURFACE_NAMES:
-                values = []
-                for command in (0.05, -0.05):
-                    fdm[f"fcs/{surface}-cmd-norm"] = command
-                    fdm.suspend_integration()
-                    for _ in range(3):
-                        fdm.run()
-                    fdm.resume_integration()
-                    values.append([fdm[p] for p in found[surface]])
-                fdm[f"fcs/{surface}-cmd-norm"] = 0.0
-                for prop, up, down in zip(found[surface], *values):
-                    if abs(up - down) < 1e-9:
+                moved = _command_motion(fdm, surface, found[surface], suspended=True)
+                if any(abs(d) < 1e-9 for d in moved):
+                    # an actuator with a lag or rate limit moves only as time passes
+                    fdm.run_ic()
+                    moved = _command_motion(fdm, surface, found[surface], suspended=False)
+                for prop, d in zip(found[surface], moved):
+                    if abs(d) < 1e-9:
                         raise SourceError(f"{source.name}: {prop} does not move with fcs/{surface}-cmd-norm")
-                    signs[prop] = 1.0 if up > down else -1.0
+                    signs[prop] = 1.0 if d > 0.0 else -1.0
     return signs
+
+
+def _command_motion(fdm, surface, props, suspended):
+    """Each property's change between pilot commands +0.05 and -0.05 (frozen in time, or over 0.5 s)."""
+    values = []
+    for command in (0.05, -0.05):
+        fdm[f"fcs/{surface}-cmd-norm"] = command
+        if suspended:
+            fdm.suspend_integration()
+            for _ in range(3):
+                fdm.run()
+            fdm.resume_integration()
+        else:
+            for _ in range(int(round(0.5 / fdm.get_delta_t()))):
+                fdm.run()
+        values.append([fdm[p] for p in props])
+    fdm[f"fcs/{surface}-cmd-norm"] = 0.0
+    return [up - down for up, down in zip(*values)]
 
 
 # --- trim ---------------------------------------------------------------------------------------------------
