@@ -60,7 +60,7 @@ def _properties(value, error):
 
 
 def parse_aircraft(top):
-    """The ``aircraft`` mapping of a problem (``top`` its :class:`~fcs_design.io.fields.Fields`)."""
+    """The ``aircraft`` mapping of a problem (``top`` its :class:`~fcs_design.fields.Fields`)."""
     f = top.mapping("aircraft", AIRCRAFT_KEYS)
     name = f.string("jsbsim")
     root = f.string("root", default=None)
