@@ -39,6 +39,7 @@ import numpy as np
 from fcs_design.design.designer import DesignResult
 from fcs_design.design.envelope import neighbour_pairs
 from fcs_design.design.targets import REQUIREMENTS
+from fcs_design.lru import LRU
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["PoleMatching", "charpoly", "multiaffine_charpoly", "adjugate_rows", "adjugate_rows_at"]
@@ -259,7 +260,11 @@ def _layout(axis_plants):
         if not np.all(rows == rows[0]):
             raise ValueError(f"{g}: the measured signal must be built alike at every condition")
         signal_rows.append(tuple((int(j), float(rows[0, j])) for j in np.flatnonzero(rows[0])))
-    washouts = sum(name.startswith("washout_") for name in axis_plants.states) if axis_plants.axis == "lateral" else 0
+    # the slow filter roots (washouts) each get a real factor of their own; the elements say which
+    counts = {len(loop.own_factor_rates()) for loop in axis_plants.loops}
+    if len(counts) > 1:
+        raise ValueError("the loop elements must be alike at every condition")
+    washouts = counts.pop() if axis_plants.axis == "lateral" else 0
     return _AxisLayout(axis_plants.axis, A.shape[1], gains, surfaces,
                        tuple((int(i), int(j)) for i, j in a_entries),
                        tuple(tuple(int(i) for i in rows) for rows in command_entries), tuple(signal_rows),
@@ -327,14 +332,48 @@ class _Structure:
             quantities.update(self._axis(opti, n, layout))
         self._requirements(opti, quantities, relaxed)
         self._objective(opti, ca, n, config, relaxed)
-        opti.solver("ipopt", {"print_time": False, "error_on_fail": False, "expand": EXPAND,
-                                     # bounds on single variables reach IPOPT as bounds, not rows
-                                     # of the KKT system (measured, full loops: 169 -> 82
-                                     # iterations and 40 -> 30 ms each at 300 conditions)
-                                     "detect_simple_bounds": True},
-                    {"print_level": 0, "sb": "yes", "max_iter": config.max_iter, "tol": 1e-9,
-                     "acceptable_tol": 1e-7})
+        self._ipopt(adaptive=False)
         self.build_time_s = time.perf_counter() - t0
+
+    def _ipopt(self, adaptive):
+        """IPOPT with the monotone barrier update (the default), or the adaptive one for a restart."""
+        self.opti.solver("ipopt", {"print_time": False, "error_on_fail": False, "expand": EXPAND,
+                                   # bounds on single variables reach IPOPT as bounds, not rows
+                                   # of the KKT system (measured, full loops: 169 -> 82
+                                   # iterations and 40 -> 30 ms each at 300 conditions)
+                                   "detect_simple_bounds": True},
+                         {"print_level": 0, "sb": "yes", "max_iter": self.config.max_iter, "tol": 1e-9,
+                          "acceptable_tol": 1e-7, **({"mu_strategy": "adaptive"} if adaptive else {})})
+
+    def _solve_ipopt(self):
+        """Solve from the initial values set; one restart with the adaptive barrier where the
+        monotone one fails.
+
+        Why: the ill-conditioned matching of a high-order loop (30 ms of delay as a Padé of
+        order 3: a 13th-order lateral polynomial) is decided by round-off. Measured on one
+        machine the monotone barrier solves it in 80 iterations, on another it ends
+        Infeasible_Problem_Detected after 343; the adaptive barrier solves it there in 106.
+        Every problem the monotone barrier solves is solved as before.
+        """
+        opti = self.opti
+        value = self._attempt()
+        stats = opti.stats()
+        if stats.get("success", False) or self.relaxed:
+            return value, stats, None
+        first = f"{stats.get('return_status', 'unknown')} in {int(stats.get('iter_count', -1))} iterations"
+        self._ipopt(adaptive=True)
+        try:
+            value = self._attempt()
+            stats = opti.stats()
+        finally:
+            self._ipopt(adaptive=False)
+        return value, stats, first
+
+    def _attempt(self):
+        try:
+            return self.opti.solve_limited().value
+        except RuntimeError:   # IPOPT gave up (e.g. infeasible): read its last iterate
+            return self.opti.debug.value
 
     # -- decision variables of the schedule ------------------------------------------
     def _gains(self, opti, n, config):
@@ -658,12 +697,13 @@ class _Structure:
         opti.set_value(parts["p_scale"], _coefficient_scale(A))
         for g, p in parts["p_sign"].items():
             opti.set_value(p, np.array([loop.damping_sign(g) for loop in ap.loops], dtype=float).reshape(1, n))
+        open_guess = _modal_guess(ap)
         if axis == "longitudinal":
             opti.set_value(self.p_nalpha, plants.n_alpha_g_per_rad.reshape(1, n))
-            guess = _clip_lon_guess(ap.guess, targets, plants.n_alpha_g_per_rad)
+            guess = _clip_lon_guess(open_guess, targets, plants.n_alpha_g_per_rad)
         else:
             floor = np.array([_washout_rate(loop) for loop in ap.loops]) * ROLL_OVER_WASHOUT
-            guess = _clip_lat_guess(ap.guess, targets)
+            guess = _clip_lat_guess(open_guess, targets)
             guess[:, 2] = np.maximum(guess[:, 2], 1.05 * floor)
         for var, col in zip(parts["modal"], guess.T):
             opti.set_initial(var, col.reshape(1, n))
@@ -680,7 +720,7 @@ class _Structure:
                                   for p, r in zip(poles, rates)])
             quads, linear, quad_rates, linear_rate = _extra_guess(poles, layout.n_extra - layout.washouts)
             factor_rates = [quad_rates[:, q] for q in range(quad_rates.shape[1])] + ([linear_rate] if linear is not None else [])
-            lines, cap = _separation(factor_rates, ap.guess[:, 2] if axis == "lateral" else None)
+            lines, cap = _separation(factor_rates, open_guess[:, 2] if axis == "lateral" else None)
             for q, (a, b, decay) in enumerate(extra["quads"]):
                 opti.set_initial(a, quads[:, q, 0].reshape(1, n))
                 opti.set_initial(b, quads[:, q, 1].reshape(1, n))
@@ -727,13 +767,9 @@ class _Structure:
         if x0 is not None:
             opti.set_initial(opti.x, x0)
         t0 = time.perf_counter()
-        try:
-            value = opti.solve_limited().value
-        except RuntimeError:   # IPOPT gave up (e.g. infeasible): read its last iterate
-            value = opti.debug.value
+        value, stats, restarted = self._solve_ipopt()
         self.x = np.asarray(value(opti.x)).reshape(-1)
         elapsed = time.perf_counter() - t0
-        stats = opti.stats()
         gains = {g: np.asarray(value(k)).reshape(-1) * np.ones(self.n_nominal) for g, k in self.gains.items()}
         if self.config.schedule == "fixed":
             coefficients = {g: float(value(v[0])) for g, v in self.gain_vars.items()}
@@ -751,14 +787,43 @@ class _Structure:
         return DesignResult(
             designer=PoleMatching.name, schedule=self.config.schedule, objective=self.config.objective,
             relaxed=self.relaxed, gains=gains, coefficients=coefficients, qbar_ref_pa=qref,
-            success=bool(stats.get("success", False)), summary=f"IPOPT {status} in {iterations} iterations",
+            success=bool(stats.get("success", False)),
+            summary=f"IPOPT {status} in {iterations} iterations"
+                    + ("" if restarted is None else f" (restarted with the adaptive barrier after {restarted})"),
             build_time_s=self.build_time_s, solve_time_s=elapsed, violations=tuple(violations),
             report={"name": "ipopt (casadi Opti)", "status": status, "iterations": iterations,
+                    **({"restarted_after": restarted} if restarted else {}),
                     **({"not_posed": list(self.not_posed)} if self.not_posed else {}),
                     "variables": int(opti.nx), "constraints": int(opti.ng),
                     # CasADi's own timers: the NLP functions (f, g, gradients, Jacobian, Hessian)
                     "nlp_functions_s": sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")),
                     "hessian_s": stats.get("t_wall_nlp_hess_l", 0.0)})
+
+
+def _guess(modes, axis):
+    """Initial modal parameters of one condition from its open loop, plain defaults where a mode is missing:
+    (ζsp, ωsp, ζp, ωp) or (ζd, ωd, 1/T_R, λs), the designer's own starting point."""
+    if axis == "longitudinal":
+        sp = modes.short_period if modes else None
+        ph = modes.phugoid if modes else None
+        return [_or(sp, "damping_ratio", 0.6), _or(sp, "natural_frequency_radps", 3.0),
+                _or(ph, "damping_ratio", 0.1), _or(ph, "natural_frequency_radps", 0.05)]
+    dr = modes.dutch_roll if modes else None
+    roll = modes.roll_subsidence if modes else None
+    spiral = modes.spiral if modes else None
+    rate = 1.0 / roll.time_constant_s if roll is not None and roll.time_constant_s else 2.0
+    spiral_eig = spiral.eigenvalues[0].real if spiral is not None else -0.01
+    return [_or(dr, "damping_ratio", 0.2), _or(dr, "natural_frequency_radps", 2.0), rate, spiral_eig]
+
+
+def _or(mode, attribute, default):
+    value = None if mode is None else getattr(mode, attribute)
+    return default if value is None else float(value)
+
+
+def _modal_guess(axis_plants):
+    """(N, 4) initial modal parameters of an axis's plants."""
+    return np.array([_guess(m, axis_plants.axis) for m in axis_plants.open_loop_modes], dtype=float)
 
 
 def _separation(rates, open_roll):
@@ -789,9 +854,9 @@ def _sample_scales(config, gains):
 
 
 def _washout_rate(loop):
-    """The fastest washout filter pole of a loop, 1/τ [1/s] (0 without one)."""
-    rates = [-loop.A[i, i] for i, name in enumerate(loop.states) if name.startswith("washout_")]
-    return max(rates, default=0.0)
+    """The fastest root of a loop's slow filters (washouts: the elements declaring
+    ``own_real_factor``), 1/τ [1/s] (0 without one)."""
+    return max(loop.own_factor_rates(), default=0.0)
 
 
 def _plant_gains(result, group):
@@ -824,19 +889,23 @@ def _clip_lat_guess(guess, t):
     return g
 
 
-_CACHE = {}
+# One structure at a time keeps memory flat in long studies; re-solving the same structure
+# (the exchange method's rounds, a relaxed solve after a failed one) reuses its Opti.
+_CACHE = LRU(1)
 
 
 def _structure(n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None):
     requirements = REQUIREMENTS if requirements is None else requirements
     posed = tuple((r.name, r.axis, r.quantity, r.sense) for r in requirements.values() if r.name in active)
-    key = (n, None if group is None else tuple(group), tuple(layouts.values()), posed, config.gains, config.schedule, config.objective, relaxed, config.signs,
-           tuple(config.limit(g) for g in config.gains), tuple(config.weight(g) for g in config.gains),
-           config.smoothness, config.max_iter, tuple(edges), tuple(points))
-    if key not in _CACHE:
-        _CACHE.clear()  # one structure at a time keeps memory flat in long studies
-        _CACHE[key] = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements)
-    return _CACHE[key]
+    # the whole config keys the structure (config.structure_key): a new option can never
+    # reuse a CasADi problem built without it
+    key = (n, None if group is None else tuple(group), tuple(layouts.values()), posed, relaxed,
+           config.structure_key(), tuple(edges), tuple(points))
+    structure = _CACHE.get(key)
+    if structure is None:
+        structure = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements)
+        _CACHE.put(key, structure)
+    return structure
 
 
 class PoleMatching:

@@ -121,6 +121,7 @@ __all__ = [
     "grade_values",
     "check_value",
     "level_of",
+    "level_map",
     "absent_grade",
     "mode_grade",
     "not_permitted",
@@ -555,15 +556,10 @@ def _bounds(mode, spec):
     check grades thousands of conditions with a handful of specs); a fresh dict is
     returned each time, so a caller may change its copy.
     """
-    key = (mode, spec)
-    if key not in _BOUNDS_READ:
-        _BOUNDS_READ[key] = _read_bounds(mode, spec)
-    return dict(_BOUNDS_READ[key])
+    return dict(_read_bounds(mode, spec))
 
 
-_BOUNDS_READ = {}
-
-
+@functools.lru_cache(maxsize=1024)
 def _read_bounds(mode, spec):
     per_parameter = {}
     for parameter in _PARAMETERS[mode]:
@@ -624,15 +620,10 @@ def level_bounds(spec, level=1):
     """
     if level not in LEVELS:
         raise InputError(f"expected level one of 1, 2, 3, got {level!r}")
-    key = (spec, level)
-    if key not in _LEVEL_BOUNDS:          # frozen spec, constant tables, frozen result
-        _LEVEL_BOUNDS[key] = _level_bounds(spec, level)
-    return _LEVEL_BOUNDS[key]
+    return _level_bounds(spec, level)
 
 
-_LEVEL_BOUNDS = {}
-
-
+@functools.lru_cache(maxsize=1024)        # frozen spec, constant tables, frozen result
 def _level_bounds(spec, level):
     i = level - 1
 
@@ -791,6 +782,25 @@ def check_value(parameter, value, per_level):
 def level_of(value, per_level):
     """The Level of ``value`` against ``per_level`` ((min, max) at Levels 1, 2, 3)."""
     return _level(value, per_level)
+
+
+def level_map(values, per_parameter):
+    """:func:`level_of` over arrays: ``values`` {parameter: array}, ``per_parameter`` {parameter:
+    ((min, max) at Levels 1, 2, 3)}; the worst Level over the parameters, point by point (a figure's regions)."""
+    import numpy as np
+
+    level = None
+    for parameter, per_level in per_parameter.items():
+        v = np.asarray(values[parameter], dtype=float)
+        meets = [np.ones(v.shape, dtype=bool) if lo is None and hi is None else
+                 (np.ones(v.shape, dtype=bool) if lo is None else v >= lo) & (np.ones(v.shape, dtype=bool)
+                                                                               if hi is None else v <= hi)
+                 for lo, hi in per_level[:len(LEVELS)]]
+        of = np.full(v.shape, WORSE_THAN_LEVEL_3)
+        for lv in reversed(LEVELS):                # as _level: this Level and every worse one met
+            of[np.logical_and.reduce(meets[lv - 1:])] = lv
+        level = of if level is None else np.maximum(level, of)
+    return level
 
 
 def absent_grade(mode, why):
