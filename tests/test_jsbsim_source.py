@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-jsbsim = pytest.importorskip("jsbsim")
+import jsbsim  # noqa: E402  (a test dependency: its absence fails the suite, never skips it)
 
 from fcs_design.commands import cli, fly, import_jsbsim, solve  # noqa: E402
 from fcs_design.errors import InputError  # noqa: E402

@@ -182,8 +182,7 @@ def delayed_full():
     c = next(c for c in design.outcome.analysis.conditions if c.name == "C1")
     check = check_condition("C1", c.open_loop.longitudinal, c.open_loop.lateral, design.gains["C1"],
                             problem.flying_qualities, elements)
-    bounds = {lv: level_bounds(problem.flying_qualities, lv) for lv in (1, 2, 3)}
-    return check.closed_loop, bounds
+    return check.closed_loop, problem.flying_qualities, level_bounds(problem.flying_qualities, 1)
 
 
 @pytest.mark.parametrize("roll_form", ["first_order", "dutch_roll"])
@@ -193,11 +192,11 @@ def test_an_equivalent_delay_of_level2_makes_the_roll_fit_level2(delayed_full, r
     + the actuator's lag: 0.11-0.15 s) is Level 2, and so is the fit's grade."""
     from fcs_design.qualities.equivalent_systems import condition_equivalents
 
-    modal, bounds = delayed_full
-    roll = condition_equivalents(modal, bounds, roll_form=roll_form)["roll"]
+    modal, spec, level1 = delayed_full
+    roll = condition_equivalents(modal, spec, roll_form=roll_form)["roll"]
     assert roll["form"] == roll_form
     assert modal.grade.roll_subsidence.level == 1
-    assert roll["roll_time_constant_s"] <= bounds[1].roll_time_constant_max_s
+    assert roll["roll_time_constant_s"] <= level1.roll_time_constant_max_s
     assert 0.10 < roll["delay_s"] <= 0.20 and roll["delay_level"] == 2
     if roll_form == "dutch_roll":
         assert modal.grade.dutch_roll.level == 1
