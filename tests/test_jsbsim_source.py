@@ -203,7 +203,7 @@ def test_engaging_an_alpha_law_in_trim_steps_no_surface(tmp_path):
     from fcs_design.io.results import solve_record
     from fcs_design.report.render import gain_schedule
     from fcs_design.sim import flight, jsbsim_fly
-    from fcs_design.sim import jsbsim_source as js
+    from fcs_design.sources import jsbsim_source as js
 
     data = yaml.safe_load((ROOT / "problems" / "jsbsim_pa28.yaml").read_text())
     data["conditions"] = data["conditions"][:1]

@@ -1,7 +1,7 @@
 """The altitude x Mach schedule: its definition, its JSBSim tables, and JSBSim computing them.
 
 The expected gains are computed here independently (per row np.interp in Mach, then
-np.interp in altitude), not by fcs_design.io.schedule, so that a wrong module fails.
+np.interp in altitude), not by fcs_design.design.schedule, so that a wrong module fails.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from fcs_design.io.export import GainSchedule, ScheduledCondition, jsbsim_system, schedule_function
-from fcs_design.io.schedule import AltitudeMachSchedule
+from fcs_design.design.schedule import AltitudeMachSchedule
 
 from test_export import FIVE, M_PER_FT, PA_PER_PSF, components, fly, load_in_jsbsim, table_of
 

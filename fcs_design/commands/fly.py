@@ -146,9 +146,9 @@ def main(argv=None):
 
     problem = load_problem(args.problem)
     if getattr(problem, "source", None) is not None:         # aircraft: {jsbsim: ...}: fly that aircraft
-        from fcs_design.sim import jsbsim_fly
+        from fcs_design.commands import fly_jsbsim
 
-        return jsbsim_fly.run(args, problem, cli.output_folder(args, problem) if args.out
+        return fly_jsbsim.run(args, problem, cli.output_folder(args, problem) if args.out
                               else Path("reports") / problem.name / "fly")
     if problem.aircraft is None or problem.aircraft.longitudinal_table is None \
             or problem.aircraft.lateral_table is None:

@@ -37,7 +37,7 @@ def _matrix(rows):
 
 def problem_text(name, aircraft, fq_class, category, problem, command):
     """The YAML text of the imported problem (``problem``: the loaded JSBSim problem)."""
-    from fcs_design.sim.jsbsim_problem import model_blocks
+    from fcs_design.sources.jsbsim_problem import model_blocks
 
     src = problem.source
     lines = [f"# Imported from JSBSim's {aircraft} by: {command}",

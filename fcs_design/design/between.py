@@ -2,7 +2,7 @@
 
 With ``design.interpolation: altitude_mach`` the gains between design points are those
 the exported JSBSim tables compute (:func:`fcs_design.io.export.schedule_function`, the
-one definition of :mod:`fcs_design.io.schedule`). At each point of
+one definition of :mod:`fcs_design.design.schedule`). At each point of
 :func:`fcs_design.design.envelope.midpoints` the linear models are built from the tables
 at that altitude and Mach, the scheduled gains closed around them and the closed loop
 checked by :func:`fcs_design.design.verify.check_condition`, the same independent check
@@ -81,8 +81,8 @@ def worst(checks):
 
 
 def export_schedule(outcome):
-    """The outcome's gains as the :class:`~fcs_design.io.export.GainSchedule` the export writes."""
-    from fcs_design.io.export import GainSchedule, ScheduledCondition
+    """The outcome's gains as the :class:`~fcs_design.design.schedule.GainSchedule` the export writes."""
+    from fcs_design.design.schedule import GainSchedule, ScheduledCondition
 
     names = in_order(outcome.config.gains)
     conditions = tuple(ScheduledCondition(c.name, c.condition.altitude_m, c.condition.mach,
@@ -109,7 +109,7 @@ def _status(line):
 
 
 def _spec(problem, name, altitude_m, mach, where):
-    from fcs_design.io.problem import ConditionSpec, flight_condition
+    from fcs_design.plant.conditions import ConditionSpec, flight_condition
     from fcs_design.plant import atmosphere as atm
 
     fc = flight_condition(name, altitude_m, mach, atm.get_model(problem.atmosphere))
@@ -129,7 +129,7 @@ def check_between(problem, outcome, description="checking between design points"
     conditions = outcome.analysis.conditions
     points = midpoints([c.condition.altitude_m for c in conditions], [c.condition.mach for c in conditions],
                        [c.name for c in conditions])
-    from fcs_design.io.export import schedule_function
+    from fcs_design.design.schedule import schedule_function
 
     gains_at = schedule_function(export_schedule(outcome))     # what fcs_jsbsim.xml computes
     spec = problem.flying_qualities
@@ -151,7 +151,7 @@ def _to_add(failing, between, outcome):
     the schedule would hold over every Mach number at that altitude; so the points
     checked between the two rows at that altitude (``altitude`` kind) come with it.
     """
-    from fcs_design.io.schedule import group_rows
+    from fcs_design.design.schedule import group_rows
 
     altitudes = [c.condition.altitude_m for c in outcome.analysis.conditions]
     rows = [altitudes[r[0]] for r in group_rows(altitudes)]

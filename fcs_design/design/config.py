@@ -77,7 +77,7 @@ SIGN_RULES = ("damping", "free")
 SCHEDULES = ("per_condition", "fixed", "qbar")
 OBJECTIVES = ("min_effort", "max_margin")
 # How a per_condition schedule's gains are interpolated between its conditions (see
-# fcs_design.io.schedule): over q̄ alone, or over altitude and Mach (checked between points).
+# fcs_design.design.schedule): over q̄ alone, or over altitude and Mach (checked between points).
 INTERPOLATIONS = ("qbar", "altitude_mach")
 MAX_ADDED_POINTS = 100
 
@@ -127,7 +127,7 @@ class DesignConfig:
         Design against perturbed plants too (see :class:`RobustConfig`).
     interpolation : str
         ``qbar`` (a per_condition schedule is tabulated over q̄, the default) or
-        ``altitude_mach`` (over altitude and Mach, see :mod:`fcs_design.io.schedule`;
+        ``altitude_mach`` (over altitude and Mach, see :mod:`fcs_design.design.schedule`;
         then Level 1 is also checked between the design points).
     max_added_points : int
         With ``altitude_mach``: how many failing midpoints may be added as design

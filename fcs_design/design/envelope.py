@@ -1,6 +1,6 @@
 """The design points' neighbours and the points checked between them, over altitude x Mach.
 
-Design points are grouped into rows of equal altitude (:func:`fcs_design.io.schedule.group_rows`).
+Design points are grouped into rows of equal altitude (:func:`fcs_design.design.schedule.group_rows`).
 
 *Neighbours* (the smoothness penalty's graph, :func:`neighbour_pairs`): along a row,
 each point and the next in Mach; between two neighbouring rows, each point and the
@@ -33,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fcs_design.io.schedule import group_rows
+from fcs_design.design.schedule import group_rows
 
 __all__ = ["Midpoint", "neighbour_pairs", "midpoints"]
 

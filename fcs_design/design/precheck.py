@@ -27,7 +27,7 @@ def check_before_design(analysis, config=None):
     config : fcs_design.design.config.DesignConfig, optional
         The problem's own design section (or the default) when None.
     """
-    from fcs_design.io.export import check_exportable
+    from fcs_design.design.schedule import check_exportable
 
     problem = analysis.problem
     config = config or problem.design

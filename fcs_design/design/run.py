@@ -300,7 +300,7 @@ def _with_loop_checks(outcome, problem):
     A design whose modes are Level 1 but whose margins are not is not ready: its
     diagnosis says why, and ``ready`` (the exit code) is False.
     """
-    from fcs_design.qualities.margins import design_margins, margin_diagnosis, margins_met
+    from fcs_design.qualities.margins import design_margins, margin_diagnosis
     from fcs_design.qualities.time_response import condition_responses
 
     from fcs_design.design.loop_criteria import grade_loop_criteria

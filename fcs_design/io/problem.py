@@ -43,6 +43,8 @@ from fcs_design.fields import Fields, load_yaml
 from fcs_design.qualities.flying_qualities import (AIRCRAFT_CLASSES, CATEGORIES, FLIGHT_PHASES,
                                                    FlyingQualitiesSpec)
 
+from fcs_design.plant.conditions import ConditionSpec, FlightCondition, UserStateSpace, flight_condition
+
 __all__ = ["Problem", "ConditionSpec", "UserStateSpace", "FlightCondition", "load_problem"]
 
 # What the models support. Below Mach 0.05 (17 m/s at sea level) no aircraft flies
@@ -60,42 +62,6 @@ _AXES = ("longitudinal", "lateral")
 
 
 @dataclass(frozen=True)
-class FlightCondition:
-    """Trim flight condition: straight and level, α0 = θ0 = 0, at (altitude, Mach)."""
-
-    name: str
-    altitude_m: float
-    mach: float
-    airspeed_mps: float
-    density_kgpm3: float
-    dynamic_pressure_pa: float
-    temperature_K: float
-    pressure_Pa: float
-    speed_of_sound_mps: float
-    gravity_mps2: float
-
-
-@dataclass(frozen=True)
-class UserStateSpace:
-    """One axis of a model brought by the user, already in canonical form."""
-
-    axis: str
-    model: object              # fcs_design.plant.state_space_input.CanonicalModel
-    n_alpha_g_per_rad: float | None = None
-    n_alpha_basis: str | None = None   # "given", "constant_speed_zero" or None
-
-
-@dataclass(frozen=True)
-class ConditionSpec:
-    """One flight condition of a problem, as given."""
-
-    name: str
-    condition: FlightCondition
-    state_space: dict = field(default_factory=dict)   # axis -> UserStateSpace
-    field_path: str = ""
-
-
-@dataclass(frozen=True)
 class Problem:
     """A validated problem."""
 
@@ -109,30 +75,11 @@ class Problem:
     design: DesignConfig = field(default_factory=DesignConfig)
     loop: LoopElements = IDEAL     # actuators, filters, delay between the laws and the airframe
     linear_model: str = "standard"   # fcs_design.plant.linear_model.LINEAR_MODELS
-    source: object = None          # fcs_design.sim.jsbsim_problem.JSBSimImport for aircraft: {jsbsim: ...}
+    source: object = None          # fcs_design.sources.jsbsim_problem.JSBSimImport for aircraft: {jsbsim: ...}
 
     @property
     def folder(self):
         return Path(self.path).parent
-
-
-def flight_condition(name, altitude_m, mach, model):
-    """Trim condition at (altitude, Mach) in the given atmosphere model.
-
-    Examples
-    --------
-    >>> from fcs_design.plant.atmosphere import REPORT
-    >>> c = flight_condition("C1", 5000.0, 0.8, REPORT)
-    >>> round(c.airspeed_mps, 2), round(c.density_kgpm3, 2)
-    (256.4, 0.74)
-    """
-    state = model.state(altitude_m)
-    speed = mach * state.speed_of_sound_mps
-    return FlightCondition(
-        name=name, altitude_m=float(altitude_m), mach=float(mach), airspeed_mps=speed,
-        density_kgpm3=state.density_kgpm3, dynamic_pressure_pa=0.5 * state.density_kgpm3 * speed**2,
-        temperature_K=state.temperature_K, pressure_Pa=state.pressure_Pa,
-        speed_of_sound_mps=state.speed_of_sound_mps, gravity_mps2=state.gravity_mps2)
 
 
 def load_problem(path, base_dir=None):
@@ -209,7 +156,7 @@ def load_problem(path, base_dir=None):
             jsbsim_properties.append(cond.raw("properties", default={}))
     source = None
     if jsbsim is not None:
-        from fcs_design.sim.jsbsim_problem import import_problem_conditions
+        from fcs_design.sources.jsbsim_problem import import_problem_conditions
 
         conditions, source = import_problem_conditions(
             jsbsim, [(c.name, c.condition.altitude_m, c.condition.mach, c.field_path, props)
@@ -231,10 +178,10 @@ def load_problem(path, base_dir=None):
 
 
 def _jsbsim_aircraft(top):
-    """``aircraft: {jsbsim: ...}`` parsed (:mod:`fcs_design.sim.jsbsim_problem`), or None for a file."""
+    """``aircraft: {jsbsim: ...}`` parsed (:mod:`fcs_design.sources.jsbsim_problem`), or None for a file."""
     if not isinstance(top.raw("aircraft", default=None), Mapping):
         return None
-    from fcs_design.sim.jsbsim_problem import parse_aircraft
+    from fcs_design.sources.jsbsim_problem import parse_aircraft
 
     return parse_aircraft(top)
 

@@ -382,7 +382,7 @@ def envelope_record(outcome):
     w = worst(outcome.between)
     return {
         "interpolation": "per design altitude linear in Mach between its own design points and held beyond "
-                         "them; linear in altitude between design altitudes and held beyond (fcs_design.io.schedule), "
+                         "them; linear in altitude between design altitudes and held beyond (fcs_design.design.schedule), "
                          "as the exported JSBSim tables compute",
         "checked": len(between),
         "not_level1": sum(not b["level1"] for b in between),

@@ -29,6 +29,8 @@ belongs to is :attr:`Interconnection.parts`, never read from its name.
 Examples
 --------
 >>> import numpy as np
+
+from fcs_design.lru import LRU
 >>> from fcs_design.plant.linear_model import LinearModel
 >>> A = np.array([[-1.0, 1.0], [-10.0, -1.0]]); B = np.array([[0.0], [-20.0]])
 >>> m = LinearModel("longitudinal", ("alpha", "q"), ("elevator",), A, B)
@@ -48,6 +50,7 @@ import numpy as np
 from fcs_design.laws.elements import (ELEMENT_KINDS, FirstOrderActuator, LoopElement, MeasurementElement,
                                       PadeDelay, SecondOrderActuator, SensorLag, Washout, pade)
 from fcs_design.laws.registry import LAWS
+from fcs_design.lru import LRU
 
 __all__ = ["Actuator", "Washout", "SensorLag", "LoopElements", "Interconnection", "ElementSlot", "build", "IDEAL",
            "pade", "ELEMENT_KINDS"]
@@ -307,8 +310,9 @@ class _Layout:
 
 # One layout per (airframe states, surfaces, laws, elements): a check of thousands of
 # conditions builds each of them once. Bounded; entries are never mutated (build copies).
-_LAYOUTS = {}
-_LAYOUTS_SIZE = 256
+# the layout depends only on names and the (frozen) elements: every condition of a problem
+# shares one; bounded, least recently used evicted
+_LAYOUTS = LRU(256)
 
 
 def _layout(model_states, inputs, na, gains, elements):
@@ -318,9 +322,8 @@ def _layout(model_states, inputs, na, gains, elements):
     except TypeError:                      # elements holding something unhashable: not cached
         return _make_layout(model_states, inputs, na, gains, elements)
     if hit is None:
-        if len(_LAYOUTS) >= _LAYOUTS_SIZE:
-            _LAYOUTS.clear()
-        hit = _LAYOUTS[key] = _make_layout(model_states, inputs, na, gains, elements)
+        hit = _make_layout(model_states, inputs, na, gains, elements)
+        _LAYOUTS.put(key, hit)
     return hit
 
 

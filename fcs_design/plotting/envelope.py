@@ -4,7 +4,7 @@
   design points squares) and every point checked between them (small diamonds), open
   loop beside closed loop;
 * ``gain_surfaces.png``: each scheduled gain over the envelope, evaluated by the same
-  interpolation the export writes (:mod:`fcs_design.io.schedule`), design points marked.
+  interpolation the export writes (:mod:`fcs_design.design.schedule`), design points marked.
 
 Compute (:func:`gain_surface_data`) is separate from drawing; the drawing functions take
 ``ax=`` and the figures are plain Figures from :func:`fcs_design.plotting.design.new_figure`.
@@ -41,7 +41,7 @@ def gain_surface_data(conditions, gain, n_altitude=81, n_mach=121):
         (each altitude between two design rows spans the Mach range interpolated
         between the rows' ranges).
     """
-    from fcs_design.io.schedule import AltitudeMachSchedule
+    from fcs_design.design.schedule import AltitudeMachSchedule
 
     s = AltitudeMachSchedule.from_points([(c["altitude_m"], c["mach"], c["gains"]) for c in conditions], (gain,))
     h = np.linspace(s.altitudes_m[0], s.altitudes_m[-1], n_altitude)

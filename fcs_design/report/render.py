@@ -240,7 +240,7 @@ def _source_lines(problem):
     """A JSBSim source's paragraph (trim, cross-check, augmentation), or nothing."""
     if getattr(problem, "source", None) is None:
         return []
-    from fcs_design.sim.jsbsim_problem import report_paragraph
+    from fcs_design.sources.jsbsim_problem import report_paragraph
 
     return [report_paragraph(problem.source), ""]
 

@@ -22,6 +22,9 @@ import numpy as np
 
 from fcs_design.sim.aircraft_xml import CONDITION, PLANET_FILE, SAS_ENGAGE, SURFACE_POSITION, TEST_INPUT
 
+# JSBSim's integrator codes are declared with the JSBSim source
+from fcs_design.sources.jsbsim_source import _INTEGRATOR_PROPS, INTEGRATORS
+
 __all__ = ["INTEGRATORS", "Maneuver", "MANEUVERS", "Trim", "TimeHistory", "open_fdm", "set_condition",
            "trim", "fly"]
 
@@ -30,11 +33,6 @@ _SLUG_FT3 = 515.378818
 _R_JSBSIM = 1716.557 * _FT * _FT / (5.0 / 9.0)     # JSBSim's gas constant, ft lbf/(slug R) -> J/(kg K)
 _GAMMA = 1.4
 
-# JSBSim integrator codes (simulation/integrator/...): 0 none, 1 rectangular Euler,
-# 2 trapezoidal, 3 Adams-Bashforth 2, 4 AB3, 5 AB4, 6 Buss 1, 8 Buss 2
-INTEGRATORS = {"rectangular": 1, "trapezoidal": 2, "ab2": 3, "ab3": 4, "ab4": 5}
-_INTEGRATOR_PROPS = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/translational",
-                     "simulation/integrator/position/rotational", "simulation/integrator/position/translational")
 
 # recorded column -> (JSBSim property, factor to SI)
 _RECORD = {

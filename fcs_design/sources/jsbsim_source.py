@@ -46,6 +46,13 @@ from pathlib import Path
 
 import numpy as np
 
+
+# JSBSim integrator codes (simulation/integrator/...): 0 none, 1 rectangular Euler,
+# 2 trapezoidal, 3 Adams-Bashforth 2, 4 AB3, 5 AB4, 6 Buss 1, 8 Buss 2
+INTEGRATORS = {"rectangular": 1, "trapezoidal": 2, "ab2": 3, "ab3": 4, "ab4": 5}
+_INTEGRATOR_PROPS = ("simulation/integrator/rate/rotational", "simulation/integrator/rate/translational",
+                     "simulation/integrator/position/rotational", "simulation/integrator/position/translational")
+
 __all__ = ["CROSS_CHECK_TOLERANCE", "SURFACE_NAMES", "JSBSimSource", "SurfaceMap", "JSBSimTrim", "Linearisation",
            "TrimError", "SourceError", "available_aircraft", "resolve_source", "injected_copy", "open_copy",
            "trim_condition", "linearise", "fglinearization", "detect_augmentation", "quiet", "import_conditions"]
@@ -389,7 +396,7 @@ def injected_copy(source, dest, signs, system_xml=None):
     _sub(clip, "min", "0")
     _sub(clip, "max", "1")
     _sub(fade, "output", SAS_FADE)
-    from fcs_design.io.export import JSBSIM_OUTPUTS
+    from fcs_design.laws.registry import SURFACE_COMMANDS as JSBSIM_OUTPUTS
 
     for surface in SURFACE_NAMES:
         sas = JSBSIM_OUTPUTS[surface]
@@ -430,8 +437,6 @@ def injected_copy(source, dest, signs, system_xml=None):
 def open_copy(source, aircraft_path, dt_s=1.0 / 1000.0, integrator=None):
     """A quiet JSBSim executive with the copy at ``aircraft_path`` loaded."""
     import jsbsim
-
-    from fcs_design.sim.flight import INTEGRATORS, _INTEGRATOR_PROPS
 
     jsbsim.FGJSBBase().debug_lvl = 0
     with quiet() as out:

@@ -104,10 +104,10 @@ def import_problem_conditions(spec, conditions, path):
                          field=f"{spec.field_path}.jsbsim") from None
     from pathlib import Path
 
-    from fcs_design.io.problem import ConditionSpec, FlightCondition, UserStateSpace
+    from fcs_design.plant.conditions import ConditionSpec, FlightCondition, UserStateSpace
     from fcs_design.plant.linear_model import n_alpha_constant_speed
     from fcs_design.plant.state_space_input import to_canonical
-    from fcs_design.sim import jsbsim_source as js
+    from fcs_design.sources import jsbsim_source as js
 
     base = Path(path).parent
     per_condition = []
