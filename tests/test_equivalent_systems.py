@@ -167,14 +167,14 @@ def test_condition_equivalents_grade_the_delay_a_modal_grade_cannot_see():
     c = design.outcome.analysis.conditions[0]
     bounds = problem.flying_qualities        # the equivalents are graded on its MIL-F-8785C rows
     plain = condition_equivalents(design.closed_loop["C1"], bounds)
-    assert plain["pitch"]["delay_s"] < 0.02 and plain["pitch"]["levels_agree"]
+    assert plain.pitch.delay_s < 0.02 and plain.pitch.levels_agree
     delayed = check_condition("C1", c.open_loop.longitudinal, c.open_loop.lateral, design.gains["C1"],
                               problem.flying_qualities, LoopElements(delay_s=0.15, pade_order=3))
     eq = condition_equivalents(delayed.closed_loop, bounds)
-    assert 0.10 < eq["pitch"]["delay_s"] <= 0.20 and eq["pitch"]["delay_level"] == 2
-    assert eq["pitch"]["level"] >= 2
-    assert eq["pitch"]["modal_level"] == delayed.closed_loop.grade.short_period.level
-    assert eq["pitch"]["levels_agree"] == (eq["pitch"]["modal_level"] == eq["pitch"]["level"])
+    assert 0.10 < eq.pitch.delay_s <= 0.20 and eq.pitch.delay_level == 2
+    assert eq.pitch.level >= 2
+    assert eq.pitch.modal_level == delayed.closed_loop.grade.short_period.level
+    assert eq.pitch.levels_agree == (eq.pitch.modal_level == eq.pitch.level)
 
 
 # --- MUAD envelopes --------------------------------------------------------------
@@ -320,28 +320,28 @@ def test_seed_full_roll_fits_with_the_dutch_roll_where_the_first_order_form_is_n
     from fcs_design.qualities.equivalent_systems import condition_equivalents, fit_lateral
     design, bounds = full_loops
     modal = design.closed_loop["C1"]
-    lateral = condition_equivalents(modal, bounds)["roll"]
-    first = condition_equivalents(modal, bounds, roll_form="first_order")["roll"]
-    assert lateral["form"] == "dutch_roll" and first["form"] == "first_order"
+    lateral = condition_equivalents(modal, bounds).roll
+    first = condition_equivalents(modal, bounds, roll_form="first_order").roll
+    assert lateral.form == "dutch_roll" and first.form == "first_order"
     # measured: M 0.24 and within the envelopes, against 18.0 and outside them at 3.8 rad/s
-    assert lateral["mismatch"] < 1.0 and lateral["muad"]["within"] and not lateral["mismatch_noticeable"]
-    assert first["mismatch"] > 10.0 and first["mismatch_noticeable"]
-    assert any(b["bound"] == "gain_upper" for b in first["muad"]["breaches"])
+    assert lateral.mismatch < 1.0 and lateral.muad.within and not lateral.mismatch_noticeable
+    assert first.mismatch > 10.0 and first.mismatch_noticeable
+    assert any(b["bound"] == "gain_upper" for b in first.muad.summary()["breaches"])
     # the equivalent Dutch roll is near the closed loop's mode (a 20 rad/s actuator, a 1 s washout)
     dr = modal.dutch_roll
-    assert lateral["dutch_roll_frequency_radps"] == pytest.approx(dr.natural_frequency_radps, rel=0.1)
-    assert 0.02 < lateral["delay_s"] < 0.08 and lateral["delay_level"] == 1
-    assert lateral["spiral_fixed"] and lateral["inv_spiral_time_constant_per_s"] == \
+    assert lateral.dutch_roll_frequency_radps == pytest.approx(dr.natural_frequency_radps, rel=0.1)
+    assert 0.02 < lateral.delay_s < 0.08 and lateral.delay_level == 1
+    assert lateral.spiral_fixed and lateral.inv_spiral_time_constant_per_s == \
         pytest.approx(-modal.spiral.eigenvalues[0].real)
-    assert lateral["level"] == max(lateral["roll_level"], lateral["dutch_roll_level"], lateral["delay_level"])
-    assert lateral["modal_level"] == max(modal.grade.roll_subsidence.level, modal.grade.dutch_roll.level)
+    assert lateral.level == max(lateral.roll_level, lateral.dutch_roll_level, lateral.delay_level)
+    assert lateral.modal_level == max(modal.grade.roll_subsidence.level, modal.grade.dutch_roll.level)
     # the form without the numerator's s fits a roll-rate response only by splitting its numerator
     # into two real zeros, one near the origin standing in for the s (measured: M 5.4, ζφ at its bound)
     C = np.eye(len(modal.lateral.states))[modal.lateral.states.index("p")]
     system = (modal.lateral.A, modal.lateral.B[:, modal.lateral.inputs.index("aileron")], C, 0.0)
-    wrong = fit_lateral(system, inv_spiral_time_constant_per_s=lateral["inv_spiral_time_constant_per_s"],
+    wrong = fit_lateral(system, inv_spiral_time_constant_per_s=lateral.inv_spiral_time_constant_per_s,
                         rate_output=False)
-    assert wrong.mismatch > 5 * lateral["mismatch"] and wrong.numerator_damping_ratio > 1.0
+    assert wrong.mismatch > 5 * lateral.mismatch and wrong.numerator_damping_ratio > 1.0
 
 
 def test_condition_equivalents_refuses_an_unknown_roll_form(full_loops):
@@ -393,10 +393,10 @@ def test_without_identified_lateral_modes_the_roll_falls_back_to_the_first_order
     design, bounds = full_loops
     modal = design.closed_loop["C1"]
     unidentified = dataclasses.replace(modal, lateral_modes=dataclasses.replace(modal.lateral_modes, spiral=None))
-    roll = condition_equivalents(unidentified, bounds)["roll"]
-    assert roll["form"] == "first_order" and "first-order form" in roll["note"]
-    assert roll["mismatch"] == pytest.approx(
-        condition_equivalents(modal, bounds, roll_form="first_order")["roll"]["mismatch"], rel=1e-9)
+    roll = condition_equivalents(unidentified, bounds).roll
+    assert roll.form == "first_order" and "first-order form" in roll.note
+    assert roll.mismatch == pytest.approx(
+        condition_equivalents(modal, bounds, roll_form="first_order").roll.mismatch, rel=1e-9)
 
 
 def test_a_roll_coupled_with_the_aileron_actuator_is_fitted_in_the_dutch_roll_form(full_loops):
@@ -414,13 +414,13 @@ def test_a_roll_coupled_with_the_aileron_actuator_is_fitted_in_the_dutch_roll_fo
     coupled = dataclasses.replace(modal, lateral_modes=dataclasses.replace(modal.lateral_modes,
                                                                           roll_subsidence=pair))
     assert coupled.roll_subsidence.shape == "oscillatory"
-    fitted = condition_equivalents(coupled, bounds)["roll"]
-    plain = condition_equivalents(modal, bounds)["roll"]
-    assert fitted["form"] == "dutch_roll" and "note" not in fitted
+    fitted = condition_equivalents(coupled, bounds).roll
+    plain = condition_equivalents(modal, bounds).roll
+    assert fitted.form == "dutch_roll" and not hasattr(fitted, "note")   # the Dutch-roll form, no fallback note
     # the same response, started from the pair's real part: the same equivalent
-    assert fitted["roll_time_constant_s"] == pytest.approx(plain["roll_time_constant_s"], rel=1e-3)
-    assert fitted["mismatch"] < 1.0
+    assert fitted.roll_time_constant_s == pytest.approx(plain.roll_time_constant_s, rel=1e-3)
+    assert fitted.mismatch < 1.0
     # a split Dutch roll (no oscillation) still falls back, and says so
     real_dr = dataclasses.replace(modal.dutch_roll, shape="real")
     split = dataclasses.replace(modal, lateral_modes=dataclasses.replace(modal.lateral_modes, dutch_roll=real_dr))
-    assert condition_equivalents(split, bounds)["roll"]["form"] == "first_order"
+    assert condition_equivalents(split, bounds).roll.form == "first_order"

@@ -12,7 +12,7 @@ from fcs_design.laws.registry import LAWS, in_order
 from fcs_design.qualities.criteria import MODAL, registered_criterion
 from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3
 
-__all__ = ["condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
+__all__ = ["equivalents_record", "condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
            "to_json"]
 
 _MODE_ORDER = MODAL
@@ -258,13 +258,31 @@ def _json_ready(d):
             for k, v in d.items()}
 
 
+def equivalents_record(equivalents):
+    """A condition's :class:`~fcs_design.qualities.equivalent_systems.ConditionEquivalents`, JSON-ready."""
+    import dataclasses
+
+    out = {}
+    for axis, e in equivalents.items():
+        fields = {}
+        for f in dataclasses.fields(e):
+            value = getattr(e, f.name)
+            if f.name == "muad":
+                value = value.summary()
+            elif f.name == "note" and value is None:
+                continue
+            fields[f.name] = value
+        out[axis] = _json_ready(fields)
+    return out
+
+
 def _add_loop_criteria(rec, loop_criteria):
     """A condition's equivalent systems and its margin / equivalent-system criteria (computed by the pipeline)."""
     if loop_criteria is None:
         return
     name = rec["name"]
     if name in loop_criteria.equivalents:
-        rec["equivalent_systems"] = _json_ready(loop_criteria.equivalents[name])
+        rec["equivalent_systems"] = equivalents_record(loop_criteria.equivalents[name])
     rec["criteria"] = {n: grade_record(n, g) for n, g in loop_criteria.grades.get(name, {}).items()}
 
 

@@ -85,6 +85,7 @@ own units (e.g. rad/s per rad of stick command).
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 from dataclasses import dataclass
@@ -96,7 +97,8 @@ __all__ = [
     "MuadBreach", "MuadVerdict", "PitchEquivalent", "RollEquivalent", "LateralEquivalent",
     "frequency_response", "fit_frequencies", "mismatch_cost", "muad_bounds", "muad_check",
     "pitch_loes", "roll_loes", "lateral_loes", "fit_pitch", "fit_roll", "fit_lateral",
-    "delay_level", "condition_equivalents",
+    "delay_level", "condition_equivalents", "ConditionEquivalents", "GradedPitch", "GradedFirstOrderRoll",
+    "GradedLateral",
 ]
 
 BAND_RADPS = (0.1, 10.0)
@@ -800,19 +802,19 @@ def condition_equivalents(modal, spec, roll_form="dutch_roll"):
 
     Returns
     -------
-    dict
-        JSON-ready ``{"pitch": {...}, "roll": {...}}`` (an axis without its surface is
-        left out). Each gives the equivalents, the mismatch cost, the MUAD verdict
+    ConditionEquivalents
+        ``pitch`` and ``roll`` (None for an axis without its surface; results.json holds
+        them as ``{"pitch": {...}, "roll": {...}}``, :mod:`fcs_design.io.results`). Each gives the equivalents, the mismatch cost, the MUAD verdict
         (``mismatch_noticeable`` and ``muad`` with the breaches), the delay and its
         level, the equivalent's level (the worse of its parameters' and its delay's)
         and the modal level, with ``levels_agree``.
     """
     if roll_form not in ROLL_FORMS:
         raise ValueError(f"roll_form must be one of {ROLL_FORMS}, got {roll_form!r}")
-    out = {}
+    pitch = roll = None
     lon, lat = modal.longitudinal, modal.lateral
     if lon is not None and "elevator" in lon.inputs and lon.n_alpha_g_per_rad:
-        out["pitch"] = _pitch_record(modal, spec)
+        pitch = _pitch_record(modal, spec)
     if lat is not None and "aileron" in lat.inputs:
         dr, roll, spiral = modal.dutch_roll, modal.roll_subsidence, modal.spiral
         # a roll root coupled with the aileron actuator into a well-damped pair is still the
@@ -820,13 +822,88 @@ def condition_equivalents(modal, spec, roll_form="dutch_roll"):
         modes_known = (roll is not None and all(m is not None and m.shape == shape
                                                 for m, shape in ((dr, "oscillatory"), (spiral, "real"))))
         if roll_form == "dutch_roll" and modes_known:
-            out["roll"] = _lateral_record(modal, spec)
+            roll = _lateral_record(modal, spec)
         else:
-            out["roll"] = _first_order_record(modal, spec)
+            roll = _first_order_record(modal, spec)
             if roll_form == "dutch_roll":
-                out["roll"]["note"] = ("first-order form: the closed loop has no identified roll, real spiral "
-                                       "and oscillatory Dutch-roll modes to start the Dutch-roll form from")
-    return out
+                roll = dataclasses.replace(roll, note="first-order form: the closed loop has no identified roll, "
+                                           "real spiral and oscillatory Dutch-roll modes to start the Dutch-roll "
+                                           "form from")
+    return ConditionEquivalents(pitch, roll)
+
+
+@dataclass(frozen=True)
+class GradedPitch:
+    """The graded pitch LOES of one closed loop (q per elevator command), beside its modal level."""
+
+    damping_ratio: float
+    natural_frequency_radps: float
+    cap: float
+    inv_t_theta2_per_s: float
+    delay_s: float
+    delay_level: int
+    mismatch: float
+    mismatch_noticeable: bool
+    muad: object                 # MuadVerdict
+    level: int
+    modal_level: int | None
+    levels_agree: bool
+
+
+@dataclass(frozen=True)
+class GradedFirstOrderRoll:
+    """The graded first-order roll LOES (p per aileron command)."""
+
+    form: str
+    roll_time_constant_s: float
+    delay_s: float
+    delay_level: int
+    mismatch: float
+    mismatch_noticeable: bool
+    muad: object
+    level: int
+    modal_level: int | None
+    levels_agree: bool
+    note: str | None = None      # why the Dutch-roll form was not fitted, when it was asked
+
+
+@dataclass(frozen=True)
+class GradedLateral:
+    """The graded lateral LOES with the Dutch roll (p per aileron command)."""
+
+    form: str
+    roll_time_constant_s: float
+    dutch_roll_damping_ratio: float
+    dutch_roll_frequency_radps: float
+    dutch_roll_zeta_omega_radps: float
+    numerator_damping_ratio: float
+    numerator_frequency_radps: float
+    inv_spiral_time_constant_per_s: float
+    spiral_fixed: bool
+    delay_s: float
+    delay_level: int
+    mismatch: float
+    mismatch_noticeable: bool
+    muad: object
+    roll_level: int
+    dutch_roll_level: int
+    level: int
+    modal_roll_level: int | None
+    modal_dutch_roll_level: int | None
+    modal_level: int | None
+    levels_agree: bool
+
+
+@dataclass(frozen=True)
+class ConditionEquivalents:
+    """One condition's equivalent systems: ``pitch`` and ``roll`` (None where the axis or surface is absent)."""
+
+    pitch: GradedPitch | None = None
+    roll: GradedFirstOrderRoll | GradedLateral | None = None
+
+    def items(self):
+        """(axis, equivalent) of those fitted, pitch first."""
+        return tuple((axis, e) for axis, e in (("pitch", self.pitch), ("roll", self.roll)) if e is not None)
 
 
 def _pitch_record(modal, spec):
@@ -838,21 +915,17 @@ def _pitch_record(modal, spec):
     cap = e.natural_frequency_radps**2 / lon.n_alpha_g_per_rad
     level = max(_pitch_level(e.damping_ratio, cap, spec), e.delay_level)
     modal_level = None if modal.grade.short_period is None else modal.grade.short_period.level
-    return {"damping_ratio": e.damping_ratio, "natural_frequency_radps": e.natural_frequency_radps,
-            "cap": cap, "inv_t_theta2_per_s": e.inv_t_theta2_per_s, "delay_s": e.delay_s,
-            "delay_level": e.delay_level, "mismatch": e.mismatch,
-            "mismatch_noticeable": e.mismatch_noticeable, "muad": e.muad.summary(), "level": level,
-            "modal_level": modal_level, "levels_agree": level == modal_level}
+    return GradedPitch(e.damping_ratio, e.natural_frequency_radps, cap, e.inv_t_theta2_per_s, e.delay_s,
+                           e.delay_level, e.mismatch, e.mismatch_noticeable, e.muad, level, modal_level,
+                           level == modal_level)
 
 
 def _first_order_record(modal, spec):
     e = fit_roll(_siso(modal.lateral, "p", "aileron"))
     level = max(_roll_level(e.roll_time_constant_s, spec), e.delay_level)
     modal_level = None if modal.grade.roll_subsidence is None else modal.grade.roll_subsidence.level
-    return {"form": "first_order", "roll_time_constant_s": e.roll_time_constant_s, "delay_s": e.delay_s,
-            "delay_level": e.delay_level, "mismatch": e.mismatch,
-            "mismatch_noticeable": e.mismatch_noticeable, "muad": e.muad.summary(), "level": level,
-            "modal_level": modal_level, "levels_agree": level == modal_level}
+    return GradedFirstOrderRoll("first_order", e.roll_time_constant_s, e.delay_s, e.delay_level, e.mismatch,
+                                    e.mismatch_noticeable, e.muad, level, modal_level, level == modal_level)
 
 
 def _lateral_record(modal, spec):
@@ -870,15 +943,9 @@ def _lateral_record(modal, spec):
     modal_roll = None if g.roll_subsidence is None else g.roll_subsidence.level
     modal_dutch = None if g.dutch_roll is None else g.dutch_roll.level
     modal_level = _worst(modal_roll, modal_dutch)
-    return {"form": "dutch_roll", "roll_time_constant_s": e.roll_time_constant_s,
-            "dutch_roll_damping_ratio": e.dutch_roll_damping_ratio,
-            "dutch_roll_frequency_radps": e.dutch_roll_frequency_radps,
-            "dutch_roll_zeta_omega_radps": e.dutch_roll_damping_ratio * e.dutch_roll_frequency_radps,
-            "numerator_damping_ratio": e.numerator_damping_ratio,
-            "numerator_frequency_radps": e.numerator_frequency_radps,
-            "inv_spiral_time_constant_per_s": e.inv_spiral_time_constant_per_s, "spiral_fixed": e.spiral_fixed,
-            "delay_s": e.delay_s, "delay_level": e.delay_level, "mismatch": e.mismatch,
-            "mismatch_noticeable": e.mismatch_noticeable, "muad": e.muad.summary(),
-            "roll_level": roll_level, "dutch_roll_level": dutch_level, "level": level,
-            "modal_roll_level": modal_roll, "modal_dutch_roll_level": modal_dutch, "modal_level": modal_level,
-            "levels_agree": level == modal_level}
+    return GradedLateral("dutch_roll", e.roll_time_constant_s, e.dutch_roll_damping_ratio,
+                             e.dutch_roll_frequency_radps, e.dutch_roll_damping_ratio * e.dutch_roll_frequency_radps,
+                             e.numerator_damping_ratio, e.numerator_frequency_radps,
+                             e.inv_spiral_time_constant_per_s, e.spiral_fixed, e.delay_s, e.delay_level, e.mismatch,
+                             e.mismatch_noticeable, e.muad, roll_level, dutch_level, level, modal_roll, modal_dutch,
+                             modal_level, level == modal_level)

@@ -58,8 +58,8 @@ class Evidence:
         The (closed-loop) state spaces whose modes these are.
     margins : dict or None
         loop -> :class:`fcs_design.qualities.margins.LoopMargins`.
-    equivalents : dict or None
-        The condition's equivalent systems (:func:`fcs_design.qualities.equivalent_systems.condition_equivalents`).
+    equivalents : fcs_design.qualities.equivalent_systems.ConditionEquivalents or None
+        The condition's graded equivalent systems.
     """
 
     longitudinal_modes: object = None
@@ -68,7 +68,7 @@ class Evidence:
     longitudinal: object = None
     lateral: object = None
     margins: dict | None = None
-    equivalents: dict | None = None
+    equivalents: object = None
 
     def has(self, need):
         """Whether the evidence ``need`` (one of :data:`EVIDENCE`) was computed."""

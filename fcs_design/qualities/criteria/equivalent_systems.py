@@ -38,10 +38,10 @@ class EquivalentSystems(Criterion):
             return None
         checks, notes = [], []
         for axis, e in evidence.equivalents.items():
-            checks.append(Check(f"{axis}.level", e["level"], e["level"], "equivalent Level 1", 
-                                1.0 if e["level"] == 1 else -1.0))
-            checks.append(Check(f"{axis}.delay_s", e["delay_s"], e["delay_level"], "delay_s <= 0.10",
-                                (0.10 - e["delay_s"]) / 0.10, None, 0.10))
-            if e.get("mismatch_noticeable"):
+            checks.append(Check(f"{axis}.level", e.level, e.level, "equivalent Level 1",
+                                1.0 if e.level == 1 else -1.0))
+            checks.append(Check(f"{axis}.delay_s", e.delay_s, e.delay_level, "delay_s <= 0.10",
+                                (0.10 - e.delay_s) / 0.10, None, 0.10))
+            if e.mismatch_noticeable:
                 notes.append(f"{axis}: the mismatch leaves the MUAD envelopes")
         return mode_grade(self.name, checks, notes)

@@ -1,0 +1,88 @@
+"""A/B: the same commands timed in two checkouts, taking turns, on problems of N conditions.
+
+For a refactor that must be no slower (issue 18), on a machine that may be loaded: each
+run alternates between the two trees, and CPU time (user + system) is reported beside
+wall time, since it moves far less with the other processes on the machine. The problems
+are the seed's (ideal loops) and the seed's full loops at N Halton points (altitude 1-8 km,
+Mach 0.65-0.85), written as problem files so that both trees read the same input::
+
+    python benchmarks/bench_ab.py OLD_TREE NEW_TREE --sizes 3 30 300 --repeats 3
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import yaml
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "benchmarks"))
+
+
+def _problem_file(folder, case, n):
+    from bench_problems import halton_points
+
+    source = REPO / "problems" / ("seed_fighter.yaml" if case == "ideal" else "seed_fighter_full.yaml")
+    data = yaml.safe_load(source.read_text())
+    data["aircraft"] = str((source.parent / data["aircraft"]).resolve())
+    data["name"] = f"ab_{case}_{n}"
+    data["conditions"] = [{"name": f"P{i}", "altitude_m": round(h, 3), "mach": round(m, 5)}
+                          for i, (h, m) in enumerate(halton_points(n))]
+    path = Path(folder) / f"{case}_{n}.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def _run(tree, problem, out):
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, "-m", "fcs_design.solve", str(problem), "--no-report", "--out", str(out)],
+                          cwd=tree, env=env, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    iterations = next((w for line in proc.stdout.splitlines() if line.startswith("design:")
+                       for w in [line.split(" in ")[1].split(" iterations")[0]]), "?")
+    return wall, cpu, proc.returncode, iterations
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("old", type=Path)
+    p.add_argument("new", type=Path)
+    p.add_argument("--sizes", type=int, nargs="+", default=[3, 30, 300])
+    p.add_argument("--cases", nargs="+", default=["ideal", "full"])
+    p.add_argument("--repeats", type=int, default=3)
+    args = p.parse_args(argv)
+    print(f"load {os.getloadavg()[0]:.1f} at start; median of {args.repeats} runs each, the trees taking turns")
+    print("| case | N | old wall [s] | new wall [s] | old CPU [s] | new CPU [s] | CPU new/old | exit old/new | "
+          "iterations old/new |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for case in args.cases:
+            for n in args.sizes:
+                problem = _problem_file(tmp, case, n)
+                runs = {"old": [], "new": []}
+                for k in range(args.repeats):
+                    for label, tree in (("old", args.old), ("new", args.new))[::1 if k % 2 == 0 else -1]:
+                        runs[label].append(_run(tree, problem, Path(tmp) / f"out_{label}"))
+                med = {label: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs))
+                       for label, rs in runs.items()}
+                print(f"| {case} | {n} | {med['old'][0]:.2f} | {med['new'][0]:.2f} | {med['old'][1]:.2f} | "
+                      f"{med['new'][1]:.2f} | {med['new'][1] / med['old'][1]:.2f} | "
+                      f"{runs['old'][0][2]}/{runs['new'][0][2]} | {runs['old'][0][3]}/{runs['new'][0][3]} |",
+                      flush=True)
+    print(f"load {os.getloadavg()[0]:.1f} at the end")
+
+
+if __name__ == "__main__":
+    main()
