@@ -127,3 +127,14 @@ def test_register_refuses_what_is_not_a_criterion():
         register_criterion(object())
     with pytest.raises(ValueError, match="registered already"):
         register_criterion(ProgrammeDutchRoll.__bases__[0].__new__(type("DR", (Criterion,), {"name": "dutch_roll"})))
+
+
+def test_results_json_is_indented_for_people_and_compact_for_programs():
+    import json as _json
+
+    from fcs_design.io.results import INDENTED_MAX_CONDITIONS, to_json
+
+    small = {"conditions": [{"name": "C1", "level": 1}]}
+    big = {"conditions": [{"name": f"C{i}", "level": 1} for i in range(INDENTED_MAX_CONDITIONS + 1)]}
+    assert "\n  " in to_json(small) and "\n" not in to_json(big).rstrip("\n")
+    assert _json.loads(to_json(big)) == big and _json.loads(to_json(small)) == small

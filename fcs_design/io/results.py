@@ -194,9 +194,18 @@ def analysis_record(analysis):
     }
 
 
+# Up to this many conditions results.json is indented for people to read; above it, compact
+# (issue 24: at 1000 conditions indent=2 took 1.6 s to write against 0.33 s compact, and a
+# file of thousands of conditions is read by programs)
+INDENTED_MAX_CONDITIONS = 100
+
+
 def to_json(record):
+    """results.json's text: indented up to :data:`INDENTED_MAX_CONDITIONS` conditions, compact above."""
     import json
 
+    if len(record.get("conditions", ())) > INDENTED_MAX_CONDITIONS:
+        return json.dumps(record, separators=(",", ":"), allow_nan=False) + "\n"
     return json.dumps(record, indent=2, allow_nan=False) + "\n"
 
 
