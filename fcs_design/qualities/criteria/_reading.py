@@ -4,7 +4,28 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["growth_rate", "time_to_double", "shape_note", "zeta_omega"]
+__all__ = ["growth_rate", "time_to_double", "shape_note", "zeta_omega", "uncoupled_lateral_mode", "COUPLED"]
+
+COUPLED = "roll and spiral coupled into one oscillation: graded as roll_spiral (3.3.1.4)"
+
+
+def uncoupled_lateral_mode(evidence, name, label):
+    """(the lateral mode ``name``, None), or (None, the grade saying why there is none to grade).
+
+    For the roll and spiral criteria: absent with the lateral axis, carried by the
+    roll-spiral criterion where the two have coupled, or not identified.
+    """
+    from fcs_design.qualities.flying_qualities import absent_grade
+
+    modes = evidence.lateral_modes
+    if modes is None:
+        return None, absent_grade(name, "lateral-directional modes not given: not graded")
+    if modes.roll_spiral is not None:
+        return None, absent_grade(name, COUPLED)
+    mode = getattr(modes, name)
+    if mode is None:
+        return None, absent_grade(name, f"{label} not identified: not graded")
+    return mode, None
 
 
 def growth_rate(mode):

@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import math
 
-from fcs_design.qualities.criteria._reading import growth_rate
+from fcs_design.qualities.criteria._reading import COUPLED, growth_rate, uncoupled_lateral_mode
 from fcs_design.qualities.criteria.base import Criterion, DesignRequirement, level1
-from fcs_design.qualities.flying_qualities import absent_grade, grade_values
+from fcs_design.qualities.flying_qualities import grade_values
 
 __all__ = ["RollMode", "grade_roll", "COUPLED"]
 
-COUPLED = "roll and spiral coupled into one oscillation: graded as roll_spiral (3.3.1.4)"
 
 
 def grade_roll(mode, spec):
@@ -38,14 +37,8 @@ class RollMode(Criterion):
     report_parameters = ("time_constant_s",)
 
     def evaluate(self, evidence, spec):
-        modes = evidence.lateral_modes
-        if modes is None:
-            return absent_grade(self.name, "lateral-directional modes not given: not graded")
-        if modes.roll_spiral is not None:
-            return absent_grade(self.name, COUPLED)
-        if modes.roll_subsidence is None:
-            return absent_grade(self.name, "roll subsidence not identified: not graded")
-        return grade_roll(modes.roll_subsidence, spec)
+        mode, absent = uncoupled_lateral_mode(evidence, self.name, "roll subsidence")
+        return absent if mode is None else grade_roll(mode, spec)
 
     def requirements(self):
         return (

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import math
 
-from fcs_design.qualities.criteria._reading import time_to_double
+from fcs_design.qualities.criteria._reading import time_to_double, uncoupled_lateral_mode
 from fcs_design.qualities.criteria.base import Criterion, DesignRequirement, level1
-from fcs_design.qualities.criteria.roll_mode import COUPLED
-from fcs_design.qualities.flying_qualities import absent_grade, grade_values
+from fcs_design.qualities.flying_qualities import grade_values
 
 __all__ = ["Spiral", "grade_spiral"]
 
@@ -25,14 +24,8 @@ class Spiral(Criterion):
     report_parameters = ("eigenvalue", "time_to_double_s")
 
     def evaluate(self, evidence, spec):
-        modes = evidence.lateral_modes
-        if modes is None:
-            return absent_grade(self.name, "lateral-directional modes not given: not graded")
-        if modes.roll_spiral is not None:
-            return absent_grade(self.name, COUPLED)
-        if modes.spiral is None:
-            return absent_grade(self.name, "spiral not identified: not graded")
-        return grade_spiral(modes.spiral, spec)
+        mode, absent = uncoupled_lateral_mode(evidence, self.name, "spiral")
+        return absent if mode is None else grade_spiral(mode, spec)
 
     def requirements(self):
         return (DesignRequirement("spiral_time_to_double_min", "lateral", "spiral time to double, minimum",
