@@ -40,7 +40,12 @@ class CheckOutcome:
 
     @property
     def ready(self):
-        return self.all_level1 and self.margins_ok
+        return self.all_level1 and self.margins_ok and self.criteria_ok
+
+    @property
+    def criteria_ok(self):
+        """Every gating loop criterion beyond the margins (roll performance) Level 1 everywhere."""
+        return self.loop_criteria is None or self.loop_criteria.criteria_ok
 
 
 def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
@@ -77,12 +82,14 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
     from fcs_design.design.loop_criteria import grade_loop_criteria
 
     margins = design_margins(analysis, gains, problem.loop)
-    criteria = grade_loop_criteria(problem, checks, margins)
+    criteria = grade_loop_criteria(problem, checks, margins, analysis)
     ok = criteria.margins_ok
     diagnosis = [line for c in checks for line in c.failures]
     if not ok:
         head = "the modes meet Level 1 but" if all_level1 else "besides the modes,"
         diagnosis += [f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):"]
         diagnosis += list(margin_diagnosis(margins))
+    if criteria.failures:
+        diagnosis += ["the pilot's criteria are not all Level 1:"] + list(criteria.failures)
     return CheckOutcome(problem, analysis, gains, tuple(dropped), checks, all_level1, margins, ok,
                         condition_responses(analysis, gains, problem.loop), tuple(diagnosis), criteria)

@@ -6,6 +6,14 @@ systems are graded here, once those are computed. The equivalent systems are fit
 the pipeline (never by the report), for real loops only (an ideal loop is of the
 airframe's order: its modes are its equivalent system), and for the first
 ``max_conditions`` conditions (the ``equivalent_systems`` criterion's option).
+
+The criteria written for augmented aircraft (issue 19) are graded here too, on the
+pilot's input as the loop delivers it: the full-stick manoeuvres of
+:mod:`fcs_design.qualities.authority` (flown with the actuators' limits, every condition,
+open and closed loop; results.json's ``authority`` record) and the closed loops per
+pilot input of :mod:`fcs_design.qualities.pilot_paths` (bandwidth, dropback). A gating
+criterion among them that is not Level 1 somewhere makes the design not ``ready``
+(``criteria_ok``), with a diagnosis line.
 """
 
 from __future__ import annotations
@@ -32,6 +40,14 @@ class LoopCriteria:
         The cap in force (None: the loops are ideal, none are fitted).
     margins_ok : bool
         Every gating margin criterion met everywhere (what ``ready`` reads).
+    values : dict
+        condition -> {criterion: {value name: number}} (the criteria's extra values).
+    authority : dict
+        The full-stick manoeuvres flown (:func:`fcs_design.qualities.authority.condition_authority`).
+    criteria_ok : bool
+        Every other gating loop criterion (roll performance) Level 1 everywhere.
+    failures : tuple of str
+        One line per gating loop criterion (beyond the margins) not Level 1 at a condition.
     """
 
     grades: dict
@@ -39,6 +55,10 @@ class LoopCriteria:
     equivalents_fitted: tuple
     equivalents_max_conditions: int | None
     margins_ok: bool
+    values: dict = None
+    authority: dict = None
+    criteria_ok: bool = True
+    failures: tuple = ()
 
 
 def _equivalents(problem, checks):
@@ -52,8 +72,33 @@ def _equivalents(problem, checks):
     return {c.name: condition_equivalents(c.closed_loop, spec) for c in checks[:limit]}, limit
 
 
-def grade_loop_criteria(problem, checks, margins):
-    """Grade the margin and equivalent-system criteria of every checked condition.
+def _needs_beyond_modes(spec):
+    from fcs_design.qualities.criteria import selected
+
+    return {n for c in selected(spec) for n in c.needs} - {"modes"}
+
+
+def _authority(problem, analysis, checks, needs):
+    from fcs_design.qualities.authority import condition_authority
+
+    if analysis is None or "authority" not in needs:
+        return {}
+    return condition_authority(analysis, {c.name: c.gains for c in checks}, problem.loop)
+
+
+def _failure(name, condition, grade):
+    from fcs_design.qualities.criteria import registered_criterion
+
+    c = registered_criterion(name)
+    worst = min(grade.checks, key=lambda k: k.margin) if grade.checks else None
+    what = "" if worst is None else (f": {worst.parameter} = "
+                                     + ("n/a" if worst.value is None else f"{worst.value:.4g}")
+                                     + f", Level 1 needs {worst.level1_bound}")
+    return f"{condition}: {c.title} ({c.source}) Level {grade.level}{what}"
+
+
+def grade_loop_criteria(problem, checks, margins, analysis=None):
+    """Grade the loop criteria (margins, equivalent systems, the pilot's) of every checked condition.
 
     Parameters
     ----------
@@ -61,21 +106,45 @@ def grade_loop_criteria(problem, checks, margins):
     checks : tuple of fcs_design.design.verify.ConditionCheck
     margins : dict
         condition -> {loop: LoopMargins}.
+    analysis : fcs_design.qualities.analysis.ProblemAnalysis, optional
+        The open-loop analysis the checks closed: without it the criteria that read the
+        pilot's manoeuvres and paths have no evidence and are not graded.
     """
-    from fcs_design.qualities.criteria import Evidence, grade_evidence, registered_criterion
+    from fcs_design.qualities.authority import authority_record
+    from fcs_design.qualities.criteria import Evidence, registered_criterion, selected
+    from fcs_design.qualities.pilot_paths import pilot_paths
 
     spec = problem.flying_qualities
+    needs = _needs_beyond_modes(spec)
     equivalents, limit = _equivalents(problem, checks)
-    grades, ok = {}, True
+    authority = _authority(problem, analysis, checks, needs)
+    conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
+    chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
+    grades, values, ok, failures = {}, {}, True, []
     for c in checks:
         modal = c.closed_loop
+        paths = (pilot_paths(conditions[c.name], c.gains, problem.loop)
+                 if "pilot_paths" in needs and c.name in conditions else None)
         evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes,
                             None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,
-                            modal.longitudinal, modal.lateral, margins.get(c.name), equivalents.get(c.name))
-        graded = {}
-        for need in ("margins", "equivalent_systems"):
-            graded.update(grade_evidence(evidence, spec, need))
-        grades[c.name] = graded
+                            modal.longitudinal, modal.lateral, margins.get(c.name), equivalents.get(c.name),
+                            authority_record(authority, c.name) if authority else None, paths)
+        graded, extra = {}, {}
+        for criterion in chosen:
+            if not all(evidence.has(n) for n in criterion.needs):
+                continue
+            grade = criterion.evaluate(evidence, spec)
+            if grade is None:
+                continue
+            graded[criterion.name] = grade
+            v = criterion.values(evidence, grade)
+            if v:
+                extra[criterion.name] = v
+        grades[c.name], values[c.name] = graded, extra
         ok = ok and all(g.level == 1 for name, g in graded.items()
                         if registered_criterion(name).gating and "margins" in registered_criterion(name).needs)
-    return LoopCriteria(grades, equivalents, tuple(equivalents), limit, ok)
+        failures += [_failure(name, c.name, g) for name, g in graded.items()
+                     if registered_criterion(name).gating and "margins" not in registered_criterion(name).needs
+                     and g.level is not None and g.level != 1]
+    return LoopCriteria(grades, equivalents, tuple(equivalents), limit, ok, values, authority, not failures,
+                        tuple(failures))

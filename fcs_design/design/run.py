@@ -70,8 +70,13 @@ class SolveOutcome:
 
     @property
     def ready(self):
-        """Level 1 by the independent check and the stability margins met: what the exit code says."""
-        return self.all_level1 and self.margins_ok
+        """Level 1 by the independent check, the stability margins and the gating loop criteria met: the exit code."""
+        return self.all_level1 and self.margins_ok and self.criteria_ok
+
+    @property
+    def criteria_ok(self):
+        """Every gating loop criterion beyond the margins (roll performance) Level 1 everywhere."""
+        return self.loop_criteria is None or self.loop_criteria.criteria_ok
     between: tuple = ()        # design.between.BetweenCheck: the points checked between design points
     added: tuple = ()          # names of the design points added where a point between failed
     total_time_s: float | None = None   # wall-clock time of the whole solve, every round [s]
@@ -328,11 +333,13 @@ def _with_loop_checks(outcome, problem):
 
     gains = {c.name: c.gains for c in outcome.checks}
     margins = design_margins(outcome.analysis, gains, problem.loop)
-    criteria = grade_loop_criteria(problem, outcome.checks, margins)
+    criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis)
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):",)
                            + margin_diagnosis(margins))
+    if criteria.failures:
+        lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines, margins=margins, margins_ok=ok,
                                responses=condition_responses(outcome.analysis, gains, problem.loop),
                                loop_criteria=criteria)

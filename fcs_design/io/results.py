@@ -265,7 +265,12 @@ def _add_loop_criteria(rec, loop_criteria):
     name = rec["name"]
     if name in loop_criteria.equivalents:
         rec["equivalent_systems"] = _json_ready(loop_criteria.equivalents[name])
-    rec["criteria"] = {n: grade_record(n, g) for n, g in loop_criteria.grades.get(name, {}).items()}
+    values = (loop_criteria.values or {}).get(name, {})
+    rec["criteria"] = {n: grade_record(n, g, values.get(n)) for n, g in loop_criteria.grades.get(name, {}).items()}
+    if loop_criteria.authority:
+        from fcs_design.qualities.authority import authority_record
+
+        rec["authority"] = authority_record(loop_criteria.authority, name)
 
 
 def _add_equivalents_fitted(record, loop_criteria):
@@ -304,6 +309,7 @@ def solve_record(outcome):
     d, cfg, t = outcome.design, outcome.config, outcome.targets
     record["all_level1"] = outcome.all_level1
     record["margins_ok"] = outcome.margins_ok
+    record["criteria_ok"] = outcome.criteria_ok
     from fcs_design.io.loop_config import loop_record
 
     record["loop"] = loop_record(outcome.analysis.problem.loop)
@@ -430,6 +436,7 @@ def check_record(outcome, gains_file):
     record["dropped_gains"] = [{"condition": c, "gain": g} for c, g in outcome.dropped]
     record["all_level1"] = outcome.all_level1
     record["margins_ok"] = outcome.margins_ok
+    record["criteria_ok"] = outcome.criteria_ok
     record["ready"] = outcome.ready
     record["diagnosis"] = list(outcome.diagnosis)
     return record

@@ -12,6 +12,11 @@ ones, in registry (and report) order:
 ``roll_spiral``           ζRS·ωRS of a coupled oscillation (3.3.1.4)
 ``stability_margins``     6 dB / 45 deg on every loop (MIL-F-9490D 3.1.3.6)
 ``equivalent_systems``    LOES, equivalent delay and MUAD (MIL-STD-1797A)
+``roll_performance``      time to bank, full stick with the limits (3.3.4 Table IXa)
+``roll_ratchet``          Class IV: 1/T_R <= 10 rad/s (a chosen rule, not gating)
+``pitch_bandwidth``       ω_BW and τ_p of θ per pilot input (MIL-STD-1797A 4.2.1.2)
+``roll_bandwidth``        ω_BW and τ_p of φ per pilot input (reported only)
+``pitch_dropback``        Gibson's dropback, q_m/q_ss and phase rate
 ========================  ==============================================================
 
 A user's own criterion is a :class:`Criterion` subclass registered with
@@ -32,6 +37,10 @@ from fcs_design.qualities.criteria.base import (EVIDENCE, Criterion, DesignRequi
 from fcs_design.qualities.criteria.dutch_roll import DutchRoll
 from fcs_design.qualities.criteria.equivalent_systems import EquivalentSystems
 from fcs_design.qualities.criteria.phugoid import Phugoid
+from fcs_design.qualities.criteria.bandwidth import PitchBandwidth, RollBandwidth
+from fcs_design.qualities.criteria.dropback import PitchDropback
+from fcs_design.qualities.criteria.roll_performance import RollPerformance
+from fcs_design.qualities.criteria.roll_sensitivity import RollRatchetGuard
 from fcs_design.qualities.criteria.roll_mode import RollMode
 from fcs_design.qualities.criteria.roll_spiral import RollSpiral
 from fcs_design.qualities.criteria.short_period import ShortPeriod
@@ -45,6 +54,9 @@ __all__ = ["EVIDENCE", "Evidence", "Criterion", "DesignRequirement", "register_c
 
 for _criterion in (ShortPeriod(), Phugoid(), RollMode(), DutchRoll(), Spiral(), RollSpiral(), StabilityMargins(),
                    EquivalentSystems()):
+    register_criterion(_criterion)
+# the criteria written for augmented aircraft (issue 19): graded on the pilot's input as the loop delivers it
+for _criterion in (RollPerformance(), RollRatchetGuard(), PitchBandwidth(), RollBandwidth(), PitchDropback()):
     register_criterion(_criterion)
 
 # the modes of MIL-F-8785C's modal checklist, in report order

@@ -5,7 +5,10 @@ A criterion is one module (or one class in a user's own code) declaring
 * ``name``, ``title`` and ``source`` (the specification's paragraph, table or figure);
 * ``axis`` (``longitudinal``, ``lateral`` or None for both) and ``needs``: the evidence it
   reads, from :data:`EVIDENCE` (``modes``: the identified modal set with n/α; ``margins``:
-  the loop-at-a-time stability margins; ``equivalent_systems``: the fitted LOES);
+  the loop-at-a-time stability margins; ``equivalent_systems``: the fitted LOES;
+  ``authority``: the full-stick manoeuvres flown with the actuators' limits,
+  :mod:`fcs_design.qualities.authority`; ``pilot_paths``: the closed loops from the
+  pilot's surface commands, :mod:`fcs_design.qualities.pilot_paths`);
 * ``evaluate(evidence, spec)`` → a :class:`~fcs_design.qualities.flying_qualities.ModeGrade`
   (Level 1–4, the signed margin to each Level 1 boundary, the checks), or None where it has
   nothing to grade at that condition (a coupled roll-spiral that did not form);
@@ -41,7 +44,7 @@ from fcs_design.errors import InputError
 __all__ = ["EVIDENCE", "Evidence", "Criterion", "DesignRequirement", "level1", "register_criterion", "unregister_criterion", "registered",
            "registered_criterion", "selected"]
 
-EVIDENCE = ("modes", "margins", "equivalent_systems")
+EVIDENCE = ("modes", "margins", "equivalent_systems", "authority", "pilot_paths")
 
 
 @dataclass(frozen=True)
@@ -60,6 +63,11 @@ class Evidence:
         loop -> :class:`fcs_design.qualities.margins.LoopMargins`.
     equivalents : dict or None
         The condition's equivalent systems (:func:`fcs_design.qualities.equivalent_systems.condition_equivalents`).
+    authority : dict or None
+        The condition's full-stick manoeuvres, as results.json's ``authority`` record
+        (:func:`fcs_design.qualities.authority.authority_record`).
+    pilot_paths : dict or None
+        axis -> :class:`fcs_design.qualities.pilot_paths.PilotPath`, the closed loop per pilot input.
     """
 
     longitudinal_modes: object = None
@@ -69,12 +77,15 @@ class Evidence:
     lateral: object = None
     margins: dict | None = None
     equivalents: dict | None = None
+    authority: dict | None = None
+    pilot_paths: dict | None = None
 
     def has(self, need):
         """Whether the evidence ``need`` (one of :data:`EVIDENCE`) was computed."""
         if need == "modes":
             return True
-        return getattr(self, {"margins": "margins", "equivalent_systems": "equivalents"}[need]) is not None
+        return getattr(self, {"margins": "margins", "equivalent_systems": "equivalents", "authority": "authority",
+                              "pilot_paths": "pilot_paths"}[need]) is not None
 
 
 @dataclass(frozen=True)

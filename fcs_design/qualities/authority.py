@@ -1,0 +1,165 @@
+"""Manoeuvres that test authority: full stick and full pedal, flown with the actuators' limits.
+
+The shipped manoeuvres (:data:`fcs_design.qualities.time_response.MANOEUVRES`) are small
+(2-3 deg); these ask for everything the pilot has:
+
+* ``full_stick_roll``: a full lateral-stick step, held 6 s (the 90 deg and the 360 deg
+  roll of MIL-F-8785C 3.3.4 are both read from it: the time to bank 30, 50, 90 and
+  360 deg from wings level);
+* ``full_stick_pull``: a full aft-stick step, held 3 s;
+* ``pedal_step``: a full pedal step, held 3 s.
+
+Each is flown from the trimmed condition (the models are perturbations about trim) by
+:func:`fcs_design.qualities.time_response.simulate_many` with every actuator's position
+and rate limit, open loop (gains zero, the same actuators) beside the closed loop. The
+pilot's input enters where the loop's input matrix takes the surface commands
+(:meth:`fcs_design.laws.closed_loop.Interconnection.input_matrix`): today the surface is
+commanded ``pilot + K·signal``.
+
+"Full stick" is mapped to a surface command by one function, :func:`pilot_command_rad`:
+the surface's position limit from the loop's actuator, else :data:`DEFAULT_FULL_DEFLECTION_RAD`
+(20 deg, stated: the deflection the issue's review used). A command path (a command gain
+per axis) is to be inserted there.
+
+Sign: a positive aileron step rolls the seed right (positive p); negative elevator is
+nose up in the seed's tables, so the pull is a negative elevator step; the times to bank
+read |φ|, so a surface of the other sign convention is timed the same way.
+
+Examples
+--------
+>>> import numpy as np
+>>> from fcs_design.laws.closed_loop import Actuator, LoopElements
+>>> round(math.degrees(pilot_command_rad("aileron", LoopElements())), 6)
+20.0
+>>> act = Actuator("aileron", 20.0, position_limit_rad=math.radians(15.0))
+>>> round(math.degrees(pilot_command_rad("aileron", LoopElements(actuators=(act,)))), 6)
+15.0
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["DEFAULT_FULL_DEFLECTION_RAD", "BANK_ANGLES_DEG", "AuthorityManoeuvre", "AUTHORITY_MANOEUVRES",
+           "pilot_command_rad", "manoeuvres_for", "condition_authority", "time_to_bank_s", "time_on_limit_s",
+           "authority_record"]
+
+DEFAULT_FULL_DEFLECTION_RAD = math.radians(20.0)
+BANK_ANGLES_DEG = (30.0, 50.0, 90.0, 360.0)
+
+
+@dataclass(frozen=True)
+class AuthorityManoeuvre:
+    """A full-authority input: ``sign`` × full stick on ``surface`` for ``end_s``."""
+
+    name: str
+    axis: str
+    surface: str
+    sign: float
+    end_s: float
+
+
+AUTHORITY_MANOEUVRES = (
+    AuthorityManoeuvre("full_stick_roll", "lateral", "aileron", +1.0, 6.0),
+    AuthorityManoeuvre("full_stick_pull", "longitudinal", "elevator", -1.0, 3.0),
+    AuthorityManoeuvre("pedal_step", "lateral", "rudder", +1.0, 3.0),
+)
+
+
+def pilot_command_rad(surface, elements, stick_fraction=1.0):
+    """The surface command [rad] of ``stick_fraction`` of full stick (or pedal) on ``surface``.
+
+    Full stick is the surface's position limit (its actuator's), else
+    :data:`DEFAULT_FULL_DEFLECTION_RAD`. This is the one place where the pilot's input
+    becomes a surface command: a command gain goes here.
+    """
+    actuator = None if elements is None else elements.actuator(surface)
+    full = actuator.position_limit_rad if actuator is not None and actuator.position_limit_rad else None
+    return float(stick_fraction) * (DEFAULT_FULL_DEFLECTION_RAD if full is None else float(full))
+
+
+def manoeuvres_for(elements, manoeuvres=AUTHORITY_MANOEUVRES):
+    """The authority manoeuvres as time-response steps of full-stick amplitude."""
+    from fcs_design.qualities.time_response import Manoeuvre
+
+    return tuple(Manoeuvre(m.name, m.axis, m.surface, "step", m.sign * pilot_command_rad(m.surface, elements),
+                           0.0, m.end_s) for m in manoeuvres)
+
+
+def condition_authority(analysis, gains_by_condition, elements, manoeuvres=AUTHORITY_MANOEUVRES, method="composed"):
+    """Every authority manoeuvre flown open and closed loop: as :func:`~fcs_design.qualities.time_response.condition_responses`."""
+    from fcs_design.qualities.time_response import condition_responses
+
+    return condition_responses(analysis, gains_by_condition, elements, manoeuvres_for(elements, manoeuvres), method)
+
+
+def time_to_bank_s(time_s, phi_rad, bank_deg):
+    """First time |φ| reaches ``bank_deg`` (linear between samples), or None within the response."""
+    phi = np.abs(np.asarray(phi_rad, dtype=float))
+    target = math.radians(bank_deg)
+    hit = np.flatnonzero(phi >= target)
+    if hit.size == 0 or not np.all(np.isfinite(phi[:hit[0] + 1])):
+        return None
+    k = int(hit[0])
+    if k == 0:
+        return float(time_s[0])
+    t0, t1, p0, p1 = time_s[k - 1], time_s[k], phi[k - 1], phi[k]
+    return float(t0 + (t1 - t0) * (target - p0) / (p1 - p0))
+
+
+def time_on_limit_s(time_s, values, limit, slack=1e-6):
+    """How long |values| sits on ``limit`` (within ``slack`` of it) [s]; 0 without a limit."""
+    if limit is None or values is None or not math.isfinite(limit):
+        return 0.0
+    on = np.abs(np.asarray(values, dtype=float)) >= limit * (1.0 - slack)
+    dt = np.diff(time_s)
+    return float(np.sum(dt[on[:-1]]))
+
+
+def _round(x, n=6):
+    x = float(x)
+    return round(x, n) if math.isfinite(x) else None
+
+
+def _surface_record(t, h, k):
+    rate = None if h.rate_radps is None else h.rate_radps[k]
+    return {"peak_deg": _round(math.degrees(h.peak_rad[k])),
+            "peak_rate_degps": None if rate is None else _round(math.degrees(h.peak_rate_radps[k])),
+            "position_limit_deg": None if h.position_limit_rad is None else _round(math.degrees(h.position_limit_rad)),
+            "rate_limit_degps": None if h.rate_limit_radps is None else _round(math.degrees(h.rate_limit_radps)),
+            "time_on_position_limit_s": _round(time_on_limit_s(t, h.deflection_rad[k], h.position_limit_rad, 1e-9)),
+            "time_on_rate_limit_s": _round(time_on_limit_s(t, rate, h.rate_limit_radps))}
+
+
+def _flown_record(flown, k, surface):
+    t = flown.time_s
+    rec = {"surfaces": {s: _surface_record(t, h, k) for s, h in flown.surfaces.items()}}
+    states = flown.states
+    if "phi" in states:
+        rec["time_to_bank_s"] = {f"{b:g}": (None if (v := time_to_bank_s(t, states["phi"][k], b)) is None
+                                           else round(v, 6)) for b in BANK_ANGLES_DEG}
+    for name, unit in (("p", "degps"), ("q", "degps"), ("r", "degps"), ("beta", "deg"), ("alpha", "deg")):
+        if name in states:
+            x = states[name][k]
+            rec[f"peak_{name}_{unit}"] = _round(math.degrees(np.max(np.abs(x))))
+            rec[f"final_{name}_{unit}"] = _round(math.degrees(x[-1]))
+    return rec
+
+
+def authority_record(authority, condition):
+    """{manoeuvre: {command_deg, open_loop, closed_loop}} of one condition for results.json."""
+    rec = {}
+    for name, flown in (authority or {}).items():
+        if condition not in flown["conditions"]:
+            continue
+        k = flown["conditions"].index(condition)
+        closed = flown["closed_loop"]
+        m = closed.manoeuvre
+        rec[name] = {"surface": m.surface, "command_deg": _round(math.degrees(m.amplitude_rad)),
+                     "duration_s": m.end_s,
+                     "open_loop": _flown_record(flown["open_loop"], k, m.surface),
+                     "closed_loop": _flown_record(closed, k, m.surface)}
+    return rec

@@ -1,0 +1,106 @@
+"""The closed loop seen from the cockpit: frequency and linear time responses per pilot input.
+
+A :class:`PilotPath` holds one axis's closed loop ``x' = A_cl x + B u_pilot`` with the
+pilot's surface commands as inputs (the columns of
+:meth:`fcs_design.laws.closed_loop.Interconnection.input_matrix`: today the surface is
+commanded ``pilot + K·signal``; a command gain will scale these columns) and every state
+of the loop (actuators, sensors, filters, the Padé states of a delay) inside ``A_cl``.
+The criteria for augmented aircraft read θ/δe, φ/δa, p/δa from it.
+
+A transport delay enters as its Padé approximant (the loop's own ``pade_order``), not
+exactly: inside a closed loop the delay cannot be factored out of the response.
+
+Examples
+--------
+>>> import numpy as np
+>>> path = PilotPath("lateral", ("p",), np.array([[-2.0]]), {"aileron": np.array([4.0])})
+>>> g = path.response("p", "aileron", np.array([2.0]))      # 4/(2j + 2)
+>>> round(abs(g[0]), 6), round(float(np.degrees(np.angle(g[0]))), 6)
+(1.414214, -45.0)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["PilotPath", "pilot_paths", "FREQUENCIES_RADPS"]
+
+FREQUENCIES_RADPS = np.logspace(-2, np.log10(300.0), 1500)
+
+
+@dataclass(frozen=True, eq=False)
+class PilotPath:
+    """One axis's closed loop from the pilot's surface commands.
+
+    Attributes
+    ----------
+    axis : str
+    states : tuple of str
+    A : numpy.ndarray (n, n)
+        The closed-loop matrix.
+    inputs : dict
+        surface -> (n,) column of the pilot's command on it.
+    """
+
+    axis: str
+    states: tuple
+    A: np.ndarray
+    inputs: dict
+
+    def response(self, output, surface, omega_radps):
+        """output/surface at ``omega_radps`` (complex array), output a state of the loop."""
+        c = np.zeros(len(self.states))
+        c[self.states.index(output)] = 1.0
+        b = self.inputs[surface]
+        n = len(self.states)
+        s = 1j * np.asarray(omega_radps, dtype=float)
+        M = s[:, None, None] * np.eye(n)[None] - self.A[None]
+        x = np.linalg.solve(M, np.broadcast_to(b.astype(complex), (len(s), n))[..., None])[..., 0]
+        return x @ c
+
+    def step(self, surface, amplitude, time_s, release_s=None):
+        """States (samples, n) after a step of ``amplitude`` on ``surface`` (released at ``release_s``).
+
+        Exact for the linear loop, through its eigen-decomposition: x(t) = V diag((e^{λt} − 1)/λ) V⁻¹ b
+        while held (t for λ = 0), then e^{A(t − t_r)} x(t_r) after the release.
+        """
+        t = np.asarray(time_s, dtype=float)
+        lam, V = np.linalg.eig(self.A)
+        Vi = np.linalg.inv(V)
+        z = Vi @ (self.inputs[surface].astype(complex) * amplitude)
+        held = t if release_s is None else np.minimum(t, release_s)
+        lt = np.outer(held, lam)
+        small = np.abs(lam) < 1e-12
+        f = np.where(small[None, :], held[:, None], np.expm1(lt) / np.where(small, 1.0, lam)[None, :])
+        modal = f * z[None, :]
+        if release_s is not None:
+            after = np.maximum(t - release_s, 0.0)
+            modal = modal * np.exp(np.outer(after, lam))
+        return np.real(modal @ V.T)
+
+    def held(self, states):
+        """The path with ``states`` held at trim (removed: they start and stay at zero)."""
+        keep = [i for i, s in enumerate(self.states) if s not in states]
+        return PilotPath(self.axis, tuple(self.states[i] for i in keep), self.A[np.ix_(keep, keep)],
+                         {k: np.asarray(v, dtype=float)[keep] for k, v in self.inputs.items()})
+
+    @property
+    def stable(self):
+        return bool(np.all(np.linalg.eigvals(self.A).real < 0.0))
+
+
+def pilot_paths(condition, gains, elements):
+    """{axis: PilotPath} of one condition (its open-loop models, closed with ``gains``)."""
+    from fcs_design.design.verify import interconnection
+
+    out = {}
+    for axis in ("longitudinal", "lateral"):
+        model = getattr(condition.open_loop, axis)
+        if model is None:
+            continue
+        loop = interconnection(model, gains, elements)
+        out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
+                              {s: np.array(loop.command[s], dtype=float) for s in loop.surfaces})
+    return out
