@@ -416,6 +416,46 @@ def _fmt2(x):
     return "-" if x is None else f"{x:.3g}"
 
 
+def authority_markdown(record):
+    """The full-stick manoeuvres: times to bank, peaks and how long each surface sat on a limit."""
+    from fcs_design.qualities.authority import BANK_ANGLES_DEG
+
+    banks = [f"{b:g}" for b in BANK_ANGLES_DEG]
+    rows = ["Full stick / full pedal from trim (the surface's position limit, else 20°), flown with the "
+            "actuators' position and rate limits (RK4), open loop (same actuators, no feedback) beside closed "
+            "loop. Time on a limit: how long the surface sat on its position / rate limit.", "",
+            "| condition | manoeuvre | loop | command [°] | " + " | ".join(f"t(φ={b}°) [s]" for b in banks)
+            + " | surface | peak [°] | peak rate [°/s] | on position limit [s] | on rate limit [s] |",
+            "|---|---|---|---|" + "---|" * len(banks) + "---|---|---|---|---|"]
+    for r in record["conditions"]:
+        for name, flown in r.get("authority", {}).items():
+            for which in ("open_loop", "closed_loop"):
+                f = flown[which]
+                times = f.get("time_to_bank_s", {})
+                surface = flown["surface"]
+                m = f["surfaces"].get(surface, {})
+                rows.append(f"| {r['name']} | {name} | {which.split('_')[0]} | {_fmt2(flown['command_deg'])} | "
+                            + " | ".join(_fmt2(times.get(b)) for b in banks)
+                            + f" | {surface} | {_fmt2(m.get('peak_deg'))} | {_fmt2(m.get('peak_rate_degps'))} | "
+                              f"{_fmt2(m.get('time_on_position_limit_s'))} | {_fmt2(m.get('time_on_rate_limit_s'))} |")
+    return "\n".join(rows) if len(rows) > 4 else "No full-authority manoeuvre was flown."
+
+
+def criteria_values_markdown(record):
+    """The values the criteria for augmented aircraft read, per condition (bandwidth, dropback, ...)."""
+    rows = []
+    for r in record["conditions"]:
+        for n, g in r.get("criteria", {}).items():
+            extra = {k: v for k, v in g.items() if k not in ("title", "source", "designed", "level", "margin",
+                                                              "limiting", "checks", "note")}
+            if extra:
+                rows.append(f"| {r['name']} | {n} | " + ", ".join(f"{k} = {_fmt2(v)}" for k, v in extra.items())
+                            + f" | {g.get('note') or ''} |")
+    if not rows:
+        return ""
+    return "\n".join(["| condition | criterion | values | note |", "|---|---|---|---|"] + rows)
+
+
 def _solve_report(outcome, record):
     from fcs_design.plotting.design import design_figures
     from fcs_design.qualities.flying_qualities import level_bounds
@@ -428,6 +468,9 @@ def _solve_report(outcome, record):
     try:
         figures = _rendered(design_figures(record["conditions"], {lv: level_bounds(spec, lv) for lv in (1, 2, 3)},
                                            spec.category, tuple(d["gains"])))
+        from fcs_design.plotting.pilot import pilot_figures
+
+        figures += _rendered(pilot_figures(record["conditions"], spec))
         if envelope is not None:
             from fcs_design.plotting.envelope import envelope_figures
 
@@ -438,7 +481,9 @@ def _solve_report(outcome, record):
         raise
     statics = _finish_fixed(pending, outcome)
     verdict = ("**Every condition reaches Level 1** by the independent closed-loop eigenvalue check"
-               + (", with at least 6 dB and 45° of stability margin on every loop." if record["margins_ok"] else
+               + ((", with at least 6 dB and 45° of stability margin on every loop." if record.get("criteria_ok", True)
+                   else ", with the stability margins met, **but the pilot's criteria are not all Level 1**: "
+                        "not ready, see the diagnosis.") if record["margins_ok"] else
                   ", **but the stability margins are not met** (6 dB / 45°): not ready, see the diagnosis.")
                if record["all_level1"] else "**Level 1 is not reached** at every condition: see the diagnosis.")
     gains_rows = ["| condition | q̄ [Pa] | " + " | ".join(d["gains"]) + " |", "|---|---|" + "---|" * len(d["gains"])]
@@ -461,7 +506,8 @@ def _solve_report(outcome, record):
           "## Loop elements", "", loop_markdown(record.get("loop")), "",
           "## Stability margins", "", margins_markdown(record), "",
           "## Equivalent systems", "", equivalent_systems_markdown(record), "",
-          "## Criteria", "", criteria_markdown(record), "",
+          "## Criteria", "", criteria_markdown(record), "", criteria_values_markdown(record), "",
+          "## Authority: full-stick manoeuvres with the limits", "", authority_markdown(record), "",
           "## Time responses with surface limits", "", responses_markdown(record), ""]
     if envelope is not None:
         md += _envelope_markdown(envelope, d["gains"])
@@ -518,7 +564,9 @@ def check_files(outcome, record, with_report=True):
     p = outcome.problem
     verdict = ("**Ready: Level 1 at every condition** by the independent closed-loop check, with at least "
                "6 dB and 45° on every loop." if record["ready"] else
-               "**Not ready**: " + ("the modes are Level 1 but the stability margins are not met."
+               "**Not ready**: " + (("the modes are Level 1 but the stability margins are not met."
+                                     if not record["margins_ok"] else "the modes are Level 1 and the margins "
+                                     "met, but the pilot's criteria are not all Level 1.")
                                     if record["all_level1"] else "Level 1 is not reached everywhere.")
                + " See the diagnosis.")
     names = sorted({g for r in record["conditions"] for g in r["gains"]}, key=list(_law_order()).index)
@@ -536,7 +584,8 @@ def check_files(outcome, record, with_report=True):
            "## Loop elements", "", loop_markdown(record.get("loop")), "",
            "## Stability margins", "", margins_markdown(record), "",
            "## Equivalent systems", "", equivalent_systems_markdown(record), "",
-           "## Criteria", "", criteria_markdown(record), "",
+           "## Criteria", "", criteria_markdown(record), "", criteria_values_markdown(record), "",
+           "## Authority: full-stick manoeuvres with the limits", "", authority_markdown(record), "",
            "## Time responses with surface limits", "", responses_markdown(record), ""]
     if record["diagnosis"]:
         md += ["## Diagnosis", ""] + [f"- {line}" for line in record["diagnosis"]] + [""]
