@@ -1,0 +1,249 @@
+"""The criteria written for augmented aircraft (issue 19) and the manoeuvres that test authority.
+
+Hand-worked cases: a first-order roll's time to bank, a delayed integrator's bandwidth
+and phase delay, a second-order pitch rate's dropback (Gibson's Tθ2 − 2ζ/ω); the
+boundaries graded at their edges; the sources cited; every criterion and the
+``authority`` record in results.json and the report of the shipped seed problems.
+"""
+
+import json
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from fcs_design.laws.closed_loop import Actuator, LoopElements, build
+from fcs_design.plant.linear_model import LinearModel
+from fcs_design.qualities.authority import (AUTHORITY_MANOEUVRES, DEFAULT_FULL_DEFLECTION_RAD, manoeuvres_for,
+                                            pilot_command_rad, time_on_limit_s, time_to_bank_s)
+from fcs_design.qualities.criteria import Evidence, registered_criterion
+from fcs_design.qualities.criteria.bandwidth import attitude_bandwidth, grade_bandwidth
+from fcs_design.qualities.criteria.dropback import dropback, grade_dropback
+from fcs_design.qualities.criteria.roll_performance import ROLL_PERFORMANCE, grade_roll_performance
+from fcs_design.qualities.flying_qualities import FlyingQualitiesSpec
+from fcs_design.qualities.pilot_paths import PilotPath
+from fcs_design.qualities.time_response import simulate
+
+from conftest import ROOT
+
+NEW = ("roll_performance", "roll_ratchet", "pitch_bandwidth", "roll_bandwidth", "pitch_dropback")
+
+
+# --- authority: the manoeuvres and their measures --------------------------------------------------------
+
+def _roll_model(L=40.0, T_R=0.5):
+    """p/δa = L/(s + 1/T_R), φ' = p."""
+    return LinearModel("lateral", ("phi", "p"), ("aileron",), np.array([[0.0, 1.0], [0.0, -1.0 / T_R]]),
+                       np.array([[0.0], [L]]))
+
+
+def test_full_stick_is_the_position_limit_else_the_stated_default():
+    assert pilot_command_rad("aileron", LoopElements()) == DEFAULT_FULL_DEFLECTION_RAD == math.radians(20.0)
+    act = Actuator("aileron", 20.0, position_limit_rad=0.3, rate_limit_radps=1.0)
+    assert pilot_command_rad("aileron", LoopElements(actuators=(act,))) == 0.3
+    assert pilot_command_rad("aileron", LoopElements(actuators=(act,)), 0.5) == 0.15
+    roll, pull, pedal = manoeuvres_for(LoopElements(actuators=(act,)))
+    assert (roll.surface, roll.kind, roll.amplitude_rad) == ("aileron", "step", 0.3)
+    assert pull.amplitude_rad == -DEFAULT_FULL_DEFLECTION_RAD          # nose up: negative elevator
+    assert [m.name for m in AUTHORITY_MANOEUVRES] == ["full_stick_roll", "full_stick_pull", "pedal_step"]
+
+
+def test_time_to_bank_of_a_first_order_roll_is_the_analytic_one():
+    L, T_R = 40.0, 0.5
+    loop = build(_roll_model(L, T_R), ())
+    roll = manoeuvres_for(LoopElements())[0]
+    r = simulate([loop], [{}], roll)
+    d = roll.amplitude_rad
+    for bank in (30.0, 90.0, 360.0):
+        phi = lambda t: L * d * T_R * (t - T_R * (1.0 - math.exp(-t / T_R))) - math.radians(bank)
+        exact = brentq(phi, 1e-6, 10.0)
+        assert time_to_bank_s(r.time_s, r.states["phi"][0], bank) == pytest.approx(exact, abs=2e-4)
+
+
+def test_time_to_bank_is_none_when_not_reached_and_interpolates_between_samples():
+    t = np.array([0.0, 1.0, 2.0])
+    assert time_to_bank_s(t, np.radians([0.0, 10.0, 20.0]), 30.0) is None
+    assert time_to_bank_s(t, np.radians([0.0, -20.0, -40.0]), 30.0) == pytest.approx(1.5)
+
+
+def test_time_on_limit_counts_the_samples_on_the_limit():
+    t = np.arange(6) * 0.1
+    assert time_on_limit_s(t, np.array([0.0, 1.0, 1.0, -1.0, 0.5, 1.0]), 1.0) == pytest.approx(0.3)
+    assert time_on_limit_s(t, np.ones(6), None) == 0.0
+
+
+def test_a_rate_limited_full_stick_roll_sits_on_its_rate_limit_while_the_surface_travels():
+    act = Actuator("aileron", 20.0, position_limit_rad=0.2, rate_limit_radps=0.5)
+    elements = LoopElements(actuators=(act,))
+    loop = build(_roll_model(), (), elements)
+    r = simulate([loop], [{}], manoeuvres_for(elements)[0], elements)
+    h = r.surfaces["aileron"]
+    on_rate = time_on_limit_s(r.time_s, h.rate_radps[0], act.rate_limit_radps)
+    assert on_rate == pytest.approx(0.2 / 0.5, abs=0.05)           # 0.2 rad at 0.5 rad/s
+    # full stick is the stop itself: the first-order actuator is on it once within 1e-9 of it
+    # (0.4 s of rate-limited travel, then ln(0.5/20 / 1e-9 / 0.2)/20 = 0.89 s of approach)
+    on_stop = time_on_limit_s(r.time_s, h.deflection_rad[0], act.position_limit_rad, 1e-9)
+    assert on_stop == pytest.approx(6.0 - 0.4 - math.log(0.5 / 20.0 / (1e-9 * 0.2)) / 20.0, abs=0.05)
+
+
+# --- roll performance ----------------------------------------------------------------------------------
+
+def _roll_record(t90=None, t60=None, t30=None):
+    return {"surface": "aileron", "command_deg": 20.0, "duration_s": 6.0,
+            "closed_loop": {"time_to_bank_s": {"30": t30, "60": t60, "90": t90}}}
+
+
+@pytest.mark.parametrize("t, level", [(1.3, 1), (1.3 + 1e-9, 2), (1.7, 2), (2.6, 3), (2.6 + 1e-9, 4), (None, 4)])
+def test_roll_performance_class_iv_category_a_at_its_edges(t, level):
+    g = grade_roll_performance(_roll_record(t90=t), FlyingQualitiesSpec("IV", "A"))
+    assert g.level == level
+    assert g.checks[0].parameter == "time_to_bank_90deg_s" and g.checks[0].level1_max == 1.3
+    assert "unverified" in g.note
+
+
+def test_roll_performance_class_i_reads_table_ixa_and_class_iii_is_said_not_found():
+    g = grade_roll_performance(_roll_record(t60=1.3), FlyingQualitiesSpec("I", "A"))
+    assert (g.level, g.checks[0].parameter) == (1, "time_to_bank_60deg_s")
+    assert "unverified" not in (g.note or "")
+    assert ROLL_PERFORMANCE["II-C", "C"] == (25.0, (1.0, 1.5, 2.0), True)
+    g = grade_roll_performance(_roll_record(t30=0.5), FlyingQualitiesSpec("III", "C"))
+    assert g.level is None and "was found: not graded" in g.note
+    g = grade_roll_performance(_roll_record(t90=1.0), FlyingQualitiesSpec("IV", "A", "CO"))
+    assert g.level == 1 and "Flight Phase CO's own table" in g.note
+
+
+def test_roll_performance_gates_and_cites_its_table():
+    c = registered_criterion("roll_performance")
+    assert c.gating and "3.3.4" in c.source and "Table IXa" in c.source and c.needs == {"authority"}
+    assert c.evaluate(Evidence(), FlyingQualitiesSpec("IV", "A")) is None       # no manoeuvre flown: nothing graded
+
+
+# --- roll-ratchet guard --------------------------------------------------------------------------------
+
+class _Roll:
+    def __init__(self, tau):
+        self.time_constant_s = tau
+
+
+class _LatModes:
+    def __init__(self, tau):
+        self.roll_subsidence, self.roll_spiral = _Roll(tau), None
+
+
+@pytest.mark.parametrize("tau, level", [(0.1, 1), (0.0999, 2), (1 / 16, 2), (0.06, 3)])
+def test_roll_ratchet_guard_edges_class_iv_only_not_gating(tau, level):
+    c = registered_criterion("roll_ratchet")
+    g = c.evaluate(Evidence(lateral_modes=_LatModes(tau), pilot_paths={"lateral": object()}),
+                   FlyingQualitiesSpec("IV", "A"))
+    assert g.level == level
+    assert not c.gating and "Hess" in c.source
+    assert c.applies(FlyingQualitiesSpec("IV", "A")) and not c.applies(FlyingQualitiesSpec("II-L", "A"))
+
+
+# --- bandwidth -----------------------------------------------------------------------------------------
+
+def test_bandwidth_of_a_delayed_integrator_is_the_analytic_one():
+    """θ/δ = K e^{-τs}/s: ω180 = π/(2τ), ω_BW,phase = π/(4τ), ω_BW,gain = ω180/10^(6/20), τ_p = τ/2."""
+    tau, K = 0.1, 3.0
+    w = np.logspace(-1, 3, 20000)
+    G = K * np.exp(-1j * w * tau) / (1j * w)
+    bw = attitude_bandwidth(w, G)
+    assert bw["omega_180_radps"] == pytest.approx(math.pi / (2 * tau), rel=1e-4)
+    assert bw["omega_bw_phase_radps"] == pytest.approx(math.pi / (4 * tau), rel=1e-4)
+    assert bw["omega_bw_gain_radps"] == pytest.approx(math.pi / (2 * tau) / 10 ** 0.3, rel=1e-4)
+    assert bw["omega_bw_radps"] == bw["omega_bw_phase_radps"]          # the lesser
+    assert bw["phase_delay_s"] == pytest.approx(tau / 2, rel=1e-3)
+    # a negative control derivative (nose-up stick = negative elevator) reads the same
+    assert attitude_bandwidth(w, -G)["omega_bw_radps"] == pytest.approx(bw["omega_bw_radps"])
+
+
+@pytest.mark.parametrize("omega, tau, level", [(6.5, 0.12, 1), (6.4999, 0.0, 2), (10.0, 0.1201, 2),
+                                               (4.0, 0.2, 2), (3.99, 0.0, 3), (10.0, 0.21, 3)])
+def test_pitch_bandwidth_category_a_boundaries_at_their_edges(omega, tau, level):
+    from fcs_design.qualities.criteria.bandwidth import BANDWIDTH_BOUNDS
+
+    g = grade_bandwidth("pitch_bandwidth", {"omega_bw_radps": omega, "phase_delay_s": tau}, BANDWIDTH_BOUNDS["A"])
+    assert g.level == level
+    c = registered_criterion("pitch_bandwidth")
+    assert "4.2.1.2" in c.source and not c.gating and not c.applies(FlyingQualitiesSpec("IV", "B"))
+
+
+def test_pilot_path_response_matches_the_transfer_function():
+    path = PilotPath("lateral", ("phi", "p"), np.array([[0.0, 1.0], [0.0, -2.0]]), {"aileron": np.array([0.0, 4.0])})
+    w = np.array([0.5, 3.0])
+    assert np.allclose(path.response("phi", "aileron", w), 4.0 / ((1j * w) * (1j * w + 2.0)))
+    assert np.allclose(path.response("p", "aileron", w), 4.0 / (1j * w + 2.0))
+
+
+# --- dropback ------------------------------------------------------------------------------------------
+
+def test_dropback_of_a_second_order_pitch_rate_is_gibsons_formula():
+    """q/δ = K (s + 1/Tθ2)/(s² + 2ζω s + ω²): DB/q_ss = Tθ2 − 2ζ/ω."""
+    z, w, a, K = 0.6, 4.0, 1.0, 5.0
+    A = np.array([[0.0, 1.0, 0.0], [-w * w, -2 * z * w, 0.0], [K * a, K, 0.0]])
+    path = PilotPath("longitudinal", ("x1", "x2", "theta"), A, {"elevator": np.array([0.0, 1.0, 0.0])})
+    t = np.arange(0.0, 20.0, 0.002)
+    x = path.step("elevator", 1.0, t, release_s=10.0)
+    q = K * (a * x[:, 0] + x[:, 1])
+    m = dropback(t, q, x[:, 2], 10.0)
+    assert m["dropback_over_qss_s"] == pytest.approx(1.0 / a - 2 * z / w, abs=1e-6)
+    assert m["q_ss_radps"] == pytest.approx(K * a / (w * w), rel=1e-6)
+    assert m["qm_over_qss"] > 1.0 and m["peak_dropback_over_qss_s"] >= m["dropback_over_qss_s"]
+
+
+@pytest.mark.parametrize("db, qm, level", [(0.25, 3.0, 1), (0.0, 1.0, 1), (0.2501, 2.0, 2), (-0.01, 2.0, 2),
+                                           (0.5, 4.0, 2), (0.51, 2.0, 3), (0.1, 4.01, 3)])
+def test_dropback_boundaries_at_their_edges(db, qm, level):
+    g = grade_dropback("pitch_dropback", {"dropback_over_qss_s": db, "qm_over_qss": qm, "phase_rate_degphz": None})
+    assert g.level == level
+
+
+# --- in the pipeline: results.json and the report ------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def full_run(tmp_path_factory):
+    from fcs_design.commands import cli, solve
+
+    out = tmp_path_factory.mktemp("pilot") / "full"
+    with pytest.raises(SystemExit) as info:
+        cli.run(solve.main, [str(ROOT / "problems" / "seed_fighter_full.yaml"), "--out", str(out)])
+    assert info.value.code == 0
+    return out
+
+
+@pytest.mark.slow
+def test_every_new_criterion_and_the_authority_record_are_in_results_and_report(full_run):
+    record = json.loads((full_run / "results.json").read_text())
+    report = (full_run / "report.md").read_text()
+    assert record["criteria_ok"] is True
+    for rec in record["conditions"]:
+        for name in NEW:
+            assert name in rec["criteria"], (rec["name"], name)
+            assert rec["criteria"][name]["source"] == registered_criterion(name).source
+        roll = rec["authority"]["full_stick_roll"]
+        assert roll["command_deg"] == 20.0 and roll["surface"] == "aileron"
+        t_cl, t_ol = roll["closed_loop"]["time_to_bank_s"]["90"], roll["open_loop"]["time_to_bank_s"]["90"]
+        assert t_ol < t_cl < 1.3                 # the roll damper costs roll performance, within Level 1 here
+        assert rec["criteria"]["roll_performance"]["time_to_bank_90deg_s"] == t_cl
+        assert roll["closed_loop"]["surfaces"]["aileron"]["time_on_rate_limit_s"] > 0.0
+        assert set(rec["authority"]) == {"full_stick_roll", "full_stick_pull", "pedal_step"}
+    for name in NEW:
+        assert registered_criterion(name).title in report
+    assert "## Authority: full-stick manoeuvres with the limits" in report
+    for png in ("roll_performance.png", "bandwidth.png", "dropback.png"):
+        assert (full_run / "figures" / png).is_file() and f"figures/{png}" in report
+
+
+def test_seed_fighter_results_carry_the_new_criteria(tmp_path):
+    from fcs_design.commands import cli, solve
+
+    out = tmp_path / "seed"
+    with pytest.raises(SystemExit) as info:
+        cli.run(solve.main, [str(ROOT / "problems" / "seed_fighter.yaml"), "--out", str(out), "--no-report"])
+    assert info.value.code == 0
+    record = json.loads((out / "results.json").read_text())
+    for rec in record["conditions"]:
+        assert set(NEW) <= set(rec["criteria"])
+        assert rec["criteria"]["roll_performance"]["level"] == 1
+        assert rec["authority"]["full_stick_roll"]["closed_loop"]["time_to_bank_s"]["90"] is not None
