@@ -27,7 +27,8 @@ from fcs_design.qualities.time_response import simulate
 
 from conftest import ROOT
 
-NEW = ("roll_performance", "roll_ratchet", "pitch_bandwidth", "roll_bandwidth", "pitch_dropback")
+NEW = ("roll_performance", "roll_ratchet", "pitch_bandwidth", "roll_bandwidth", "pitch_dropback",
+       "roll_rate_oscillation", "bank_oscillation", "sideslip_excursion")
 
 
 # --- authority: the manoeuvres and their measures --------------------------------------------------------
@@ -247,3 +248,40 @@ def test_seed_fighter_results_carry_the_new_criteria(tmp_path):
         assert set(NEW) <= set(rec["criteria"])
         assert rec["criteria"]["roll_performance"]["level"] == 1
         assert rec["authority"]["full_stick_roll"]["closed_loop"]["time_to_bank_s"]["90"] is not None
+
+
+# --- lateral dynamic response (3.3.2.2-3.3.2.4) ---------------------------------------------------------
+
+def test_oscillation_ratio_of_a_damped_step_is_read_at_its_analytic_extrema():
+    from fcs_design.qualities.criteria.lateral_response import oscillation_ratio
+
+    s, w = 0.8, 3.0                                     # y = 1 − e^{−σt} cos ωt: extrema at tan ωt = −σ/ω
+    t = np.arange(0.0, 10.0, 0.001)
+    y = 1.0 - np.exp(-s * t) * np.cos(w * t)
+    tk = [(k * math.pi - math.atan(s / w)) / w for k in (1, 2, 3)]
+    p1, p2, p3 = (1.0 - math.exp(-s * x) * math.cos(w * x) for x in tk)
+    assert oscillation_ratio(t, y, 0.3) == pytest.approx((p1 - p2) / (p1 + p2), abs=1e-6)
+    assert oscillation_ratio(t, y, 0.1) == pytest.approx((p1 + p3 - 2 * p2) / (p1 + p3 + 2 * p2), abs=1e-6)
+    assert oscillation_ratio(t, 1.0 - np.exp(-t), 0.3) == 0.0          # no extremum: no oscillation
+
+
+def test_psi_beta_is_the_lag_of_the_first_positive_sideslip_peak():
+    from fcs_design.qualities.criteria.lateral_response import psi_beta_deg
+
+    w = 2.0                                             # undamped: β's peaks are its Dutch-roll component's
+    for b in (np.array([0.0, 1.0]), np.array([1.0, 0.3]), np.array([-0.4, 1.0])):
+        path = PilotPath("lateral", ("beta", "x"), np.array([[0.0, w], [-w, 0.0]]), {"aileron": b})
+        t = np.arange(0.0, 2 * math.pi / w, 1e-4)
+        beta = path.step("aileron", 1.0, t)[:, 0]
+        k = np.flatnonzero((beta[1:-1] > beta[:-2]) & (beta[1:-1] >= beta[2:]))[0] + 1
+        assert psi_beta_deg(path, "aileron", 1j * w) == pytest.approx(-math.degrees(w * t[k]), abs=0.05)
+
+
+@pytest.mark.parametrize("psi, category, expected", [(-200.0, "A", (0.25, 0.60)), (-130.0, "C", (0.05, 0.1625)),
+                                                     (-155.0, "A", (0.15, 0.31875)), (-230.0, "B", (0.60, 1.00))])
+def test_roll_rate_oscillation_boundaries_at_their_vertices(psi, category, expected):
+    from fcs_design.qualities.criteria.lateral_response import P_OSC_CURVES, oscillation_bound
+
+    assert oscillation_bound(P_OSC_CURVES, category, psi)[:2] == pytest.approx(expected)
+    c = registered_criterion("roll_rate_oscillation")
+    assert "3.3.2.2" in c.source and "unverified" in c.source and not c.gating

@@ -137,7 +137,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None):
             if grade is None:
                 continue
             graded[criterion.name] = grade
-            v = criterion.values(evidence, grade)
+            v = criterion.graded_values(evidence, grade, spec)
             if v:
                 extra[criterion.name] = v
         grades[c.name], values[c.name] = graded, extra

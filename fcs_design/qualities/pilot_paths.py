@@ -80,6 +80,13 @@ class PilotPath:
             modal = modal * np.exp(np.outer(after, lam))
         return np.real(modal @ V.T)
 
+    def impulse(self, surface, time_s):
+        """States (samples, n) after a unit impulse on ``surface``: x(t) = e^{At} b, exact."""
+        t = np.asarray(time_s, dtype=float)
+        lam, V = np.linalg.eig(self.A)
+        z = np.linalg.inv(V) @ self.inputs[surface].astype(complex)
+        return np.real((np.exp(np.outer(t, lam)) * z[None, :]) @ V.T)
+
     def held(self, states):
         """The path with ``states`` held at trim (removed: they start and stay at zero)."""
         keep = [i for i, s in enumerate(self.states) if s not in states]

@@ -17,6 +17,9 @@ ones, in registry (and report) order:
 ``pitch_bandwidth``       ω_BW and τ_p of θ per pilot input (MIL-STD-1797A 4.2.1.2)
 ``roll_bandwidth``        ω_BW and τ_p of φ per pilot input (reported only)
 ``pitch_dropback``        Gibson's dropback, q_m/q_ss and phase rate
+``roll_rate_oscillation`` p_osc/p_av against ψβ (3.3.2.2)
+``bank_oscillation``      φ_osc/φ_av against ψβ (3.3.2.3)
+``sideslip_excursion``    Δβ/k (3.3.2.4, reported only)
 ========================  ==============================================================
 
 A user's own criterion is a :class:`Criterion` subclass registered with
@@ -39,6 +42,7 @@ from fcs_design.qualities.criteria.equivalent_systems import EquivalentSystems
 from fcs_design.qualities.criteria.phugoid import Phugoid
 from fcs_design.qualities.criteria.bandwidth import PitchBandwidth, RollBandwidth
 from fcs_design.qualities.criteria.dropback import PitchDropback
+from fcs_design.qualities.criteria.lateral_response import BankOscillation, RollRateOscillation, SideslipExcursion
 from fcs_design.qualities.criteria.roll_performance import RollPerformance
 from fcs_design.qualities.criteria.roll_sensitivity import RollRatchetGuard
 from fcs_design.qualities.criteria.roll_mode import RollMode
@@ -56,7 +60,8 @@ for _criterion in (ShortPeriod(), Phugoid(), RollMode(), DutchRoll(), Spiral(), 
                    EquivalentSystems()):
     register_criterion(_criterion)
 # the criteria written for augmented aircraft (issue 19): graded on the pilot's input as the loop delivers it
-for _criterion in (RollPerformance(), RollRatchetGuard(), PitchBandwidth(), RollBandwidth(), PitchDropback()):
+for _criterion in (RollPerformance(), RollRatchetGuard(), PitchBandwidth(), RollBandwidth(), PitchDropback(),
+                   RollRateOscillation(), BankOscillation(), SideslipExcursion()):
     register_criterion(_criterion)
 
 # the modes of MIL-F-8785C's modal checklist, in report order

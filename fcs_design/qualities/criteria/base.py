@@ -155,6 +155,10 @@ class Criterion:
         """Extra values for results.json and the report: {name with unit: number}."""
         return {}
 
+    def graded_values(self, evidence, grade, spec):
+        """:meth:`values` for a criterion whose values depend on the spec too (default: :meth:`values`)."""
+        return self.values(evidence, grade)
+
     @property
     def designed(self):
         """``posed`` when the criterion has a design expression, else ``checked only``."""
