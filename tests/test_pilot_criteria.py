@@ -28,7 +28,7 @@ from fcs_design.qualities.time_response import simulate
 from conftest import ROOT
 
 NEW = ("roll_performance", "roll_ratchet", "pitch_bandwidth", "roll_bandwidth", "pitch_dropback",
-       "roll_rate_oscillation", "bank_oscillation", "sideslip_excursion")
+       "roll_rate_oscillation", "bank_oscillation", "sideslip_excursion", "olop")
 
 
 # --- authority: the manoeuvres and their measures --------------------------------------------------------
@@ -285,3 +285,19 @@ def test_roll_rate_oscillation_boundaries_at_their_vertices(psi, category, expec
     assert oscillation_bound(P_OSC_CURVES, category, psi)[:2] == pytest.approx(expected)
     c = registered_criterion("roll_rate_oscillation")
     assert "3.3.2.2" in c.source and "unverified" in c.source and not c.gating
+
+
+def test_olop_of_a_bare_rate_limited_actuator_is_the_analytic_one():
+    """δ' = ωa (u − δ), no pilot loop: |e/u| = ωa ω/|jω + ωa|; broken at the limiter L = ωa/(jω)."""
+    from fcs_design.qualities.criteria.olop import olop
+
+    wa, R, full = 20.0, 1.0, 0.35
+    path = PilotPath("lateral", ("actuator_rudder",), np.array([[-wa]]), {"rudder": np.array([wa])})
+    w = np.logspace(-2, np.log10(300.0), 4000)
+    w_on, gain_db, phase = olop(path, "rudder", R, full, 0.0, None, w)
+    expected = R * wa / math.sqrt((wa * full) ** 2 - R ** 2)        # ωa ω full / sqrt(ω² + ωa²) = R
+    assert w_on == pytest.approx(expected, rel=1e-4)
+    assert gain_db == pytest.approx(20 * math.log10(wa / w_on), abs=1e-6) and phase == pytest.approx(-90.0)
+    assert olop(path, "rudder", 100.0, full, 0.0, None, w)[0] is None    # never reaches the limit
+    c = registered_criterion("olop")
+    assert "Duda" in c.source and "not found" in c.source and not c.gating

@@ -42,12 +42,15 @@ class PilotPath:
         The closed-loop matrix.
     inputs : dict
         surface -> (n,) column of the pilot's command on it.
+    elements : fcs_design.laws.closed_loop.LoopElements or None
+        The loop elements it was built with (the actuators' limits for OLOP).
     """
 
     axis: str
     states: tuple
     A: np.ndarray
     inputs: dict
+    elements: object = None
 
     def response(self, output, surface, omega_radps):
         """output/surface at ``omega_radps`` (complex array), output a state of the loop."""
@@ -91,7 +94,7 @@ class PilotPath:
         """The path with ``states`` held at trim (removed: they start and stay at zero)."""
         keep = [i for i, s in enumerate(self.states) if s not in states]
         return PilotPath(self.axis, tuple(self.states[i] for i in keep), self.A[np.ix_(keep, keep)],
-                         {k: np.asarray(v, dtype=float)[keep] for k, v in self.inputs.items()})
+                         {k: np.asarray(v, dtype=float)[keep] for k, v in self.inputs.items()}, self.elements)
 
     @property
     def stable(self):
@@ -109,5 +112,5 @@ def pilot_paths(condition, gains, elements):
             continue
         loop = interconnection(model, gains, elements)
         out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
-                              {s: np.array(loop.command[s], dtype=float) for s in loop.surfaces})
+                              {s: np.array(loop.command[s], dtype=float) for s in loop.surfaces}, elements)
     return out

@@ -20,6 +20,7 @@ ones, in registry (and report) order:
 ``roll_rate_oscillation`` p_osc/p_av against ψβ (3.3.2.2)
 ``bank_oscillation``      φ_osc/φ_av against ψβ (3.3.2.3)
 ``sideslip_excursion``    Δβ/k (3.3.2.4, reported only)
+``olop``                  open-loop onset point per rate-limited actuator (Duda, reported only)
 ========================  ==============================================================
 
 A user's own criterion is a :class:`Criterion` subclass registered with
@@ -39,6 +40,7 @@ from fcs_design.qualities.criteria.base import (EVIDENCE, Criterion, DesignRequi
                                                 registered, registered_criterion, selected, unregister_criterion)
 from fcs_design.qualities.criteria.dutch_roll import DutchRoll
 from fcs_design.qualities.criteria.equivalent_systems import EquivalentSystems
+from fcs_design.qualities.criteria.olop import OpenLoopOnsetPoint
 from fcs_design.qualities.criteria.phugoid import Phugoid
 from fcs_design.qualities.criteria.bandwidth import PitchBandwidth, RollBandwidth
 from fcs_design.qualities.criteria.dropback import PitchDropback
@@ -61,7 +63,7 @@ for _criterion in (ShortPeriod(), Phugoid(), RollMode(), DutchRoll(), Spiral(), 
     register_criterion(_criterion)
 # the criteria written for augmented aircraft (issue 19): graded on the pilot's input as the loop delivers it
 for _criterion in (RollPerformance(), RollRatchetGuard(), PitchBandwidth(), RollBandwidth(), PitchDropback(),
-                   RollRateOscillation(), BankOscillation(), SideslipExcursion()):
+                   RollRateOscillation(), BankOscillation(), SideslipExcursion(), OpenLoopOnsetPoint()):
     register_criterion(_criterion)
 
 # the modes of MIL-F-8785C's modal checklist, in report order
