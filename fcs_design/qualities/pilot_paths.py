@@ -21,13 +21,13 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["PilotPath", "pilot_paths", "FREQUENCIES_RADPS"]
+__all__ = ["PilotPath", "pilot_paths", "FREQUENCIES_RADPS", "frequency_response"]
 
-FREQUENCIES_RADPS = np.logspace(-2, np.log10(300.0), 1500)
+FREQUENCIES_RADPS = np.logspace(-2, np.log10(300.0), 800)
 
 
 @dataclass(frozen=True, eq=False)
@@ -51,17 +51,20 @@ class PilotPath:
     A: np.ndarray
     inputs: dict
     elements: object = None
+    # what the criteria computed on this path (several read the same responses)
+    cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def response(self, output, surface, omega_radps):
         """output/surface at ``omega_radps`` (complex array), output a state of the loop."""
         c = np.zeros(len(self.states))
         c[self.states.index(output)] = 1.0
-        b = self.inputs[surface]
-        n = len(self.states)
-        s = 1j * np.asarray(omega_radps, dtype=float)
-        M = s[:, None, None] * np.eye(n)[None] - self.A[None]
-        x = np.linalg.solve(M, np.broadcast_to(b.astype(complex), (len(s), n))[..., None])[..., 0]
-        return x @ c
+        return frequency_response(self.A, self.inputs[surface], c, 0.0, omega_radps)
+
+    def memo(self, key, compute):
+        """``compute()`` once per path and key."""
+        if key not in self.cache:
+            self.cache[key] = compute()
+        return self.cache[key]
 
     def step(self, surface, amplitude, time_s, release_s=None):
         """States (samples, n) after a step of ``amplitude`` on ``surface`` (released at ``release_s``).
@@ -81,14 +84,14 @@ class PilotPath:
         if release_s is not None:
             after = np.maximum(t - release_s, 0.0)
             modal = modal * np.exp(np.outer(after, lam))
-        return np.real(modal @ V.T)
+        return _to_states(modal, V)
 
     def impulse(self, surface, time_s):
         """States (samples, n) after a unit impulse on ``surface``: x(t) = e^{At} b, exact."""
         t = np.asarray(time_s, dtype=float)
         lam, V = np.linalg.eig(self.A)
         z = np.linalg.inv(V) @ self.inputs[surface].astype(complex)
-        return np.real((np.exp(np.outer(t, lam)) * z[None, :]) @ V.T)
+        return _to_states(np.exp(np.outer(t, lam)) * z[None, :], V)
 
     def held(self, states):
         """The path with ``states`` held at trim (removed: they start and stay at zero)."""
@@ -99,6 +102,27 @@ class PilotPath:
     @property
     def stable(self):
         return bool(np.all(np.linalg.eigvals(self.A).real < 0.0))
+
+
+def _to_states(modal, V):
+    """Re(modal Vᵀ) by real products (a complex matrix product is 100x slower with the BLAS here)."""
+    return modal.real @ V.real.T - modal.imag @ V.imag.T
+
+
+def frequency_response(A, b, c, d, omega_radps):
+    """c (jωI − A)⁻¹ b + d over ``omega_radps``: by the eigen-decomposition (O(n) per frequency),
+    by a solve per frequency where the eigenvectors are ill-conditioned."""
+    w = np.asarray(omega_radps, dtype=float)
+    lam, V = np.linalg.eig(A)
+    if np.linalg.cond(V) < 1e8:
+        z = np.linalg.solve(V, np.asarray(b, dtype=complex))
+        r = (np.asarray(c, dtype=complex) @ V) * z
+        # an elementwise sum, not a complex matrix product (which the BLAS here takes 100x longer over)
+        return (r[None, :] / (1j * w[:, None] - lam[None, :])).sum(axis=1) + d
+    n = A.shape[0]
+    M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
+    x = np.linalg.solve(M, np.broadcast_to(np.asarray(b, dtype=complex), (len(w), n))[..., None])[..., 0]
+    return x @ c + d
 
 
 def pilot_paths(condition, gains, elements):

@@ -100,7 +100,8 @@ def _response(evidence, axis, attitude, rate, surface):
     if path is None or surface not in path.inputs or attitude not in path.states:
         return None
     w = FREQUENCIES_RADPS
-    return attitude_bandwidth(w, path.response(attitude, surface, w), path.response(rate, surface, w))
+    return path.memo(("bandwidth", attitude, surface), lambda: attitude_bandwidth(
+        w, path.response(attitude, surface, w), path.response(rate, surface, w)))
 
 
 class PitchBandwidth(Criterion):

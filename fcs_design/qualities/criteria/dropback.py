@@ -38,7 +38,7 @@ __all__ = ["PitchDropback", "dropback", "phase_rate_degphz", "HOLD_S", "DROPBACK
            "PHASE_RATE_MAX_DEGPHZ"]
 
 HOLD_S = 6.0
-DT_S = 0.005
+DT_S = 0.01
 DROPBACK_MAX_S = (0.25, 0.5, None)
 OVERSHOOT_MAX = (3.0, 4.0, None)
 PHASE_RATE_MAX_DEGPHZ = (100.0, 200.0, None)
@@ -81,6 +81,12 @@ class PitchDropback(Criterion):
     gating = False
 
     def _measure(self, evidence):
+        path = (evidence.pilot_paths or {}).get("longitudinal")
+        if path is None:
+            return None
+        return path.memo("dropback", lambda: self._compute(evidence))
+
+    def _compute(self, evidence):
         from fcs_design.qualities.criteria.bandwidth import attitude_bandwidth
         from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS
 
@@ -111,7 +117,7 @@ class PitchDropback(Criterion):
         return grade_dropback(self.name, m)
 
     def values(self, evidence, grade):
-        return self._measure(evidence) or {}
+        return dict(self._measure(evidence) or {})
 
 
 def grade_dropback(name, m):

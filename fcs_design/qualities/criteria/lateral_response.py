@@ -51,7 +51,7 @@ PHI_OSC_CURVES = {
     "upper": ((-360, 0.20), (-245, 0.20), (-175, 1.00), (-85, 1.00), (-15, 0.20), (0, 0.20)),
 }
 _LEVEL_CURVES = {"A": ("lower", "middle"), "C": ("lower", "middle"), "B": ("middle", "upper")}
-_DT_S = 0.005
+_DT_S = 0.01
 
 
 def oscillation_bound(curves, category, psi_beta):
@@ -100,6 +100,15 @@ def psi_beta_deg(path, surface, dutch_roll_root, sign=1.0):
 
 def lateral_measures(evidence, spec):
     """{p_osc_over_p_av, phi_osc_over_phi_av, psi_beta_deg, delta_beta_over_k_deg, ...} or None."""
+    path = (evidence.pilot_paths or {}).get("lateral")
+    if path is None:
+        return None
+    m = path.memo(("lateral_response", spec.aircraft_class, spec.category, spec.flight_phase),
+                  lambda: _lateral_measures(evidence, spec))
+    return None if m is None else dict(m)
+
+
+def _lateral_measures(evidence, spec):
     from fcs_design.qualities.criteria.roll_performance import roll_requirement
 
     path = (evidence.pilot_paths or {}).get("lateral")

@@ -38,10 +38,9 @@ ATTITUDE = {"elevator": ("longitudinal", "theta", "q"), "aileron": ("lateral", "
 
 
 def _tf(A, b, c, d, w):
-    n = A.shape[0]
-    M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
-    x = np.linalg.solve(M, np.broadcast_to(b.astype(complex), (len(w), n))[..., None])[..., 0]
-    return x @ c + d
+    from fcs_design.qualities.pilot_paths import frequency_response
+
+    return frequency_response(A, b, c, d, w)
 
 
 def olop(path, surface, rate_limit_radps, full_deflection_rad, pilot_gain, attitude, w):
@@ -114,15 +113,18 @@ class OpenLoopOnsetPoint(Criterion):
             out[f"{surface}.pilot_gain"] = gain
         return out
 
-    def evaluate(self, evidence, spec):
+    def _values(self, evidence):
         paths = evidence.pilot_paths or {}
-        if not paths:
+        first = next(iter(paths.values()))
+        return first.memo("olop", lambda: self.measure(evidence, first.elements))
+
+    def evaluate(self, evidence, spec):
+        if not evidence.pilot_paths:
             return None
-        return grade_olop(self.measure(evidence, next(iter(paths.values())).elements))
+        return grade_olop(self._values(evidence))
 
     def values(self, evidence, grade):
-        paths = evidence.pilot_paths or {}
-        return self.measure(evidence, next(iter(paths.values())).elements) if paths else {}
+        return dict(self._values(evidence)) if evidence.pilot_paths else {}
 
 
 def _negative_feedback_sign(path, surface, attitude):
