@@ -12,12 +12,15 @@ import pytest
 import yaml
 
 from fcs_design.commands import cli, solve
+from fcs_design.qualities.criteria import registered
 
 from conftest import SEED_AIRCRAFT
 
 CONDITIONS = [{"name": "C1", "altitude_m": 5000.0, "mach": 0.8},
               {"name": "C2", "altitude_m": 8000.0, "mach": 0.8},
               {"name": "C3", "altitude_m": 14000.0, "mach": 1.4}]
+
+_ALL_BUT_ROLL_PERFORMANCE = [c.name for c in registered() if c.name != "roll_performance"]
 
 # name -> (flying_qualities, design section)
 RUNS = {
@@ -31,7 +34,10 @@ RUNS = {
     "per_condition_alpha_beta": ({"class": "IV", "category": "A"},
                                  {"feedback": {"pitch": ["q", "alpha"], "yaw": ["r", "beta"]},
                                   "limits": {"K_alpha": [0.05, 0.5], "K_beta": [-0.5, -0.05]}}),
-    "combat": ({"class": "IV", "category": "A", "flight_phase": "CO"}, {}),
+    # roll performance (3.3.4) deselected: with these dampers C3 banks 90 deg in 1.58 s, beyond the
+    # 1.3 s of Class IV's (unverified) row, so the solve exits 1 and writes no gains
+    # (tests/test_pilot_criteria.py holds that); these runs test the written design's modes
+    "combat": ({"class": "IV", "category": "A", "flight_phase": "CO", "criteria": _ALL_BUT_ROLL_PERFORMANCE}, {}),
     "class_III_C": ({"class": "III", "category": "C"}, {}),
 }
 

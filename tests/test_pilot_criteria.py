@@ -301,3 +301,19 @@ def test_olop_of_a_bare_rate_limited_actuator_is_the_analytic_one():
     assert olop(path, "rudder", 100.0, full, 0.0, None, w)[0] is None    # never reaches the limit
     c = registered_criterion("olop")
     assert "Duda" in c.source and "not found" in c.source and not c.gating
+
+
+def test_seed_fighter_combat_is_not_ready_for_its_roll_performance_at_c3(tmp_path, capsys):
+    """Flight Phase CO, ideal loops: the roll damper leaves C3 banking 90 deg in 1.58 s (> 1.3 s): exit 1, said."""
+    from fcs_design.commands import cli, solve
+
+    with pytest.raises(SystemExit) as info:
+        cli.run(solve.main, [str(ROOT / "problems" / "seed_fighter_combat.yaml"), "--out", str(tmp_path / "o"),
+                             "--no-report"])
+    err = capsys.readouterr().err
+    assert info.value.code == 1
+    lines = [l for l in err.splitlines() if "Roll performance" in l]
+    assert len(lines) == 1 and lines[0].startswith("not ready: C3: ") and "time_to_bank_90deg_s = 1.5" in lines[0]
+    record = json.loads((tmp_path / "o" / "results.json").read_text())
+    assert record["all_level1"] and record["margins_ok"] and not record["criteria_ok"]
+    assert not (tmp_path / "o" / "gains.json").exists()
