@@ -8,7 +8,9 @@ damper acting, no pilot rudder):
   p1, p2, p3 (maximum, minimum, maximum): (p1 + p3 − 2 p2)/(p1 + p3 + 2 p2) for ζd <= 0.2,
   (p1 − p2)/(p1 + p2) above (the definitions of 6.2.6 as transcribed); 0 where the roll
   rate has no extremum (no visible oscillation);
-* φ_osc/φ_av: the same on the bank angle after an impulse aileron command;
+* φ_osc/φ_av: the same on the bank angle after an impulse aileron command (where the
+  model's φ' = p, the bank angle's impulse response is the roll rate's step response, so
+  the two ratios are equal; only their boundaries' phasing in ψβ differs);
 * ψβ [deg, in (−360, 0]]: the phase, as a lag, of the Dutch-roll cycle at which the
   sideslip of a step roll command to the right is maximum positive — read from the
   Dutch-roll component of β's step response, c e^{λt} + conj., as −((−∠c) mod 360 deg)
