@@ -15,7 +15,7 @@ Examples
 >>> import numpy as np
 >>> path = PilotPath("lateral", ("p",), np.array([[-2.0]]), {"aileron": np.array([4.0])})
 >>> g = path.response("p", "aileron", np.array([2.0]))      # 4/(2j + 2)
->>> round(abs(g[0]), 6), round(float(np.degrees(np.angle(g[0]))), 6)
+>>> round(float(abs(g[0])), 6), round(float(np.degrees(np.angle(g[0]))), 6)
 (1.414214, -45.0)
 """
 
