@@ -21,7 +21,7 @@ How the JSBSim file schedules each kind of :class:`GainSchedule`:
                    q̄ with different gains (which a q̄ table cannot hold): 2-D
                    tables over ``position/h-sl-ft`` (rows) and ``velocities/mach``
                    (columns) computing exactly the schedule of
-                   :mod:`fcs_design.io.schedule` (ragged rows allowed; 1-D over
+                   :mod:`fcs_design.design.schedule` (ragged rows allowed; 1-D over
                    one of them when the other has a single breakpoint).
 ``fixed``          ``<pure_gain>``.
 ``qbar``           the designed law K = k0 + k1 q̄_ref/q̄ itself, evaluated by an
@@ -53,6 +53,9 @@ from dataclasses import dataclass
 
 from fcs_design.laws.registry import LAWS, LOOPS, SURFACE_COMMANDS, laws_of_loop
 
+from fcs_design.design.schedule import (SCHEDULES, GainSchedule, ScheduledCondition, _coefficient, _columns,
+                                       _law, _qbar_ref, _tables, check_exportable, schedule_function)
+
 __all__ = [
     "SCHEDULES",
     "CONTROL_LAWS",
@@ -65,6 +68,8 @@ __all__ = [
     "UNITS",
     "ScheduledCondition",
     "GainSchedule",
+    "ExportAircraft",
+    "export_aircraft",
     "gains_json",
     "gains_csv",
     "jsbsim_system",
@@ -72,8 +77,6 @@ __all__ = [
     "schedule_function",
     "check_exportable",
 ]
-
-SCHEDULES = ("per_condition", "fixed", "qbar")
 
 # The registry itself is the table of control laws: gain -> Law (surface, signal,
 # units, the JSBSim property read). Read at call time, so that a law added to the
@@ -107,72 +110,69 @@ def _channels():
 _PA_PER_PSF = 47.88025898
 _M_PER_FT = 0.3048
 
-# Two q̄ (or altitudes, Mach numbers) closer than this, relative, are one
-# breakpoint: JSBSim tables need strictly increasing breakpoints.
-_SAME_BREAKPOINT = 1e-6
-# Gains at one breakpoint, or a condition's gains against the law's
-# coefficients, agree when within this: far above round-off, far below any
-# difference that matters to a damper.
-_SAME_GAIN = dict(rel_tol=1e-9, abs_tol=1e-12)
-
-
 @dataclass(frozen=True)
-class ScheduledCondition:
-    """One flight condition and the gains designed for it.
+class ExportAircraft:
+    """What the exported file says about, and reads from, the problem's own aircraft.
 
     Attributes
     ----------
-    name : str
-    altitude_m : float
-        Geometric altitude above sea level [m].
-    mach : float
-    dynamic_pressure_pa : float
-        q̄ [Pa].
-    gains : dict
-        gain name -> value [rad per rad/s or rad/rad], e.g. ``{"K_q": 0.21}``.
+    sign_convention : str
+        The sign-convention comment, written from the problem's own models.
+    installation : str or None
+        How the commands reach the surfaces (None: the generic "drive no surface by themselves").
+    stability_rates : bool
+        Feed p and r in stability axes (p cos α + r sin α, r cos α - p sin α, computed from
+        JSBSim's body rates): the laws were designed in stability axes for an aircraft whose
+        body axes are not (a JSBSim aircraft trims at α0 ≠ 0).
+    trim_referenced : bool
+        Feed α and β as their change since engagement (:data:`ENGAGE_PROPERTY` from 0 to 1):
+        tracked while disengaged, held while engaged, so engaging in trimmed flight steps no surface.
     """
 
-    name: str
-    altitude_m: float
-    mach: float
-    dynamic_pressure_pa: float
-    gains: dict
+    sign_convention: str
+    installation: str | None = None
+    stability_rates: bool = False
+    trim_referenced: bool = False
+    engage_default: float = 1.0    # the declared ENGAGE_PROPERTY when trim_referenced declares it
 
 
-@dataclass(frozen=True)
-class GainSchedule:
-    """The designed gains of one problem, ready to export.
+def export_aircraft(analysis):
+    """The :class:`ExportAircraft` of a problem, from its own models (its first condition's).
 
-    Attributes
-    ----------
-    problem : str
-        Name of the source problem.
-    schedule : str
-        ``per_condition``, ``fixed`` or ``qbar``.
-    gain_names : tuple of str
-        Gains designed (names in :data:`~fcs_design.laws.registry.LAWS`).
-    conditions : tuple of ScheduledCondition
-        In the problem's order.
-    coefficients : dict
-        fixed {gain: k}; qbar {gain: (k0, k1)}; per_condition {}.
-    qbar_ref_pa : float
-        q̄_ref of the qbar schedule K = k0 + k1 q̄_ref/q̄ [Pa].
-    interpolation : str
-        How a per_condition schedule interpolates between its conditions: ``qbar``
-        or ``altitude_mach`` (see :func:`schedule_function`).
-    loop : fcs_design.laws.closed_loop.LoopElements or None
-        The actuators, filters and delay the gains were designed with: written beside
-        each condition's gains and as JSBSim components. None writes neither.
+    ``analysis`` is the :class:`~fcs_design.qualities.analysis.ProblemAnalysis`; a problem
+    whose models come from a JSBSim aircraft (``problem.source``) also gets the
+    stability-axis rates, the trim-referenced α and β and the installation text.
     """
-
-    problem: str
-    schedule: str
-    gain_names: tuple
-    conditions: tuple
-    coefficients: dict
-    qbar_ref_pa: float
-    interpolation: str = "qbar"
-    loop: object = None        # fcs_design.laws.closed_loop.LoopElements; None: ideal loops, not recorded
+    problem = analysis.problem
+    first = analysis.conditions[0]
+    lon, lat = first.open_loop.longitudinal, first.open_loop.lateral
+    moments = []
+    for model, state, surface, what in ((lon, "q", "elevator", "pitch"), (lat, "p", "aileron", "roll"),
+                                        (lat, "r", "rudder", "yaw")):
+        if model is not None and surface in model.inputs:
+            value = float(model.B[model.states.index(state), model.inputs.index(surface)])
+            moments.append(f"{what} acceleration per rad of {surface} {value:+.4g} 1/s^2")
+    source = getattr(problem, "source", None)
+    if source is not None:
+        surfaces = "; ".join(f"{s}: " + ", ".join(f"{p} ({'+' if source.signs[p] > 0 else '-'})" for p in props)
+                             for s, props in source.surfaces.items())
+        where = (f"Surface deflections are radians at the surfaces {source.source.name}'s aerodynamics reads, "
+                 f"after its own gearing, positive as its pilot's positive command moves them ({surfaces}).")
+        installation = (f"fcs-design fly installs this file in a copy of {source.source.name}: each command is "
+                        f"added at the surface positions its aerodynamics reads (fcs-design/surface/...), faded in "
+                        f"over 1 s by fcs-design/sas-engage; installed elsewhere, add them there the same way.")
+    else:
+        name = problem.aircraft.name if problem.aircraft is not None else problem.name
+        where = (f"Surface deflections are positive in {name}'s own model sense (its tables', or its "
+                 f"state-space B's).")
+        installation = None
+    text = (where + f" At {first.name} its models give " + ", ".join(moments)
+            + ": a rate damper's gain has the sign that opposes its surface's moment. Each law's output is "
+              "added to the pilot's surface command.")
+    # α and β from their value at engagement in every export; a JSBSim source is flown engaging in trim
+    # (declared 0), the aircraft generated from tables trims at α = β = 0 engaged from the start (declared 1)
+    return ExportAircraft(text, installation, stability_rates=source is not None, trim_referenced=True,
+                          engage_default=0.0 if source is not None else 1.0)
 
 
 def _psf(pa):
@@ -181,83 +181,6 @@ def _psf(pa):
 
 def _ft(m):
     return m / _M_PER_FT
-
-
-def _law(gain):
-    return LAWS[gain].law
-
-
-def _finite(value, what):
-    try:
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ValueError(f"{what}: expected a number, got {value!r}") from None
-    if not math.isfinite(x):
-        raise ValueError(f"{what}: expected a finite number, got {x!r}")
-    return x
-
-
-def _columns(schedule):
-    """The schedule's gains in export order, after checking the whole schedule."""
-    if schedule.schedule not in SCHEDULES:
-        raise ValueError(f"schedule: expected one of {', '.join(SCHEDULES)}, got {schedule.schedule!r}")
-    names = tuple(schedule.gain_names)
-    unknown = [g for g in names if g not in CONTROL_LAWS]
-    if unknown or not names or len(set(names)) != len(names):
-        raise ValueError(f"gain_names: expected distinct gains among {', '.join(CONTROL_LAWS)}, "
-                         f"got {names!r}")
-    if not schedule.conditions:
-        raise ValueError("conditions: expected at least one condition, got none")
-    for i, c in enumerate(schedule.conditions):
-        where = f"conditions[{i}] ({c.name})"
-        _finite(c.altitude_m, f"{where}.altitude_m")
-        _finite(c.mach, f"{where}.mach")
-        if not _finite(c.dynamic_pressure_pa, f"{where}.dynamic_pressure_pa") > 0.0:
-            raise ValueError(f"{where}.dynamic_pressure_pa: expected > 0, got {c.dynamic_pressure_pa!r}")
-        for g in names:
-            if g not in c.gains:
-                raise ValueError(f"{where}.gains: missing {g}")
-            _finite(c.gains[g], f"{where}.gains.{g}")
-    for g in names:
-        for i, c in enumerate(schedule.conditions):
-            expected = _law_value(schedule, g, float(c.dynamic_pressure_pa))
-            if expected is not None and not math.isclose(float(c.gains[g]), expected, **_SAME_GAIN):
-                raise ValueError(f"conditions[{i}] ({c.name}).gains.{g}: the {schedule.schedule} schedule's "
-                                 f"coefficients give {expected!r}, the condition says {c.gains[g]!r}")
-    return tuple(g for g in LAWS if g in names)   # registry order: the dampers first
-
-
-def _coefficient(schedule, gain):
-    """fixed: k; qbar: (k0, k1); per_condition: None."""
-    if schedule.schedule == "per_condition":
-        return None
-    if gain not in schedule.coefficients:
-        raise ValueError(f"coefficients: the {schedule.schedule} schedule has no coefficient for {gain}")
-    value = schedule.coefficients[gain]
-    if schedule.schedule == "fixed":
-        return _finite(value, f"coefficients.{gain}")
-    try:
-        k0, k1 = value
-    except (TypeError, ValueError):
-        raise ValueError(f"coefficients.{gain}: expected (k0, k1), got {value!r}") from None
-    return _finite(k0, f"coefficients.{gain}[0]"), _finite(k1, f"coefficients.{gain}[1]")
-
-
-def _qbar_ref(schedule):
-    ref = _finite(schedule.qbar_ref_pa, "qbar_ref_pa")
-    if not ref > 0.0:
-        raise ValueError(f"qbar_ref_pa: expected > 0, got {ref!r}")
-    return ref
-
-
-def _law_value(schedule, gain, qbar_pa):
-    """The gain the schedule's coefficients give at q̄, or None for per_condition."""
-    k = _coefficient(schedule, gain)
-    if schedule.schedule == "fixed":
-        return k
-    if schedule.schedule == "qbar":
-        return k[0] + k[1] * (_qbar_ref(schedule) / qbar_pa)
-    return None
 
 
 def _json_number(x):
@@ -331,7 +254,7 @@ def _loop_fields(elements):
     yaw = rec["washout"].get("yaw")
     return {"actuators": rec["actuators"], "washout_time_constant_s": None if yaw is None else yaw["time_constant_s"],
             "washout": rec["washout"], "sensors": rec["sensors"], "delay_s": rec["delay_s"],
-            "pade_order": rec["pade_order"]}
+            "pade_order": rec["pade_order"], **({"filters": rec["filters"]} if "filters" in rec else {})}
 
 
 def gains_csv(schedule):
@@ -370,161 +293,6 @@ def gains_csv(schedule):
     return out.getvalue()
 
 
-def _group(values, tolerance=_SAME_BREAKPOINT):
-    """Indices of ``values`` grouped into breakpoints, in increasing order of value."""
-    order = sorted(range(len(values)), key=lambda i: values[i])
-    groups = []
-    for i in order:
-        if groups and values[i] - values[groups[-1][0]] <= tolerance * max(abs(values[groups[-1][0]]), 1.0):
-            groups[-1].append(i)
-        else:
-            groups.append([i])
-    return groups
-
-
-def _conflict(conditions, members, names):
-    """The first pair of ``members`` whose gains differ, or None."""
-    first = conditions[members[0]]
-    for i in members[1:]:
-        for g in names:
-            if not math.isclose(float(conditions[i].gains[g]), float(first.gains[g]), **_SAME_GAIN):
-                return first, conditions[i]
-    return None
-
-
-@dataclass(frozen=True)
-class _Table:
-    """Gain tables for every gain: 1-D over q̄, altitude or Mach, or 2-D over altitude x Mach."""
-
-    kind: str              # "qbar", "altitude", "mach" or "altitude_mach"
-    rows: tuple            # breakpoints: q̄ [Pa], altitude [m] or Mach
-    columns: tuple         # Mach breakpoints of a 2-D table, else ()
-    values: dict           # gain -> tuple of rows (tuple of columns for 2-D)
-    labels: tuple          # condition names at each breakpoint, for the comments
-    shared: str = ""       # why altitude x Mach when not asked: the conditions that share a q̄
-    schedule: object = None  # the AltitudeMachSchedule it computes
-
-
-def _tables(schedule, names):
-    conditions = schedule.conditions
-    if schedule.interpolation == "altitude_mach":
-        return _altitude_mach_table(schedule, names, "")
-    qbar = [float(c.dynamic_pressure_pa) for c in conditions]
-    groups = _group(qbar)
-    conflicts = [pair for pair in (_conflict(conditions, m, names) for m in groups) if pair]
-    if not conflicts:
-        # a merged breakpoint takes the q̄ and gains of its first condition in problem order
-        firsts = [min(m) for m in groups]
-        return _Table(kind="qbar", rows=tuple(qbar[i] for i in firsts), columns=(),
-                      values={g: tuple(float(conditions[i].gains[g]) for i in firsts) for g in names},
-                      labels=tuple("+".join(conditions[i].name for i in sorted(m)) for m in groups))
-    a, b = conflicts[0]
-    return _altitude_mach_table(schedule, names, f"{a.name} and {b.name}")
-
-
-def _altitude_mach_table(schedule, names, shared):
-    """The JSBSim table computing :class:`~fcs_design.io.schedule.AltitudeMachSchedule` exactly."""
-    from fcs_design.io.schedule import AltitudeMachSchedule
-
-    conditions = schedule.conditions
-    try:
-        s = AltitudeMachSchedule.from_points(
-            [(float(c.altitude_m), float(c.mach), {g: float(c.gains[g]) for g in names}) for c in conditions], names)
-    except ValueError as exc:
-        why = (f"conditions {shared} share q̄ with different gains, which a table over q̄ cannot hold; and "
-               if shared else "")
-        raise ValueError(f"{why}{exc}, which no altitude x Mach table can hold") from None
-    altitudes, machs, values = s.grid()
-    labels = tuple(c.name for c in sorted(conditions, key=lambda c: (float(c.altitude_m), float(c.mach))))
-    if len(altitudes) > 1 and len(machs) > 1:
-        return _Table("altitude_mach", altitudes, machs, values, labels, shared, s)
-    if len(altitudes) > 1:      # one Mach number: the rows are constants
-        return _Table("altitude", altitudes, (), {g: tuple(r[0] for r in v) for g, v in values.items()},
-                      labels, shared, s)
-    return _Table("mach", machs, (), {g: v[0] for g, v in values.items()}, labels, shared, s)
-
-
-def schedule_function(schedule):
-    """The gains the exported JSBSim file computes, as a function of the flight condition.
-
-    Parameters
-    ----------
-    schedule : GainSchedule
-
-    Returns
-    -------
-    callable
-        ``f(altitude_m, mach, dynamic_pressure_pa) -> {gain: value}``, the same
-        interpolation (and clamping) as :func:`jsbsim_system`'s tables or laws.
-
-    Examples
-    --------
-    >>> c1 = ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {"K_q": 0.2})
-    >>> c2 = ScheduledCondition("C2", 8000.0, 0.8, 15940.0, {"K_q": 0.3})
-    >>> s = GainSchedule("demo", "per_condition", ("K_q",), (c1, c2), {}, 1.0, "altitude_mach")
-    >>> round(schedule_function(s)(6500.0, 1.2, 0.0)["K_q"], 12)
-    0.25
-    """
-    names = _columns(schedule)
-    kind = schedule.schedule
-    if kind != "per_condition":
-        return lambda altitude_m, mach, qbar_pa: {
-            g: _law_value(schedule, g, min(max(qbar_pa, min(c.dynamic_pressure_pa for c in schedule.conditions)),
-                                           max(c.dynamic_pressure_pa for c in schedule.conditions)))
-            for g in names}
-    table = _tables(schedule, names)
-    if table.kind == "qbar":
-        import numpy as np
-
-        return lambda altitude_m, mach, qbar_pa: {g: float(np.interp(qbar_pa, table.rows, table.values[g]))
-                                                  for g in names}
-    return lambda altitude_m, mach, qbar_pa: table.schedule.gains(altitude_m, mach)
-
-
-def check_exportable(schedule, conditions):
-    """Refuse, before any design, conditions whose gains the JSBSim export could not schedule.
-
-    A ``per_condition`` design gives each condition its own gains. The export schedules
-    them over q̄, or, when conditions share a q̄ (or ``interpolation: altitude_mach``
-    asks for it), over altitude x Mach (:mod:`fcs_design.io.schedule`, ragged rows
-    allowed): only two conditions at one altitude and Mach cannot be held, as they
-    would get two gain sets at one point. ``fixed`` and ``qbar`` gains are functions
-    of q̄ alone and always export.
-
-    Parameters
-    ----------
-    schedule : str
-        ``per_condition``, ``fixed`` or ``qbar``.
-    conditions : sequence
-        Objects with ``name``, ``altitude_m``, ``mach`` and ``dynamic_pressure_pa``.
-
-    Raises
-    ------
-    ValueError
-        Naming the conditions and why no table can hold their gains.
-
-    Examples
-    --------
-    >>> a = ScheduledCondition("A", 5000.0, 0.8, 24190.0, {})
-    >>> b = ScheduledCondition("B", 7000.0, 0.91767, 24190.0, {})
-    >>> check_exportable("per_condition", [a, b])      # one q̄, ragged: over altitude x Mach
-    >>> check_exportable("per_condition", [a, ScheduledCondition("A2", 5000.0, 0.8, 24190.0, {})])
-    Traceback (most recent call last):
-    ...
-    ValueError: conditions A and A2 are at the same altitude (5000 m) and Mach (0.8), so a per_condition design would give them two gain sets at one point, which no table over q̄ or altitude x Mach can hold
-    """
-    if schedule != "per_condition":
-        return
-    conditions = tuple(conditions)
-    for row in _group([float(c.altitude_m) for c in conditions]):
-        for members in _group([float(conditions[i].mach) for i in row]):
-            if len(members) > 1:
-                x, y = (conditions[row[i]] for i in sorted(members)[:2])
-                raise ValueError(f"conditions {x.name} and {y.name} are at the same altitude ({float(x.altitude_m):g} m) "
-                                 f"and Mach ({float(x.mach):g}), so a per_condition design would give them two gain "
-                                 "sets at one point, which no table over q̄ or altitude x Mach can hold")
-
-
 def _comment(parent, text):
     # XML comments may not contain "--" nor end in "-"
     text = str(text)
@@ -547,12 +315,9 @@ def _xml_number(x):
 def second_order_filter(channel, name, source, output, w, z):
     """A JSBSim ``<second_order_filter>`` w²/(s² + 2ζw s + w²) from ``source`` to ``output``
     (JSBSim's actuator lag is first order only); returns ``output``."""
-    f = _sub(channel, "second_order_filter", name=name)
-    _sub(f, "input", source)
-    for tag, value in zip(("c1", "c2", "c3", "c4", "c5", "c6"), (0.0, 0.0, w * w, 1.0, 2.0 * z * w, w * w)):
-        _sub(f, tag, _xml_number(value))
-    _sub(f, "output", output)
-    return output
+    from fcs_design.laws.elements.second_order_actuator import second_order_component
+
+    return second_order_component(channel, name, source, output, w, z)
 
 
 def _table_data(parent, lines, depth):
@@ -596,34 +361,71 @@ def position_property(surface):
 ENGAGE_PROPERTY = "fcs/sas/engage"
 
 
-def _measurement(channel, axis, gain, elements):
-    """The property a law's gain reads: the signal after its sensor lag and washout.
+STABILITY_RATES = {"p": "fcs/sas/p-stability-rad_sec", "r": "fcs/sas/r-stability-rad_sec"}
 
-    Writes a ``<lag_filter>`` c1/(s + c1), c1 = 1/lag, and a ``<washout_filter>``
-    s/(s + c1), c1 = 1/tau, when the loop has them: the transfer functions of
-    :class:`~fcs_design.laws.closed_loop.SensorLag` and ``Washout``.
+
+def _signal(channel, axis, law, aircraft):
+    """The property a law reads before its sensor: JSBSim's own, or in stability axes / from trim."""
+    if aircraft is None:
+        return law.jsbsim_signal
+    if aircraft.stability_rates and law.signal in STABILITY_RATES:
+        return STABILITY_RATES[law.signal]
+    if aircraft.trim_referenced and law.signal in ("alpha", "beta"):
+        reference = f"fcs/sas/{law.signal}-reference-rad"
+        hold = _sub(channel, "switch", name=f"SAS {axis} {law.signal} reference")
+        _sub(hold, "default", value=law.jsbsim_signal)       # tracks while disengaged
+        test = _sub(hold, "test", logic="AND", value=reference)
+        test.text = f"{ENGAGE_PROPERTY} GE 0.5"                 # held while engaged
+        _sub(hold, "output", reference)
+        change = _sub(channel, "summer", name=f"SAS {axis} {law.signal} from trim")
+        _sub(change, "input", law.jsbsim_signal)
+        _sub(change, "input", f"-{reference}")
+        output = f"fcs/sas/{law.signal}-from-trim-rad"
+        _sub(change, "output", output)
+        return output
+    return law.jsbsim_signal
+
+
+def _stability_rates(system):
+    """A channel computing p and r in stability axes from JSBSim's body rates and α."""
+    channel = _sub(system, "channel", name="SAS stability-axis rates")
+    for name, (first, second, sign) in {"p": ("p", "r", ""), "r": ("r", "p", "-")}.items():
+        component = _sub(channel, "fcs_function", name=f"SAS stability-axis {name}")
+        total = _sub(_sub(component, "function"), "sum")
+        a = _sub(total, "product")
+        _sub(a, "property", f"velocities/{first}-aero-rad_sec")
+        _sub(_sub(a, "cos"), "property", "aero/alpha-rad")
+        b = _sub(total, "product")
+        if sign:
+            _sub(b, "value", "-1")
+        _sub(b, "property", f"velocities/{second}-aero-rad_sec")
+        _sub(_sub(b, "sin"), "property", "aero/alpha-rad")
+        _sub(component, "output", STABILITY_RATES[name])
+
+
+def _measurement(channel, axis, gain, elements, aircraft=None):
+    """The property a law's gain reads: the signal after every element of its measurement path.
+
+    Each element writes its own JSBSim components (:meth:`~fcs_design.laws.elements.
+    MeasurementElement.jsbsim`): a sensor lag a ``<lag_filter>`` c1/(s + c1), a washout a
+    ``<washout_filter>`` s/(s + c1), a lead-lag a ``<lead_lag_filter>``, a notch a
+    ``<second_order_filter>``, each the transfer function of its own state space.
     """
     law = LAWS[gain]
-    source = law.jsbsim_signal
+    source = _signal(channel, axis, law, aircraft)
     if elements is None:
         return source
-    lag, washout = elements.sensor_lag(law.signal), elements.washout(law.signal)
-    if lag is not None:
-        source = _first_order_filter(channel, "lag_filter", f"SAS {axis} {law.signal} sensor", source,
-                                     1.0 / lag.lag_s, f"fcs/sas/{law.signal}-sensed")
-    if washout is not None:
-        source = _first_order_filter(channel, "washout_filter", f"SAS {axis} {law.signal} washout", source,
-                                     1.0 / washout.time_constant_s, f"fcs/sas/{law.signal}-washed")
+    used = {c.findtext("output") for c in channel}
+    for element in elements.measurement_path(gain):
+        source = element.jsbsim(channel, source, axis, None)
+        if source in used:           # the same kind twice on one path: its output renamed
+            output = channel[-1].find("output")
+            k = 2
+            while f"{source}-{k}" in used:
+                k += 1
+            source = output.text = f"{source}-{k}"
+        used.add(source)
     return source
-
-
-def _first_order_filter(channel, tag, name, source, c1, output):
-    """A JSBSim ``<lag_filter>`` or ``<washout_filter>`` with its c1 [1/s]; returns ``output``."""
-    component = _sub(channel, tag, name=name)
-    _sub(component, "input", source)
-    _sub(component, "c1", _xml_number(c1))
-    _sub(component, "output", output)
-    return output
 
 
 def _actuator(system, channel, axis, surface, elements):
@@ -633,16 +435,16 @@ def _actuator(system, channel, axis, surface, elements):
     joins the pilot's: the only place a switch can sit once the actuator is ours, so
     that with the SAS off the pilot still flies through the same actuator.
 
-    A first-order actuator is JSBSim's ``<actuator>`` with ``<lag>`` ωa (ωa/(s + ωa)),
-    ``<rate_limit>`` and ``<clipto>``; a second-order one is a ``<second_order_filter>``
-    ω²/(s² + 2ζω s + ω²) followed by an ``<actuator>`` holding the limits (JSBSim's
-    actuator has a first-order lag only). The delay is the actuator's
-    ``<delay type="time">`` (JSBSim rounds it to whole frames).
+    Each element of the command path writes itself: a first-order actuator is JSBSim's
+    ``<actuator>`` with ``<lag>`` ωa (ωa/(s + ωa)), ``<rate_limit>`` and ``<clipto>``; a
+    second-order one is a ``<second_order_filter>`` ω²/(s² + 2ζω s + ω²) followed by an
+    ``<actuator>`` holding the limits (JSBSim's actuator has a first-order lag only). The
+    delay is the actuator's ``<delay type="time">`` (JSBSim rounds it to whole frames).
     """
     if elements is None:
         return
-    actuator = elements.actuator(surface)
-    if actuator is None and not elements.delay_s > 0.0:
+    actuator, delay = elements.actuator(surface), elements.delay
+    if actuator is None and delay is None:
         return
     # declared, so that the file loads with nothing connected to it; the aircraft's FCS sets it
     declared = ET.Element("property", value="0")
@@ -662,22 +464,13 @@ def _actuator(system, channel, axis, surface, elements):
     _sub(demand, "input", engaged)
     source = f"fcs/sas/{surface}-demand-rad"
     _sub(demand, "output", source)
-    if actuator is not None and actuator.natural_frequency_radps is not None:
-        source = second_order_filter(channel, f"SAS {axis} {surface} actuator dynamics", source,
-                                     f"fcs/sas/{surface}-dynamics-rad", actuator.natural_frequency_radps,
-                                     actuator.damping_ratio)
+    if actuator is not None:
+        source = actuator.jsbsim_dynamics(channel, axis, source)
     component = _sub(channel, "actuator", name=f"SAS {axis} {surface} actuator")
     _sub(component, "input", source)
-    if elements.delay_s > 0.0:
-        _sub(component, "delay", _xml_number(elements.delay_s), type="time")
-    if actuator is not None and actuator.bandwidth_radps is not None:
-        _sub(component, "lag", _xml_number(actuator.bandwidth_radps))
-    if actuator is not None and actuator.rate_limit_radps is not None:
-        _sub(component, "rate_limit", _xml_number(actuator.rate_limit_radps))
-    if actuator is not None and actuator.position_limit_rad is not None:
-        clip = _sub(component, "clipto")
-        _sub(clip, "min", _xml_number(-actuator.position_limit_rad))
-        _sub(clip, "max", _xml_number(actuator.position_limit_rad))
+    for element in (delay, actuator):
+        if element is not None:
+            element.jsbsim_actuator(component)
     _sub(component, "output", position_property(surface))
 
 
@@ -729,19 +522,39 @@ def jsbsim_system(schedule):
     by_channel = [g for _, gains in _channels().values() for g in gains if g in names]
     _comment(system, "Laws, added to the pilot's command: "
                      + "; ".join(f"{_law(g)} [{LAWS[g].gain_unit}]" for g in by_channel) + ".")
-    _comment(system, SIGN_CONVENTION)
+    aircraft = schedule.aircraft
+    _comment(system, SIGN_CONVENTION if aircraft is None else aircraft.sign_convention)
+    installation = ("These outputs drive no surface by themselves: add them to the aircraft's surface commands "
+                    "(converting to its sign convention and to normalised units if its FCS works in -1..1)."
+                    if aircraft is None or aircraft.installation is None else aircraft.installation)
     _comment(system, "Units: commands written in rad to " + ", ".join(
         JSBSIM_OUTPUTS[s] for s, gains in _channels().values() if set(gains) & set(names))
-        + "; rates read in rad/s, angles in rad. These outputs drive no surface by themselves: "
-          "add them to the aircraft's surface commands (converting to its sign convention "
-          "and to normalised units if its FCS works in -1..1).")
+        + "; rates read in rad/s, angles in rad. " + installation)
+    if aircraft is not None and aircraft.trim_referenced and {"K_alpha", "K_beta"} & set(names):
+        declared_engage = _xml_number(aircraft.engage_default)
+        _comment(system, f"alpha and beta are fed back as their change since engagement: {ENGAGE_PROPERTY} from 0 "
+                         f"to 1 in trimmed flight latches their reference (tracked while it is 0, held while it is "
+                         f"1). Declared {declared_engage} here"
+                         + (": left at 1 from the start, the reference stays 0 and alpha and beta are fed back "
+                            "absolutely, as for an aircraft that trims at alpha = beta = 0."
+                            if aircraft.engage_default else "."))
+        engage = ET.Element("property", value=declared_engage)
+        engage.text = ENGAGE_PROPERTY
+        system.insert(0, engage)
+        for signal in ("alpha", "beta"):
+            if f"K_{signal}" in names:
+                declared = ET.Element("property", value="0")
+                declared.text = f"fcs/sas/{signal}-reference-rad"
+                system.insert(1, declared)
+    if aircraft is not None and aircraft.stability_rates and {"K_p", "K_r"} & set(names):
+        _stability_rates(system)
     if kind == "per_condition" and table is not None and table.kind != "qbar":
         why = (f"Conditions {table.shared} share one dynamic pressure with different gains, so the gains are "
                if table.shared else "The gains are ")
         _comment(system, why + "scheduled on altitude (position/h-sl-ft, geometric above sea level) and "
                  "Mach (velocities/mach): along each design altitude linear in Mach between that altitude's "
                  "own design points and held beyond them, linear in altitude between two design altitudes "
-                 "(fcs_design.io.schedule). A row's values at Mach numbers it has no design point at are "
+                 "(fcs_design.design.schedule). A row's values at Mach numbers it has no design point at are "
                  "filled by that same interpolation, so the table's bilinear interpolation computes exactly "
                  "this schedule. JSBSim clamps tables at their ends: beyond the first or last breakpoint in "
                  "either direction the edge gain is held, never extrapolated.")
@@ -774,7 +587,7 @@ def jsbsim_system(schedule):
         outputs = []
         for g in present:
             feedback = LAWS[g].signal
-            source = _measurement(channel, axis, g, schedule.loop)
+            source = _measurement(channel, axis, g, schedule.loop, schedule.aircraft)
             name = f"SAS {axis} {feedback} feedback"
             output = (JSBSIM_OUTPUTS[surface] if len(present) == 1
                       else f"fcs/sas/{surface}-{feedback}-rad")

@@ -61,8 +61,8 @@ class Evidence:
         The (closed-loop) state spaces whose modes these are.
     margins : dict or None
         loop -> :class:`fcs_design.qualities.margins.LoopMargins`.
-    equivalents : dict or None
-        The condition's equivalent systems (:func:`fcs_design.qualities.equivalent_systems.condition_equivalents`).
+    equivalents : fcs_design.qualities.equivalent_systems.ConditionEquivalents or None
+        The condition's graded equivalent systems.
     authority : dict or None
         The condition's full-stick manoeuvres, as results.json's ``authority`` record
         (:func:`fcs_design.qualities.authority.authority_record`).
@@ -76,7 +76,7 @@ class Evidence:
     longitudinal: object = None
     lateral: object = None
     margins: dict | None = None
-    equivalents: dict | None = None
+    equivalents: object = None
     authority: dict | None = None
     pilot_paths: dict | None = None
 
