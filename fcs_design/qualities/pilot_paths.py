@@ -127,14 +127,15 @@ def frequency_response(A, b, c, d, omega_radps):
 
 def pilot_paths(condition, gains, elements):
     """{axis: PilotPath} of one condition (its open-loop models, closed with ``gains``)."""
-    from fcs_design.design.verify import interconnection
+    from fcs_design.laws.closed_loop import build
+    from fcs_design.laws.registry import LAWS
 
     out = {}
     for axis in ("longitudinal", "lateral"):
         model = getattr(condition.open_loop, axis)
         if model is None:
             continue
-        loop = interconnection(model, gains, elements)
+        loop = build(model, tuple(g for g in gains if LAWS[g].axis == model.axis), elements)
         out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
                               {s: np.array(loop.command[s], dtype=float) for s in loop.surfaces}, elements)
     return out
