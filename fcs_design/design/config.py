@@ -161,6 +161,7 @@ class DesignConfig:
     margins_designed: bool = True
     margin_frequencies: int = 40
     designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
+    designer_settings: dict = field(default_factory=dict)   # the designer's own section, as given
 
     def structure_key(self):
         """Every field, hashable: what keys a designer's cached problem built for this config."""
@@ -238,7 +239,8 @@ def parse_design(f):
                         limits=limits, smoothness=smoothness, weights=weights, max_iter=int(max_iter),
                         signs=signs, roll_time_constant_min_s=t_roll_min, robust=robust,
                         interpolation=interpolation, max_added_points=int(added),
-                        margins_designed=designed, margin_frequencies=frequencies, designer=designer)
+                        margins_designed=designed, margin_frequencies=frequencies, designer=designer,
+                        designer_settings=settings)
 
 
 def _parse_designer(f):
@@ -252,7 +254,9 @@ def _parse_designer(f):
     if own is not None:
         section = f.mapping(name, tuple(entry.settings))
         for key, (default, low, high) in entry.settings.items():
-            if section.has(key):
+            if section.has(key) and isinstance(default, float):   # a real-valued setting
+                settings[key] = float(section.number(key, low=low, high=high))
+            elif section.has(key):
                 settings[key] = int(section.integer(key, low=low, high=high))
     return name, settings
 

@@ -78,6 +78,9 @@ class Plants:
         For a robust design: the condition each plant flies the gains of. The first
         conditions are the nominal plants themselves (group[k] = k); the others are
         perturbed copies. None: every plant is a condition of its own.
+    surface_limits_rad : tuple of (surface, limit)
+        The position limits the problem's actuators declare [rad] (the same at every
+        condition); designers that weight the surfaces by their travel read them.
     """
 
     names: tuple
@@ -88,6 +91,7 @@ class Plants:
     longitudinal: AxisPlants | None = None
     lateral: AxisPlants | None = None
     group: tuple | None = None
+    surface_limits_rad: tuple = ()
 
     @property
     def size(self):
@@ -103,7 +107,7 @@ class Plants:
             v = getattr(self, f.name)
             if v is None:
                 values[f.name] = None
-            elif f.name == "group":
+            elif f.name in ("group", "surface_limits_rad"):
                 values[f.name] = v          # indices of conditions: the caller renumbers them
             elif isinstance(v, AxisPlants):
                 values[f.name] = v.take(order)

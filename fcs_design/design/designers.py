@@ -49,7 +49,8 @@ class DesignerEntry:
     description : str
         One line for the report ("CasADi/IPOPT pole matching").
     settings : dict
-        setting -> (default, min, max) of the designer's own whole-number settings.
+        setting -> (default, min, max) of the designer's own settings: whole numbers, or
+        real numbers where the default is a float.
     """
 
     name: str
@@ -117,3 +118,22 @@ def _pole_matching():
 register_designer(DesignerEntry("pole_matching", _pole_matching, frozenset(CAPABILITIES),
                                 "CasADi/IPOPT pole matching with the Level 1 bounds of all conditions as constraints",
                                 {"max_iter": (500, 1, 100000)}))
+
+
+def _lazy(module, cls):
+    """A factory importing ``module`` only when the designer is made."""
+    def factory():
+        import importlib
+
+        return getattr(importlib.import_module(module), cls)()
+    return factory
+
+
+def _settings(module, name):
+    import importlib
+
+    return getattr(importlib.import_module(module), name)
+
+
+# The textbook's methods (chapters 3 and 5): per condition only, nothing they cannot pose
+register_designer(DesignerEntry("lqr", _lazy("fcs_design.design.lqr", "LQR"), frozenset(), "LQR with Bryson's weights, the laws' gain by output-feedback LQR (Levine-Athans)", _settings("fcs_design.design.lqr", "LQR_SETTINGS")))

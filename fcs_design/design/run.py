@@ -147,7 +147,9 @@ def build_plants(analysis, config, elements=None):
                   dynamic_pressure_pa=np.array([c.condition.dynamic_pressure_pa for c in conditions]),
                   mach=np.array([c.condition.mach for c in conditions]),
                   altitude_m=np.array([c.condition.altitude_m for c in conditions]),
-                  n_alpha_g_per_rad=n_alpha, **axes)
+                  n_alpha_g_per_rad=n_alpha,
+                  surface_limits_rad=tuple((a.surface, float(a.position_limit_rad)) for a in elements.actuators
+                                           if a.position_limit_rad), **axes)
 
 
 def robust_plants(problem, analysis, config, elements=None):
