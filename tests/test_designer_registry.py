@@ -49,7 +49,7 @@ def test_the_default_designer_is_pole_matching_and_its_own_section_sets_its_solv
     with pytest.raises(InputError, match=r"design.pole_matching.*unknown|design.pole_matching.tol"):
         _problem(pole_matching={"tol": 1e-3})
     with pytest.raises(InputError, match=r"design.designer: expected one of pole_matching"):
-        _problem(designer="lqr")
+        _problem(designer="qft")     # left for later (README)
 
 
 def test_a_users_designer_is_selected_by_name_checked_independently_and_named_in_the_report(fixed_designer):
