@@ -1,0 +1,186 @@
+"""LQG/LTR: a Kalman filter on the laws' measured signals, loop-transfer recovery at the plant input.
+
+The textbook's chapter 3 (§3.3 the Kalman filter, §3.4 the separation principle, §3.6
+loop-transfer recovery; Doyle & Stein 1981). Per condition and axis, on the augmented
+open loop ẋ = A x + B u of :mod:`fcs_design.laws.closed_loop`:
+
+* the regulator: the LQR full-state gain K of :mod:`fcs_design.design.lqr` (Bryson's
+  weights, the problem's actuator limits);
+* the measurements: y = C x, one row per law the problem declares (q; p, r washed out
+  where the loop says so), the signals the exported laws read;
+* the Kalman filter for process noise W = W₀ + q² B Bᵀ (the fictitious noise at the plant
+  input that recovers the loop there) and measurement noise V = σ² I
+  (:data:`MEASUREMENT_NOISE`, :data:`NOMINAL_PROCESS_NOISE`): Σ from the filter Riccati
+  equation (``scipy.linalg.solve_continuous_are`` on the dual), L = Σ Cᵀ V⁻¹;
+* the compensator (a dynamic law, y to u): x̂' = (A − B K − L C) x̂ + L y + B u_pilot,
+  u = u_pilot − K x̂;
+* the loop broken at the plant input, L_u(s) = K (sI − A + BK + LC)⁻¹ L · C (sI − A)⁻¹ B,
+  which tends to the LQR loop K (sI − A)⁻¹ B as q → ∞ where C (sI − A)⁻¹ B is minimum
+  phase with as many outputs as inputs (Doyle & Stein).
+
+The compensator is not a static gain: it cannot go through ``solve`` (whose independent
+check and exports are of the laws' gains). The loop-element protocol's state-space
+element is not on main yet (a separate session builds the elements), so this module
+builds its own closed loop (:func:`closed_loop`) and grades it with the same criteria as
+the independent check (:func:`grade`: the same mode identification along the root locus
+from the open loop, the same verdict). Not done here: its JSBSim export.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import numpy as np
+
+from fcs_design.design import lqr
+from fcs_design.laws.registry import LAWS, LOOPS
+
+__all__ = ["MEASUREMENT_NOISE", "NOMINAL_PROCESS_NOISE", "Compensator", "kalman_gain", "design_compensator",
+           "loop_at_input", "lqr_loop", "closed_loop", "recovered_margins", "grade", "design_problem"]
+
+MEASUREMENT_NOISE = np.radians(0.1)     # σ of every measured signal [rad or rad/s]
+NOMINAL_PROCESS_NOISE = 1e-8            # W₀ = this × I: keeps the filter Riccati equation well posed at q = 0
+
+
+@dataclass(frozen=True)
+class Compensator:
+    """x̂' = A x̂ + B y + B_pilot u_pilot, u = C x̂ + u_pilot (inputs: the laws' measured signals)."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    B_pilot: np.ndarray
+    regulator: np.ndarray        # K (u = −K x)
+    filter: np.ndarray           # L
+    measured: tuple              # the laws' gains whose signals it reads
+    recovery: float              # q
+
+    @property
+    def order(self):
+        return self.A.shape[0]
+
+
+def kalman_gain(A, C, W, V):
+    """L = Σ Cᵀ V⁻¹ with Σ the filter Riccati solution (A Σ + Σ Aᵀ − Σ Cᵀ V⁻¹ C Σ + W = 0)."""
+    from scipy.linalg import solve_continuous_are
+
+    S = solve_continuous_are(A.T, C.T, W, V)
+    return S @ C.T @ np.linalg.inv(V)
+
+
+def measurements(loop):
+    """(C, gains): the rows of the signals the laws of ``loop`` read."""
+    return np.array([loop.signal[g] for g in loop.gains], dtype=float), tuple(loop.gains)
+
+
+def design_compensator(loop, recovery, settings=None, surface_limits_rad=None):
+    """The LQG/LTR compensator of one condition's loop of one axis, recovery gain q."""
+    A, B, Q, R, _, _, _ = lqr.axis_problem(loop, settings or {}, surface_limits_rad or {})
+    return compensator(A, B, *measurements(loop), Q, R, recovery)
+
+
+def compensator(A, B, C, measured, Q, R, recovery):
+    K, _ = lqr.full_state_lqr(A, B, Q, R)
+    n = A.shape[0]
+    W = NOMINAL_PROCESS_NOISE * np.eye(n) + recovery ** 2 * B @ B.T
+    V = MEASUREMENT_NOISE ** 2 * np.eye(C.shape[0])
+    L = kalman_gain(A, C, W, V)
+    return Compensator(A - B @ K - L @ C, L, -K, B.copy(), K, L, tuple(measured), float(recovery))
+
+
+def _frf(A, B, C, w):
+    n = A.shape[0]
+    return np.array([C @ np.linalg.solve(1j * x * np.eye(n) - A, B) for x in w])
+
+
+def loop_at_input(A, B, C, comp, w):
+    """L_u(jω) (frequencies, inputs, inputs): the compensator times the plant, broken at the plant input."""
+    G = _frf(A, B, C, w)
+    Kc = _frf(comp.A, comp.B, comp.C, w)        # y → u (u = C x̂): the loop is −Kc G
+    return -np.einsum("fij,fjk->fik", Kc, G)
+
+
+def lqr_loop(A, B, K, w):
+    """K (jωI − A)⁻¹ B: the full-state LQR loop at the plant input."""
+    return _frf(A, B, K, w)
+
+
+def closed_loop(A, B, C, comp):
+    """(A_cl, B_cl): plant and compensator, states [x, x̂], inputs the pilot's surface commands."""
+    A_cl = np.block([[A, B @ comp.C], [comp.B @ C, comp.A]])
+    B_cl = np.vstack([B, comp.B_pilot])
+    return A_cl, B_cl
+
+
+def recovered_margins(A, B, C, comp, surfaces):
+    """Loop-at-a-time margins at the plant input of the recovered loop (the others closed)."""
+    from fcs_design.qualities.margins import loop_margins
+
+    n, k, m = A.shape[0], comp.order, B.shape[1]
+    A_cl, _ = closed_loop(A, B, C, comp)
+    loop_of = {surface: loop for loop, (_, surface) in LOOPS.items()}
+    out = {}
+    for j, surface in enumerate(surfaces):
+        # break surface j: the plant sees the compensator's u_j no more; the loop's output is −u_j
+        A_open = A_cl.copy()
+        A_open[:n, n:] -= np.outer(B[:, j], comp.C[j])
+        b = np.concatenate([B[:, j], np.zeros(k)]).reshape(-1, 1)
+        c = -np.concatenate([np.zeros(n), comp.C[j]]).reshape(1, -1)
+        out[surface] = loop_margins(A_open, b, c, loop_of.get(surface, surface), surface, 0.0)
+    return out
+
+
+def grade(model, loop, comp, spec):
+    """The compensator loop graded as the independent check grades the laws' loops.
+
+    The closed loop's modes are identified along the root locus from the open loop
+    (the airframe, its elements and the compensator's own poles) by participation in the
+    airframe states, and graded by the same criteria and verdict
+    (:func:`fcs_design.design.verify._verdict`).
+    """
+    from fcs_design.qualities.analysis import analyze_models
+
+    A_cl, B_cl = closed_loop(loop.A, loop.input_matrix(), measurements(loop)[0], comp)
+    k = comp.order
+    A0 = np.zeros_like(A_cl)
+    A0[:loop.A.shape[0], :loop.A.shape[0]] = loop.A
+    A0[loop.A.shape[0]:, loop.A.shape[0]:] = comp.A
+    states = tuple(loop.states) + tuple(f"lqg_{i}" for i in range(k))
+    closed = dataclasses.replace(model, states=states, A=A_cl, B=B_cl)
+    return closed, A0
+
+
+def design_problem(problem, recovery=100.0, analysis=None):
+    """LQG/LTR for every condition of a problem: compensators, recovered margins, the criteria's verdict.
+
+    Returns a list of dicts, one per condition: ``name``, ``compensators`` {axis:
+    Compensator}, ``margins`` {surface: LoopMargins}, ``check`` (a ConditionCheck).
+    """
+    from fcs_design.design.run import build_plants, modelled_axes_only
+    from fcs_design.design.verify import _verdict
+    from fcs_design.qualities.analysis import analyze_models, analyze_problem
+
+    analysis = analysis or analyze_problem(problem)
+    config = modelled_axes_only(problem.design, analysis)
+    plants = build_plants(analysis, config)
+    limits = dict(plants.surface_limits_rad)
+    settings = dict(config.designer_settings) if config.designer == "lqr" else {}
+    out = []
+    for i, c in enumerate(analysis.conditions):
+        comps, margins, closed, opened = {}, {}, {}, {}
+        for axis in ("longitudinal", "lateral"):
+            ap = plants.axis(axis)
+            if ap is None:
+                closed[axis], opened[axis] = getattr(c.open_loop, axis), None
+                continue
+            loop = ap.loops[i]
+            comp = design_compensator(loop, recovery, settings, limits)
+            comps[axis] = comp
+            margins.update(recovered_margins(loop.A, loop.input_matrix(), measurements(loop)[0], comp, loop.surfaces))
+            closed[axis], opened[axis] = grade(getattr(c.open_loop, axis), loop, comp, problem.flying_qualities)
+        modal = analyze_models(closed["longitudinal"], closed["lateral"], problem.flying_qualities,
+                               open_loop=(opened["longitudinal"], opened["lateral"]))
+        out.append({"name": c.name, "compensators": comps, "margins": margins,
+                    "check": _verdict(c.name, modal, {}, problem.flying_qualities)})
+    return out
