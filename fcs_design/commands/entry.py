@@ -12,7 +12,7 @@ import sys
 __all__ = ["COMMANDS", "main"]
 
 # subcommand -> the module of fcs_design.commands holding its main(argv)
-COMMANDS = ("analyze", "solve", "check", "fly")
+COMMANDS = ("analyze", "solve", "check", "fly", "compare")
 
 
 def main(argv=None):

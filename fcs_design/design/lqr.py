@@ -306,7 +306,20 @@ class LQR:
 
     name = "lqr"
 
+    def __init__(self):
+        self._last = None       # (plants, config, result): the relaxed call of the same problem reuses it
+
     def design(self, plants, targets, config, relaxed=False):
+        import dataclasses
+
+        # nothing to relax (no bound is posed): the pipeline's relaxed call gets the same gains
+        if self._last is not None and self._last[0] is plants and self._last[1] == config.structure_key():
+            return dataclasses.replace(self._last[2], relaxed=relaxed)
+        result = self._design(plants, targets, config, relaxed)
+        self._last = (plants, config.structure_key(), result)
+        return result
+
+    def _design(self, plants, targets, config, relaxed):
         t0 = time.perf_counter()
         settings = dict(config.designer_settings)
         limits = dict(plants.surface_limits_rad)
