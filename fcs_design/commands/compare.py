@@ -119,6 +119,7 @@ def compare(problem, designers):
             "robust_fraction": sum(r.fraction_level1 * r.samples for r in fresh) / sum(r.samples for r in fresh),
             "robust_worst": f"{worst.name}: {worst.worst.requirement} ({worst.worst.margin:+.2f})",
             "solve_time_s": solve_s,
+            "designer_report": outcome.design.report,     # e.g. the LQR's guaranteed margins, the eigenvectors
             "misses": sorted({line.split(": ", 1)[1].split(" = ")[0].split(" is Level")[0]
                               for c in outcome.checks for line in c.failures}),
         }

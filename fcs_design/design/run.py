@@ -284,6 +284,9 @@ def _solve_once(problem, analysis=None, designer=None):
     if not first.success:
         diagnosis.append(f"the Level 1 design problem ({config.schedule} schedule) has no solution: "
                          f"{first.summary}")
+    elif _poses_nothing(first, targets):
+        diagnosis.append(f"the {first.designer} designer poses none of the Level 1 bounds: the independent "
+                         "eigenvalue check finds its gains short of Level 1")
     else:
         diagnosis.append("the optimiser reported success but the independent eigenvalue check disagrees")
     for name, requirement, amount in relaxed.violations:
@@ -350,6 +353,12 @@ def modelled_axes_only(config, analysis):
                 if any(getattr(c.open_loop, axis) is not None for c in analysis.conditions)}
     kept = tuple(g for g in config.gains if LAWS[g].axis in modelled)
     return config if kept == tuple(config.gains) else dataclasses.replace(config, gains=kept)
+
+
+def _poses_nothing(result, targets):
+    """Whether a designer left every design requirement to the check (an LQR, an eigenstructure assignment)."""
+    left = set(result.report.get("not_posed", ()))
+    return bool(left) and all(name in left for name, r in targets.requirements.items() if r.target(targets) is not None)
 
 
 def _not_posed(result, targets):
