@@ -33,6 +33,8 @@ from fcs_design.commands import cli
 __all__ = ["main", "compare", "DEFAULT_DESIGNERS", "ROBUSTNESS_SAMPLES", "ROBUSTNESS_SEED"]
 
 DEFAULT_DESIGNERS = ("pole_matching", "lqr", "eigenstructure")
+LQG = "lqg_ltr"            # not a registered designer (a compensator, not law gains): compared on its own loop
+LQG_RECOVERY = 100.0       # q of the fictitious process noise q² B Bᵀ
 ROBUSTNESS_SAMPLES = 24
 ROBUSTNESS_SEED = 2021     # not any design set's seed: fresh plants
 EXIT_CODES = "0 the comparison written; 2 bad input (one line, nothing written); 3 the outputs could not be written."
@@ -99,6 +101,9 @@ def compare(problem, designers):
     spec = PerturbationSpec(fraction=0.20, max_vertices=1, samples=ROBUSTNESS_SAMPLES, seed=ROBUSTNESS_SEED)
     rows = {}
     for name in designers:
+        if name == LQG:
+            rows[name] = _lqg_row(problem, analysis, spec)
+            continue
         t0 = time.perf_counter()
         outcome = solve_problem(problem, analysis, designer=name)
         solve_s = time.perf_counter() - t0
@@ -124,6 +129,39 @@ def compare(problem, designers):
                               for c in outcome.checks for line in c.failures}),
         }
     return rows
+
+
+def _lqg_row(problem, analysis, spec):
+    """The LQG/LTR compensators' row: their own closed loops, graded by the same criteria.
+
+    Not through ``solve`` (a dynamic compensator is not a set of law gains): the gain
+    norm is the full-state regulator's ‖K‖, the time responses are not flown (the
+    manoeuvres fly the laws' gains), the margins are the recovered loop's at the plant input.
+    """
+    from fcs_design.design import lqg_ltr
+
+    t0 = time.perf_counter()
+    designed = lqg_ltr.design_problem(problem, LQG_RECOVERY, analysis)
+    solve_s = time.perf_counter() - t0
+    checks = [d["check"] for d in designed]
+    fresh = lqg_ltr.robustness(problem, designed, spec)
+    gm, pm = _worst_margins({d["name"]: d["margins"] for d in designed})
+    worst = min(fresh.items(), key=lambda kv: kv[1][0])
+    n_level1 = sum(c.level1 for c in checks)
+    return {"designer": LQG, "success": True, "relaxed": False,
+            "level1_conditions": f"{n_level1}/{len(checks)}", "ready": None, "levels": _levels(checks),
+            "gains": {d["name"]: {axis: {"order": comp.order, "regulator_norm": float(math.sqrt(
+                (comp.regulator ** 2).sum()))} for axis, comp in d["compensators"].items()} for d in designed},
+            "gain_norm_max": max(math.sqrt(sum(float((comp.regulator ** 2).sum())
+                                               for comp in d["compensators"].values())) for d in designed),
+            "peak_feedback_deg": {}, "gain_margin_min_db": None if gm == math.inf else gm,
+            "phase_margin_min_deg": None if pm == math.inf else pm,
+            "robust_fraction": sum(f for f, _ in fresh.values()) / len(fresh),
+            "robust_worst": f"{worst[0]}: " + (worst[1][1][0].split(": ", 1)[1].split(" is Level")[0]
+                                               if worst[1][1] else "all Level 1"),
+            "solve_time_s": solve_s, "designer_report": {"recovery_q": LQG_RECOVERY},
+            "misses": sorted({line.split(": ", 1)[1].split(" = ")[0].split(" is Level")[0]
+                              for c in checks for line in c.failures})}
 
 
 def _fmt(x, digits=2, unit=""):
@@ -190,7 +228,7 @@ def main(argv=None):
                    "Design the same problem with several designers and compare effort, Levels, margins, "
                    "robustness and time.", EXIT_CODES)
     p.add_argument("--designers", nargs="+", metavar="NAME", default=list(DEFAULT_DESIGNERS),
-                   help=f"registered designers (default: {' '.join(DEFAULT_DESIGNERS)})")
+                   help=f"registered designers, or {LQG} (default: {' '.join(DEFAULT_DESIGNERS)})")
     args = p.parse_args(argv)
     from fcs_design.design.designers import designer_entry
     from fcs_design.io.outputs import check_output_folder, write_all
@@ -198,7 +236,8 @@ def main(argv=None):
 
     problem = load_problem(args.problem)
     for name in args.designers:
-        designer_entry(name)               # an unknown name is bad input, before any work
+        if name != LQG:
+            designer_entry(name)           # an unknown name is bad input, before any work
     folder = Path(args.out) if args.out else Path("reports") / f"{problem.name}_compare"
     check_output_folder(folder)            # refused before any work
 

@@ -37,7 +37,8 @@ from fcs_design.design import lqr
 from fcs_design.laws.registry import LAWS, LOOPS
 
 __all__ = ["MEASUREMENT_NOISE", "NOMINAL_PROCESS_NOISE", "Compensator", "kalman_gain", "design_compensator",
-           "loop_at_input", "lqr_loop", "closed_loop", "recovered_margins", "grade", "design_problem"]
+           "loop_at_input", "lqr_loop", "closed_loop", "recovered_margins", "grade", "check_compensators",
+           "design_problem", "robustness"]
 
 MEASUREMENT_NOISE = np.radians(0.1)     # σ of every measured signal [rad or rad/s]
 NOMINAL_PROCESS_NOISE = 1e-8            # W₀ = this × I: keeps the filter Riccati equation well posed at q = 0
@@ -151,6 +152,29 @@ def grade(model, loop, comp, spec):
     return closed, A0
 
 
+def check_compensators(name, models, comps, gains, spec, elements):
+    """The criteria's verdict (a ConditionCheck) on airframe ``models`` (lon, lat) flying ``comps``.
+
+    The loops are built from the models as the laws' check builds them (the same
+    elements, the laws' measured rows), the compensators closed around them.
+    """
+    from fcs_design.design.verify import _verdict
+    from fcs_design.laws.closed_loop import build
+    from fcs_design.qualities.analysis import analyze_models
+
+    closed, opened = {}, {}
+    for axis, model in zip(("longitudinal", "lateral"), models):
+        own = tuple(g for g in gains if LAWS[g].axis == axis)
+        if model is None or axis not in comps or not own:
+            closed[axis], opened[axis] = model, None
+            continue
+        loop = build(model, own, elements)
+        closed[axis], opened[axis] = grade(model, loop, comps[axis], spec)
+    modal = analyze_models(closed["longitudinal"], closed["lateral"], spec,
+                           open_loop=(opened["longitudinal"], opened["lateral"]))
+    return _verdict(name, modal, {}, spec)
+
+
 def design_problem(problem, recovery=100.0, analysis=None):
     """LQG/LTR for every condition of a problem: compensators, recovered margins, the criteria's verdict.
 
@@ -158,8 +182,7 @@ def design_problem(problem, recovery=100.0, analysis=None):
     Compensator}, ``margins`` {surface: LoopMargins}, ``check`` (a ConditionCheck).
     """
     from fcs_design.design.run import build_plants, modelled_axes_only
-    from fcs_design.design.verify import _verdict
-    from fcs_design.qualities.analysis import analyze_models, analyze_problem
+    from fcs_design.qualities.analysis import analyze_problem
 
     analysis = analysis or analyze_problem(problem)
     config = modelled_axes_only(problem.design, analysis)
@@ -168,19 +191,37 @@ def design_problem(problem, recovery=100.0, analysis=None):
     settings = dict(config.designer_settings) if config.designer == "lqr" else {}
     out = []
     for i, c in enumerate(analysis.conditions):
-        comps, margins, closed, opened = {}, {}, {}, {}
+        comps, margins = {}, {}
         for axis in ("longitudinal", "lateral"):
             ap = plants.axis(axis)
             if ap is None:
-                closed[axis], opened[axis] = getattr(c.open_loop, axis), None
                 continue
             loop = ap.loops[i]
-            comp = design_compensator(loop, recovery, settings, limits)
-            comps[axis] = comp
+            comps[axis] = comp = design_compensator(loop, recovery, settings, limits)
             margins.update(recovered_margins(loop.A, loop.input_matrix(), measurements(loop)[0], comp, loop.surfaces))
-            closed[axis], opened[axis] = grade(getattr(c.open_loop, axis), loop, comp, problem.flying_qualities)
-        modal = analyze_models(closed["longitudinal"], closed["lateral"], problem.flying_qualities,
-                               open_loop=(opened["longitudinal"], opened["lateral"]))
+        models = (c.open_loop.longitudinal, c.open_loop.lateral)
         out.append({"name": c.name, "compensators": comps, "margins": margins,
-                    "check": _verdict(c.name, modal, {}, problem.flying_qualities)})
+                    "check": check_compensators(c.name, models, comps, config.gains, problem.flying_qualities,
+                                                problem.loop)})
+    return out
+
+
+def robustness(problem, designed, spec):
+    """Fraction of perturbed plants (:mod:`fcs_design.plant.perturbation`) on which the nominal
+    compensators stay Level 1, per condition: {name: (fraction, worst failures)}."""
+    from fcs_design.plant.models import build_models
+    from fcs_design.plant.perturbation import perturbation_factors, perturbed_problem
+
+    factors = perturbation_factors(spec)
+    problems = [perturbed_problem(problem, dict(zip(spec.derivatives, map(float, row)))) for row in factors]
+    gains = problem.design.gains
+    out = {}
+    for cspec, d in zip(problem.conditions, designed):
+        checks = []
+        for p in problems:
+            lon, lat, *_ = build_models(p, cspec)
+            checks.append(check_compensators(cspec.name, (lon, lat), d["compensators"], gains,
+                                             problem.flying_qualities, problem.loop))
+        worst = next((c for c in checks if not c.level1), None)
+        out[cspec.name] = (sum(c.level1 for c in checks) / len(checks), () if worst is None else worst.failures)
     return out
