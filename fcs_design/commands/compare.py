@@ -15,6 +15,7 @@ printed), its numbers (``comparison.json``) and one figure (``figures/comparison
   (:data:`ROBUSTNESS_SAMPLES` per condition, seed :data:`ROBUSTNESS_SEED`, the default
   derivatives of :mod:`fcs_design.plant.perturbation`) and the worst plant's limiting
   requirement;
+  (not for a problem whose conditions bring their own state-space models: "-");
 * the solve time (models, design, check, margins and responses).
 
 Exit 0 when the comparison is written (whatever the designers reach), 2 on bad input,
@@ -108,8 +109,8 @@ def compare(problem, designers):
         outcome = solve_problem(problem, analysis, designer=name)
         solve_s = time.perf_counter() - t0
         gains = {c.name: c.gains for c in outcome.checks}
-        fresh = robustness(problem, gains, spec, elements=problem.loop)
-        worst = min(fresh, key=lambda r: (r.fraction_level1, r.worst.margin))
+        fresh = _perturbable(lambda: robustness(problem, gains, spec, elements=problem.loop))
+        worst = None if fresh is None else min(fresh, key=lambda r: (r.fraction_level1, r.worst.margin))
         gm, pm = _worst_margins(outcome.margins)
         n_level1 = sum(c.level1 for c in outcome.checks)
         rows[name] = {
@@ -121,14 +122,25 @@ def compare(problem, designers):
             "peak_feedback_deg": _peak_feedback(outcome.responses, gains),
             "gain_margin_min_db": None if gm == math.inf else gm,
             "phase_margin_min_deg": None if pm == math.inf else pm,
-            "robust_fraction": sum(r.fraction_level1 * r.samples for r in fresh) / sum(r.samples for r in fresh),
-            "robust_worst": f"{worst.name}: {worst.worst.requirement} ({worst.worst.margin:+.2f})",
+            "robust_fraction": None if fresh is None else
+            sum(r.fraction_level1 * r.samples for r in fresh) / sum(r.samples for r in fresh),
+            "robust_worst": "-" if worst is None else f"{worst.name}: {worst.worst.requirement} ({worst.worst.margin:+.2f})",
             "solve_time_s": solve_s,
             "designer_report": outcome.design.report,     # e.g. the LQR's guaranteed margins, the eigenvectors
             "misses": sorted({line.split(": ", 1)[1].split(" = ")[0].split(" is Level")[0]
                               for c in outcome.checks for line in c.failures}),
         }
     return rows
+
+
+def _perturbable(run):
+    """``run()``, or None where the problem's models cannot be perturbed (a condition's own state space)."""
+    from fcs_design.errors import InputError
+
+    try:
+        return run()
+    except InputError:
+        return None
 
 
 def _lqg_row(problem, analysis, spec):
@@ -144,9 +156,9 @@ def _lqg_row(problem, analysis, spec):
     designed = lqg_ltr.design_problem(problem, LQG_RECOVERY, analysis)
     solve_s = time.perf_counter() - t0
     checks = [d["check"] for d in designed]
-    fresh = lqg_ltr.robustness(problem, designed, spec)
+    fresh = _perturbable(lambda: lqg_ltr.robustness(problem, designed, spec))
     gm, pm = _worst_margins({d["name"]: d["margins"] for d in designed})
-    worst = min(fresh.items(), key=lambda kv: kv[1][0])
+    worst = None if fresh is None else min(fresh.items(), key=lambda kv: kv[1][0])
     n_level1 = sum(c.level1 for c in checks)
     return {"designer": LQG, "success": True, "relaxed": False,
             "level1_conditions": f"{n_level1}/{len(checks)}", "ready": None, "levels": _levels(checks),
@@ -156,9 +168,9 @@ def _lqg_row(problem, analysis, spec):
                                                for comp in d["compensators"].values())) for d in designed),
             "peak_feedback_deg": {}, "gain_margin_min_db": None if gm == math.inf else gm,
             "phase_margin_min_deg": None if pm == math.inf else pm,
-            "robust_fraction": sum(f for f, _ in fresh.values()) / len(fresh),
-            "robust_worst": f"{worst[0]}: " + (worst[1][1][0].split(": ", 1)[1].split(" is Level")[0]
-                                               if worst[1][1] else "all Level 1"),
+            "robust_fraction": None if fresh is None else sum(f for f, _ in fresh.values()) / len(fresh),
+            "robust_worst": "-" if worst is None else f"{worst[0]}: " + (
+                worst[1][1][0].split(": ", 1)[1].split(" is Level")[0] if worst[1][1] else "all Level 1"),
             "solve_time_s": solve_s, "designer_report": {"recovery_q": LQG_RECOVERY},
             "misses": sorted({line.split(": ", 1)[1].split(" = ")[0].split(" is Level")[0]
                               for c in checks for line in c.failures})}
@@ -189,8 +201,8 @@ def table(problem_name, rows):
     add("worst gain margin [dB]", [_fmt(rows[n]["gain_margin_min_db"], 1, " dB").replace(" dB", "") for n in names])
     add("worst phase margin [deg]", [_fmt(rows[n]["phase_margin_min_deg"], 1, " deg").replace(" deg", "")
                                      for n in names])
-    add(f"Level 1 on ±20 % plants ({ROBUSTNESS_SAMPLES}/condition)", [f"{rows[n]['robust_fraction']:.0%}"
-                                                                       for n in names])
+    add(f"Level 1 on ±20 % plants ({ROBUSTNESS_SAMPLES}/condition)",
+        ["-" if rows[n]["robust_fraction"] is None else f"{rows[n]['robust_fraction']:.0%}" for n in names])
     add("worst perturbed plant", [rows[n]["robust_worst"] for n in names])
     add("solve time [s]", [_fmt(rows[n]["solve_time_s"], 2) for n in names])
     return "\n".join(lines) + "\n"
@@ -208,7 +220,7 @@ def figure(problem_name, rows):
               ("peak feedback command [deg]", [max(rows[n]["peak_feedback_deg"].values(), default=0.0)
                                                  for n in names]),
               ("worst phase margin [deg] (45 required)", [rows[n]["phase_margin_min_deg"] or 0.0 for n in names]),
-              ("Level 1 on ±20 % plants [%]", [100.0 * rows[n]["robust_fraction"] for n in names]),
+              ("Level 1 on ±20 % plants [%]", [100.0 * (rows[n]["robust_fraction"] or 0.0) for n in names]),
               ("Level 1 conditions", [int(rows[n]["level1_conditions"].split("/")[0]) for n in names]),
               ("solve time [s]", [rows[n]["solve_time_s"] for n in names])]
     for i, (title, values) in enumerate(panels):

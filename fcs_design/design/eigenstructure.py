@@ -155,8 +155,11 @@ def _unit(v):
 
 def design_axis(loop, axis, targets, guess, n_alpha):
     """(gains, record) of one condition's loop of one axis."""
-    A, B = loop.A, loop.input_matrix()
-    structure = [(loop.surfaces.index(LAWS[g].surface), np.asarray(loop.signal[g], dtype=float)) for g in loop.gains]
+    from fcs_design.design.lqr import law_inputs
+
+    surfaces, B = law_inputs(loop)          # the surfaces the laws drive: what a w can ask of
+    A = loop.A
+    structure = [(surfaces.index(LAWS[g].surface), np.asarray(loop.signal[g], dtype=float)) for g in loop.gains]
     wanted = desired_modes(axis, targets, guess, n_alpha)
     modes = _modes_to_assign(axis, len(structure))
     vectors, inputs, record = [], [], {}
@@ -179,8 +182,8 @@ def design_axis(loop, axis, targets, guess, n_alpha):
             if rest:                     # the next mode in priority fixes the gains the others leave free
                 modes.append(rest[0])
                 queue.append(rest[0])
-    k, residual = assign(structure, vectors, inputs, len(loop.surfaces))
-    F = np.zeros((len(loop.surfaces), len(loop.states)))
+    k, residual = assign(structure, vectors, inputs, len(surfaces))
+    F = np.zeros((len(surfaces), len(loop.states)))
     for value, (s, row) in zip(k, structure):
         F[s] += value * row
     eig, vec = np.linalg.eig(A + B @ F)

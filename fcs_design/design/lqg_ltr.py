@@ -77,17 +77,24 @@ def measurements(loop):
 
 def design_compensator(loop, recovery, settings=None, surface_limits_rad=None):
     """The LQG/LTR compensator of one condition's loop of one axis, recovery gain q."""
-    A, B, Q, R, _, _, _ = lqr.axis_problem(loop, settings or {}, surface_limits_rad or {})
-    return compensator(A, B, *measurements(loop), Q, R, recovery)
+    A, B, Q, R, _, _, _, _ = lqr.axis_problem(loop, settings or {}, surface_limits_rad or {})
+    return compensator(A, B, *measurements(loop), Q, R, recovery, loop.input_matrix())
 
 
-def compensator(A, B, C, measured, Q, R, recovery):
+def compensator(A, B, C, measured, Q, R, recovery, pilot=None):
+    """The compensator of ẋ = A x + B u (u: the surfaces the laws drive), y = C x.
+
+    ``pilot`` (default B): the columns of every surface the pilot commands; the observer
+    is told those commands.
+    """
     K, _ = lqr.full_state_lqr(A, B, Q, R)
     n = A.shape[0]
     W = NOMINAL_PROCESS_NOISE * np.eye(n) + recovery ** 2 * B @ B.T
     V = MEASUREMENT_NOISE ** 2 * np.eye(C.shape[0])
     L = kalman_gain(A, C, W, V)
-    return Compensator(A - B @ K - L @ C, L, -K, B.copy(), K, L, tuple(measured), float(recovery))
+    pilot = B if pilot is None else pilot
+    return Compensator(A - B @ K - L @ C, L, -K, np.array(pilot, dtype=float), K, L, tuple(measured),
+                       float(recovery))
 
 
 def _frf(A, B, C, w):
@@ -108,9 +115,13 @@ def lqr_loop(A, B, K, w):
 
 
 def closed_loop(A, B, C, comp):
-    """(A_cl, B_cl): plant and compensator, states [x, x̂], inputs the pilot's surface commands."""
+    """(A_cl, B_cl): plant and compensator, states [x, x̂], inputs the pilot's surface commands.
+
+    ``B``: the columns of the surfaces the compensator drives; the pilot's inputs are
+    ``comp.B_pilot`` (the plant's and the observer's alike).
+    """
     A_cl = np.block([[A, B @ comp.C], [comp.B @ C, comp.A]])
-    B_cl = np.vstack([B, comp.B_pilot])
+    B_cl = np.vstack([comp.B_pilot, comp.B_pilot])
     return A_cl, B_cl
 
 
@@ -142,7 +153,7 @@ def grade(model, loop, comp, spec):
     """
     from fcs_design.qualities.analysis import analyze_models
 
-    A_cl, B_cl = closed_loop(loop.A, loop.input_matrix(), measurements(loop)[0], comp)
+    A_cl, B_cl = closed_loop(loop.A, lqr.law_inputs(loop)[1], measurements(loop)[0], comp)
     k = comp.order
     A0 = np.zeros_like(A_cl)
     A0[:loop.A.shape[0], :loop.A.shape[0]] = loop.A
@@ -198,7 +209,8 @@ def design_problem(problem, recovery=100.0, analysis=None):
                 continue
             loop = ap.loops[i]
             comps[axis] = comp = design_compensator(loop, recovery, settings, limits)
-            margins.update(recovered_margins(loop.A, loop.input_matrix(), measurements(loop)[0], comp, loop.surfaces))
+            surfaces, B = lqr.law_inputs(loop)
+            margins.update(recovered_margins(loop.A, B, measurements(loop)[0], comp, surfaces))
         models = (c.open_loop.longitudinal, c.open_loop.lateral)
         out.append({"name": c.name, "compensators": comps, "margins": margins,
                     "check": check_compensators(c.name, models, comps, config.gains, problem.flying_qualities,
@@ -210,8 +222,10 @@ def robustness(problem, designed, spec):
     """Fraction of perturbed plants (:mod:`fcs_design.plant.perturbation`) on which the nominal
     compensators stay Level 1, per condition: {name: (fraction, worst failures)}."""
     from fcs_design.plant.models import build_models
-    from fcs_design.plant.perturbation import perturbation_factors, perturbed_problem
+    from fcs_design.plant.perturbation import _require_tables, perturbation_factors, perturbed_problem
 
+    for cspec in problem.conditions:
+        _require_tables(problem, cspec)        # InputError for a condition's own state space
     factors = perturbation_factors(spec)
     problems = [perturbed_problem(problem, dict(zip(spec.derivatives, map(float, row)))) for row in factors]
     gains = problem.design.gains

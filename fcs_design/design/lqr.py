@@ -47,7 +47,7 @@ from fcs_design.design.designer import DesignResult
 from fcs_design.laws.registry import LAWS, LOOPS
 
 __all__ = ["STATE_MAX_DEFAULTS", "SURFACE_MAX_DEFAULT_DEG", "LQR_SETTINGS", "bryson_weights", "full_state_lqr",
-           "structured_lqr", "guaranteed_margins", "axis_problem", "LQR"]
+           "structured_lqr", "guaranteed_margins", "law_inputs", "axis_problem", "LQR"]
 
 # Bryson's maxima of the airframe states (canonical names; angles in deg, rates in deg/s, u in m/s)
 # 0: not weighted (and not excited in X₀). Speed and pitch attitude are left out by default:
@@ -85,8 +85,8 @@ def bryson_weights(states, surfaces, settings=None, surface_limits_rad=None):
     Examples
     --------
     >>> Q, R, X0, used = bryson_weights(("alpha", "q", "actuator_elevator"), ("elevator",), {}, {"elevator": 0.25})
-    >>> round(Q[0, 0] * math.radians(5.0) ** 2, 12), Q[2, 2], round(R[0, 0] * 0.25 ** 2, 12)
-    (1.0, 0.0, 1.0)
+    >>> [round(float(x), 12) for x in (Q[0, 0] * math.radians(5.0) ** 2, Q[2, 2], R[0, 0] * 0.25 ** 2)]
+    [1.0, 0.0, 1.0]
     """
     settings = settings or {}
     limits = dict(surface_limits_rad or {})
@@ -279,12 +279,23 @@ def guaranteed_margins(A, B, F, surfaces, tolerance=1e-6):
     return out
 
 
+def law_inputs(loop):
+    """(surfaces, B): the surfaces the loop's laws drive, in the model's order, and their columns.
+
+    A surface no law drives (the aileron of a yaw-damper-only problem) is no input of the
+    design: the full-state gain may not use it either.
+    """
+    driven = {LAWS[g].surface for g in loop.gains}
+    surfaces = tuple(s for s in loop.surfaces if s in driven)
+    return surfaces, np.column_stack([loop.command[s] for s in surfaces])
+
+
 def axis_problem(loop, settings, surface_limits_rad):
-    """(A, B, Q, R, X₀, structure, maxima) of one condition's loop of one axis."""
-    A, B = loop.A, loop.input_matrix()
-    Q, R, X0, used = bryson_weights(loop.states, loop.surfaces, settings, surface_limits_rad)
-    structure = [(loop.surfaces.index(LAWS[g].surface), np.asarray(loop.signal[g], dtype=float)) for g in loop.gains]
-    return A, B, Q, R, X0, structure, used
+    """(A, B, Q, R, X₀, structure, maxima, surfaces) of one condition's loop of one axis."""
+    surfaces, B = law_inputs(loop)
+    Q, R, X0, used = bryson_weights(loop.states, surfaces, settings, surface_limits_rad)
+    structure = [(surfaces.index(LAWS[g].surface), np.asarray(loop.signal[g], dtype=float)) for g in loop.gains]
+    return loop.A, B, Q, R, X0, structure, used, surfaces
 
 
 def _stabilising_start(A, B, Q, R, X0, structure, F_full):
@@ -332,7 +343,7 @@ class LQR:
                 if ap is None:
                     continue
                 loop = ap.loops[i]
-                A, B, Q, R, X0, structure, used = axis_problem(loop, settings, limits)
+                A, B, Q, R, X0, structure, used, surfaces = axis_problem(loop, settings, limits)
                 K, _ = full_state_lqr(A, B, Q, R)
                 start = _stabilising_start(A, B, Q, R, X0, structure, -K)
                 if start is None:
@@ -348,9 +359,9 @@ class LQR:
                 full_cost = float(np.trace(_cost(A, B, Q, R, X0, -K)[1] @ X0))
                 record[axis] = {
                     "maxima_si": {k: float(v) for k, v in used.items()},
-                    "full_state_gain": {"states": list(loop.states), "surfaces": list(loop.surfaces),
+                    "full_state_gain": {"states": list(loop.states), "surfaces": list(surfaces),
                                         "K": (-K).tolist(), "norm": float(np.linalg.norm(K))},
-                    "guaranteed_margins": guaranteed_margins(A, B, -K, loop.surfaces),
+                    "guaranteed_margins": guaranteed_margins(A, B, -K, surfaces),
                     "laws": {"converged": result["converged"], "iterations": result["iterations"],
                              "gradient": result["gradient"], "cost": result["cost"], "full_state_cost": full_cost}}
             conditions.append(record)
