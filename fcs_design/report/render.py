@@ -236,9 +236,18 @@ def analysis_files(analysis, record):
     return files
 
 
+def _source_lines(problem):
+    """A JSBSim source's paragraph (trim, cross-check, augmentation), or nothing."""
+    if getattr(problem, "source", None) is None:
+        return []
+    from fcs_design.sim.jsbsim_problem import report_paragraph
+
+    return [report_paragraph(problem.source), ""]
+
+
 def gain_schedule(outcome, record):
     """The designed gains as an export schedule."""
-    from fcs_design.io.export import GainSchedule, ScheduledCondition
+    from fcs_design.io.export import GainSchedule, ScheduledCondition, export_aircraft
 
     d = outcome.design
     names = tuple(record["design"]["gains"])
@@ -248,7 +257,8 @@ def gain_schedule(outcome, record):
                        for r, c, check in zip(record["conditions"], outcome.analysis.conditions, outcome.checks))
     return GainSchedule(problem=record["problem"], schedule=d.schedule, gain_names=names,
                         conditions=conditions, coefficients=dict(d.coefficients), qbar_ref_pa=d.qbar_ref_pa,
-                        interpolation=outcome.config.interpolation, loop=outcome.analysis.problem.loop)
+                        interpolation=outcome.config.interpolation, loop=outcome.analysis.problem.loop,
+                        aircraft=export_aircraft(outcome.analysis))
 
 
 def solve_files(outcome, record, with_report=True):
@@ -372,7 +382,8 @@ def margins_markdown(record):
 
 def loop_markdown(loop):
     """The actuators, filters and delay between the laws and the airframe, in the problem file's names."""
-    if not loop or not (loop["actuators"] or loop["washout"] or loop["sensors"] or loop["delay_s"]):
+    if not loop or not (loop["actuators"] or loop["washout"] or loop["sensors"] or loop["delay_s"]
+                        or loop.get("filters")):
         return "Ideal loops: no actuator, filter, sensor lag or delay (the laws drive the surfaces directly)."
     lines = []
     for surface, a in loop["actuators"].items():
@@ -388,6 +399,9 @@ def loop_markdown(loop):
     if loop["delay_s"]:
         lines.append(f"- transport delay {loop['delay_s']:g} s (Padé order {loop['pade_order']} in the design, "
                      "exact in the margins)")
+    from fcs_design.io.loop_config import filter_lines
+
+    lines += [f"- {line}" for line in filter_lines(loop)]     # each filter kind describes itself
     return "\n".join(lines)
 
 
@@ -449,6 +463,7 @@ def _solve_report(outcome, record):
     md = [f"# {p.name}: stability augmentation design", "", verdict, "",
           f"Aircraft class {spec.aircraft_class}, category {spec.category}{_phase(spec)} (MIL-F-8785C). Control laws: "
           + "; ".join(d["control_laws"][g] for g in d["gains"]) + f" ({d['gain_units']}).", "",
+          *_source_lines(p),
           f"Schedule `{d['schedule']}`, objective `{d['objective']}`, design margin {d['margin']:g} inside every "
           f"Level 1 boundary{' (not kept everywhere: see the design warnings)' if d['warnings'] else ''}. Designer "
           f"`{d['designer']}` ({_designer_text(d['designer'])}): one problem over {d['size']['conditions']} conditions "
