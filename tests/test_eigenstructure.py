@@ -72,12 +72,13 @@ def test_the_desired_eigenvalues_lie_inside_the_level1_targets():
     from fcs_design.qualities.flying_qualities import FlyingQualitiesSpec, level_bounds
 
     t = design_targets(level_bounds(FlyingQualitiesSpec("IV", "A")), 0.10)
-    lon = es.desired_modes("longitudinal", t, [0.3, 3.0, 0.05, 0.06], n_alpha=20.0)
+    lon = es.desired_modes("longitudinal", t, None, n_alpha=20.0)
     sp = lon["short_period"]
     zeta, omega = -sp.real / abs(sp), abs(sp)
     assert t.short_period_damping[0] <= zeta <= t.short_period_damping[1]
     assert t.cap[0] <= omega ** 2 / 20.0 <= t.cap[1]
-    lat = es.desired_modes("lateral", t, [0.05, 3.0, 1.0, -0.01])
+    lat = es.desired_modes("lateral", t, None)
+    assert abs(lat["dutch_roll"]) == pytest.approx(max(2.0, t.dutch_roll_frequency_min_radps))
     dr = lat["dutch_roll"]
     assert -dr.real / abs(dr) >= t.dutch_roll_damping_min and -dr.real >= t.dutch_roll_zeta_omega_min_radps
     assert -1.0 / lat["roll_subsidence"].real <= t.roll_time_constant_max_s

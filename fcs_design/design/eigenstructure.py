@@ -69,10 +69,22 @@ def _pair(zeta, omega):
     return complex(s, omega * math.sqrt(max(1.0 - zeta * zeta, 0.0)))
 
 
-def desired_modes(axis, targets, guess, n_alpha=None):
+# where the open loop has no such mode, the frequency a desired mode keeps [rad/s]
+_DEFAULT_FREQUENCY = {"phugoid": 0.05, "dutch_roll": 2.0}
+
+
+def open_loop_frequency(modes, mode):
+    """The open loop's natural frequency of ``mode`` (phugoid or Dutch roll), or a plain default."""
+    found = None if modes is None else getattr(modes, mode, None)
+    value = None if found is None else found.natural_frequency_radps
+    return float(_DEFAULT_FREQUENCY[mode] if value is None else value)
+
+
+def desired_modes(axis, targets, modes, n_alpha=None):
     """{mode: desired eigenvalue (upper half-plane for a pair)} of one condition.
 
-    ``guess`` is the open loop's (ζsp, ωsp, ζp, ωp) or (ζd, ωd, 1/T_R, λs).
+    ``modes`` are the open loop's identified modes of the axis (``AxisPlants.open_loop_modes``,
+    or None); the phugoid and the Dutch roll keep their open-loop frequencies.
     """
     if axis == "longitudinal":
         lo, hi = targets.short_period_damping
@@ -80,8 +92,8 @@ def desired_modes(axis, targets, guess, n_alpha=None):
         cap = math.sqrt(targets.cap[0] * targets.cap[1])
         omega = max(math.sqrt(cap * n_alpha), targets.short_period_frequency_min_radps or 0.0)
         zp = min(max(targets.phugoid_damping_min * HEADROOM, 0.05), ZETA_MAX)
-        return {"short_period": _pair(zeta, omega), "phugoid": _pair(zp, float(guess[3]))}
-    omega = max(float(guess[1]), targets.dutch_roll_frequency_min_radps)
+        return {"short_period": _pair(zeta, omega), "phugoid": _pair(zp, open_loop_frequency(modes, "phugoid"))}
+    omega = max(open_loop_frequency(modes, "dutch_roll"), targets.dutch_roll_frequency_min_radps)
     zeta = min(HEADROOM * max(targets.dutch_roll_damping_min, targets.dutch_roll_zeta_omega_min_radps / omega), ZETA_MAX)
     t_roll = 0.5 * targets.roll_time_constant_max_s
     if targets.roll_time_constant_min_s:
@@ -153,14 +165,14 @@ def _unit(v):
     return v / v[i]
 
 
-def design_axis(loop, axis, targets, guess, n_alpha):
+def design_axis(loop, axis, targets, modes, n_alpha):
     """(gains, record) of one condition's loop of one axis."""
     from fcs_design.design.lqr import law_inputs
 
     surfaces, B = law_inputs(loop)          # the surfaces the laws drive: what a w can ask of
     A = loop.A
     structure = [(surfaces.index(LAWS[g].surface), np.asarray(loop.signal[g], dtype=float)) for g in loop.gains]
-    wanted = desired_modes(axis, targets, guess, n_alpha)
+    wanted = desired_modes(axis, targets, modes, n_alpha)
     modes = _modes_to_assign(axis, len(structure))
     vectors, inputs, record = [], [], {}
     queue = list(modes)
@@ -216,7 +228,7 @@ class Eigenstructure:
                 if ap is None:
                     continue
                 n_alpha = None if plants.n_alpha_g_per_rad is None else float(plants.n_alpha_g_per_rad[i])
-                values, record[axis] = design_axis(ap.loops[i], axis, targets, ap.guess[i], n_alpha)
+                values, record[axis] = design_axis(ap.loops[i], axis, targets, ap.open_loop_modes[i], n_alpha)
                 for g, value in values.items():
                     gains[g][i] = value
             conditions.append(record)
