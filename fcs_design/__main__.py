@@ -13,6 +13,8 @@ COMMANDS = (
      "grade a given gain set (solve's gains.json or hand-written) with modes, margins and responses"),
     ("python -m fcs_design.fly PROBLEM.yaml [--out DIR] [--no-study]",
      "fly the design in JSBSim (needs the jsbsim package) and compare the modes with the linear models"),
+    ("python -m fcs_design.compare PROBLEM.yaml [--designers NAME ...] [--out DIR]",
+     "design the same problem with several designers (pole_matching, lqr, eigenstructure, lqg_ltr) and compare"),
 )
 
 

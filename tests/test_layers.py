@@ -24,7 +24,7 @@ LAYERS = (
     ("sources",),
     ("io",),
     ("report", "plotting", "sim"),
-    ("commands", "api", "analyze", "solve", "check", "fly", "import_jsbsim", "__main__", "__init__"),
+    ("commands", "api", "analyze", "solve", "check", "fly", "compare", "import_jsbsim", "__main__", "__init__"),
 )
 RANK = {name: rank for rank, names in enumerate(LAYERS) for name in names}
 
