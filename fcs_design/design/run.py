@@ -131,7 +131,9 @@ def build_plants(analysis, config, elements=None):
                   dynamic_pressure_pa=np.array([c.condition.dynamic_pressure_pa for c in conditions]),
                   mach=np.array([c.condition.mach for c in conditions]),
                   altitude_m=np.array([c.condition.altitude_m for c in conditions]),
-                  n_alpha_g_per_rad=n_alpha, **axes)
+                  n_alpha_g_per_rad=n_alpha,
+                  surface_limits_rad=tuple((a.surface, float(a.position_limit_rad)) for a in elements.actuators
+                                           if a.position_limit_rad), **axes)
 
 
 def robust_plants(problem, analysis, config, elements=None):
@@ -266,6 +268,9 @@ def _solve_once(problem, analysis=None, designer=None):
     if not first.success:
         diagnosis.append(f"the Level 1 design problem ({config.schedule} schedule) has no solution: "
                          f"{first.summary}")
+    elif _poses_nothing(first, targets):
+        diagnosis.append(f"the {first.designer} designer poses none of the Level 1 bounds: the independent "
+                         "eigenvalue check finds its gains short of Level 1")
     else:
         diagnosis.append("the optimiser reported success but the independent eigenvalue check disagrees")
     for name, requirement, amount in relaxed.violations:
@@ -334,6 +339,12 @@ def modelled_axes_only(config, analysis):
                 if any(getattr(c.open_loop, axis) is not None for c in analysis.conditions)}
     kept = tuple(g for g in config.gains if LAWS[g].axis in modelled)
     return config if kept == tuple(config.gains) else dataclasses.replace(config, gains=kept)
+
+
+def _poses_nothing(result, targets):
+    """Whether a designer left every design requirement to the check (an LQR, an eigenstructure assignment)."""
+    left = set(result.report.get("not_posed", ()))
+    return bool(left) and all(name in left for name, r in targets.requirements.items() if r.target(targets) is not None)
 
 
 def _not_posed(result, targets):
