@@ -303,17 +303,32 @@ def test_olop_of_a_bare_rate_limited_actuator_is_the_analytic_one():
     assert "Duda" in c.source and "not found" in c.source and not c.gating
 
 
-def test_seed_fighter_combat_is_not_ready_for_its_roll_performance_at_c3(tmp_path, capsys):
-    """Flight Phase CO, ideal loops: the roll damper leaves C3 banking 90 deg in 1.58 s (> 1.3 s): exit 1, said."""
+def test_seed_fighter_combat_says_its_roll_performance_at_c3_on_the_unverified_class_iv_row(tmp_path, capsys):
+    """Flight Phase CO, ideal loops: the roll damper leaves C3 banking 90 deg in 1.58 s (> the 1.3 s commonly
+    quoted for Class IV). That row is unverified: graded Level 2, said in a warning line, not gating (exit 0);
+    a verified row (Class II-L) gates the same design (exit 1, no gain files)."""
+    import yaml
+
+    import fcs_design as fd
     from fcs_design.commands import cli, solve
 
     with pytest.raises(SystemExit) as info:
         cli.run(solve.main, [str(ROOT / "problems" / "seed_fighter_combat.yaml"), "--out", str(tmp_path / "o"),
                              "--no-report"])
     err = capsys.readouterr().err
-    assert info.value.code == 1
+    assert info.value.code == 0
     lines = [l for l in err.splitlines() if "Roll performance" in l]
-    assert len(lines) == 1 and lines[0].startswith("not ready: C3: ") and "time_to_bank_90deg_s = 1.5" in lines[0]
+    assert len(lines) == 1 and lines[0].startswith("warning: C3: ") and "time_to_bank_90deg_s = 1.5" in lines[0]
+    assert "unverified, so it does not gate" in lines[0]
     record = json.loads((tmp_path / "o" / "results.json").read_text())
-    assert record["all_level1"] and record["margins_ok"] and not record["criteria_ok"]
-    assert not (tmp_path / "o" / "gains.json").exists()
+    assert record["all_level1"] and record["margins_ok"] and record["criteria_ok"]
+    assert record["conditions"][2]["criteria"]["roll_performance"]["level"] == 2
+    # the same aircraft graded as Class II-L (a verified row: 45 deg in 1.4 s) is gated
+    data = yaml.safe_load((ROOT / "problems" / "seed_fighter_combat.yaml").read_text())
+    data["aircraft"] = str((ROOT / "problems" / data["aircraft"]).resolve())
+    data["flying_qualities"] = {"class": "II-L", "category": "A"}
+    from fcs_design.qualities.criteria import registered_criterion
+
+    assert registered_criterion("roll_performance").gates(fd.load_problem(data, base_dir=ROOT).flying_qualities)
+    assert not registered_criterion("roll_performance").gates(fd.load_problem(ROOT / "problems" /
+                                                                               "seed_fighter_combat.yaml").flying_qualities)

@@ -48,6 +48,9 @@ class LoopCriteria:
         Every other gating loop criterion (roll performance) Level 1 everywhere.
     failures : tuple of str
         One line per gating loop criterion (beyond the margins) not Level 1 at a condition.
+    unverified : tuple of str
+        One line per criterion that would gate but is not Level 1 on bounds it could not verify
+        for this spec (roll performance for Class IV): reported as warnings, not gating.
     """
 
     grades: dict
@@ -59,6 +62,7 @@ class LoopCriteria:
     authority: dict = None
     criteria_ok: bool = True
     failures: tuple = ()
+    unverified: tuple = ()      # lines: criteria not Level 1 on bounds that could not be verified (not gating)
 
 
 def _equivalents(problem, checks):
@@ -120,7 +124,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None):
     authority = _authority(problem, analysis, checks, needs)
     conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
     chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
-    grades, values, ok, failures = {}, {}, True, []
+    grades, values, ok, failures, unverified = {}, {}, True, [], []
     for c in checks:
         modal = c.closed_loop
         paths = (pilot_paths(conditions[c.name], c.gains, problem.loop)
@@ -142,9 +146,13 @@ def grade_loop_criteria(problem, checks, margins, analysis=None):
                 extra[criterion.name] = v
         grades[c.name], values[c.name] = graded, extra
         ok = ok and all(g.level == 1 for name, g in graded.items()
-                        if registered_criterion(name).gating and "margins" in registered_criterion(name).needs)
-        failures += [_failure(name, c.name, g) for name, g in graded.items()
-                     if registered_criterion(name).gating and "margins" not in registered_criterion(name).needs
-                     and g.level is not None and g.level != 1]
+                        if registered_criterion(name).gates(spec) and "margins" in registered_criterion(name).needs)
+        short = [(name, g) for name, g in graded.items() if "margins" not in registered_criterion(name).needs
+                 and g.level is not None and g.level != 1]
+        failures += [_failure(name, c.name, g) for name, g in short if registered_criterion(name).gates(spec)]
+        # a criterion that would gate but whose bounds for this spec are unverified: said, not gating
+        unverified += [_failure(name, c.name, g) + ": its bounds are unverified, so it does not gate"
+                       for name, g in short if registered_criterion(name).gating
+                       and not registered_criterion(name).gates(spec)]
     return LoopCriteria(grades, equivalents, tuple(equivalents), limit, ok, values, authority, not failures,
-                        tuple(failures))
+                        tuple(failures), tuple(unverified))

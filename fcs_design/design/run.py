@@ -326,7 +326,7 @@ def _with_loop_checks(outcome, problem):
         lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines, margins=margins, margins_ok=ok,
                                responses=condition_responses(outcome.analysis, gains, problem.loop),
-                               loop_criteria=criteria)
+                               loop_criteria=criteria, warnings=tuple(outcome.warnings) + criteria.unverified)
 
 
 def modelled_axes_only(config, analysis):

@@ -88,7 +88,7 @@ def _verdict(name, modal, gains, spec, bounds=None):
     coupled = modal.lateral_modes is not None and modal.lateral_modes.roll_spiral is not None
     for mode, grade in modal.grade.items():          # every criterion graded, in registry order
         criterion = registered_criterion(mode)
-        if not criterion.gating:
+        if not criterion.gates(spec):
             continue
         if grade.level is None:
             # a coupled roll-spiral carries roll and spiral

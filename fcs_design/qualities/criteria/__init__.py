@@ -165,7 +165,7 @@ def grade_condition(longitudinal, lateral, n_alpha_g_per_rad, spec, models=(None
             grade = criterion.evaluate(evidence, spec)
             if grade is not None:
                 grades[criterion.name] = grade
-    gating = [registered_criterion(n).gating for n in grades]
+    gating = [registered_criterion(n).gates(spec) for n in grades]
     levels = [g.level for g, gate in zip(grades.values(), gating) if gate and g.level is not None]
     floor = _unassessed_level(longitudinal, lateral, spec)
     return ConditionGrade(grades, max(levels + [floor]) if levels else None)

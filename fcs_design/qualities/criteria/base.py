@@ -144,6 +144,11 @@ class Criterion:
         """Whether the criterion grades this class / category / flight phase at all."""
         return True
 
+    def gates(self, spec):
+        """Whether its Level decides the verdict for this spec (:attr:`gating`, unless the criterion
+        knows its bounds for the spec are unverified: then it is graded and reported, not gating)."""
+        return self.gating
+
     def evaluate(self, evidence, spec):           # pragma: no cover - the protocol
         raise NotImplementedError
 

@@ -23,8 +23,10 @@ The tables (time [s] to achieve the bank angle change, Levels 1 / 2 / 3):
   ask for 360 deg rolls at some speeds, unread). Each grade says so in its note.
 
 Gating: roll performance decides whether the pilot can bank the aircraft as the mission
-needs; it gates ``ready``. A roll that does not reach the angle within the manoeuvre
-(6 s) is worse than Level 3.
+needs; it gates ``ready`` where its table row is verified (Classes I and II). On an
+unverified row (Class IV) it is graded, reported and said in a ``warning:`` line, not
+gating, as every criterion whose bounds could not be verified. A roll that does not reach
+the angle within the manoeuvre (6 s) is worse than Level 3.
 """
 
 from __future__ import annotations
@@ -85,6 +87,10 @@ class RollPerformance(Criterion):
     needs = frozenset({"authority"})
     gating = True
     report_parameters = ()
+
+    def gates(self, spec):
+        row = ROLL_PERFORMANCE.get((spec.aircraft_class, spec.category))
+        return row is not None and row[2]
 
     def evaluate(self, evidence, spec):
         roll = (evidence.authority or {}).get("full_stick_roll")
