@@ -126,7 +126,9 @@ def test_seed_full_results_carry_margins_per_loop(tmp_path, capsys):
             assert {"gain_margin_db", "phase_margin_deg", "crossover_radps", "delay_margin_s", "disk_margin"} <= set(m)
             assert m["ok"] and m["failures"] == []
             assert m["gain_margin_db"] is None or m["gain_margin_db"] >= 6.0
-            assert m["phase_margin_deg"] is None or m["phase_margin_deg"] >= 45.0
+            # python-control's signed phase margin: a crossover with phase lead reads negative
+            assert m["phase_margin_deg"] is None or abs(m["phase_margin_deg"]) >= 45.0
+            assert m["closed_loop_stable"] and m["disk_margin"] >= m["disk_margin_required"]
     # the stiffest pitch damper (C3) crosses |L| = 1; a light one may stay below it everywhere
     assert results["conditions"][2]["margins"]["pitch"]["phase_margin_deg"] is not None
     assert (tmp_path / "gains.json").exists()

@@ -8,21 +8,40 @@ enters as the exact e^{-jωτ}, not as the Padé approximant of the design model
 
 Reported per loop:
 
-* gain margin: the smallest upward gain factor, at phase crossovers from
-  :data:`MIN_FREQUENCY_RADPS` (0.06 Hz) up, in dB (None: no such crossover);
-* gain-reduction margin: where the broken loop is open-loop unstable (an unstable
-  airframe) a gain *reduction* also destabilises; the largest factor below one at
-  any phase crossover (zero frequency included), in dB (negative);
-* phase margin at every gain crossover from 0.06 Hz up (the phase change, lead or
-  lag, that takes L(jω_c) to −1), the worst reported with its crossover frequency;
-  the delay margin PM/ω_c (the smallest over those crossovers);
-* the balanced (skew 0) disk margin α = min_ω 2|1 + L|/|1 − L| over all frequencies,
-  with its disk-based gain and phase margins.
+* closed-loop stability, decided here: the closed loop 1/(1 + L) has its right-half-plane
+  poles counted by the eigenvalues of A − B C (no delay) or, with the exact delay, by the
+  Nyquist criterion Z = P − N (P open-loop unstable poles, N the counter-clockwise
+  encirclements of −1, counted at the crossings of the real axis left of −1 from ω = 0 up).
+  A loop whose closed loop is unstable is never ``ok`` and its first failure line says so;
+  its margins are reported as python-control gives them (they are not margins then);
+* gain margin: python-control's ``stability_margins`` choice, the phase crossover (from
+  :data:`MIN_FREQUENCY_RADPS`, 0.06 Hz, up) whose 1/|L| is nearest 0 dB, in dB and signed
+  (−17.5 dB for L = 60/(s + 1)³, whose closed loop is unstable); None without a crossover;
+* gain-increase margin: the smallest upward factor (> 1) at those crossovers [dB];
+* gain-reduction margin: the largest factor below one at any phase crossover (zero
+  frequency included), in dB (negative): an unstable airframe, or a conditionally stable
+  loop, loses stability at that gain reduction;
+* phase margin: python-control's, 180° + ∠L(jω_c) wrapped to [−180°, 180°), at the gain
+  crossover from 0.06 Hz up where it is smallest in magnitude, signed as python-control
+  gives it; graded by its magnitude (the phase change, lead or lag, that takes L(jω_c)
+  to −1) once the closed loop is known stable;
+* the delay margin: the exact ((∠L(jω_c) + 180°) mod 360°)/ω_c, the smallest over those
+  crossovers (the lag a pure delay adds before L(jω_c) reaches −1);
+* the balanced (skew 0) disk margin α = min 2|1 + L|/|1 − L| over the same band as the
+  gain and phase margins (from 0.06 Hz up), with its disk-based gain and phase margins,
+  graded against :data:`REQUIRED_DISK_MARGIN`.
 
 MIL-F-9490D asks at least 6 dB and 45° from 0.06 Hz up (:data:`REQUIRED_GAIN_MARGIN_DB`,
-:data:`REQUIRED_PHASE_MARGIN_DEG`). The crossovers are those python-control's
-``stability_margins`` finds (tested equal to python-control's, which is not imported here:
-it brings its plotting stack, 2.5 s, into every solve); the disk margin is
+:data:`REQUIRED_PHASE_MARGIN_DEG`). No disk-margin requirement was found in MIL-F-9490D,
+MIL-DTL-9490E or SAE AS94900 (their texts were not available here, and their summaries
+quote only the classical 6 dB / 45°); the disk margin is graded against the smallest
+balanced disk that contains MIL-F-9490D's ±6 dB, α = 2 (g − 1)/(g + 1) = 2/3 with g = 2
+(disk gain margin ±6 dB, disk phase margin ±36.9°), following Seiler, Packard and Gahinet,
+"An introduction to disk margins", IEEE Control Systems Magazine 40(5), 2020, eq. for the
+balanced disk's real-axis intercepts (and Blight, Dailey and Gangsaas, Int. J. Control 59(1),
+1994, who use the disk to stand for the classical margins). The crossovers are those
+python-control's ``stability_margins`` finds (tested equal to python-control's, which is not
+imported here: it brings its plotting stack, 2.5 s, into every solve); the disk margin is
 ``control.disk_margins``'s balanced formula, minimised over frequency (tested equal to it).
 
 How: every loop's response is evaluated on a grid of its own, 10^-3 to 10^3.5 rad/s -- a
@@ -54,13 +73,19 @@ import numpy as np
 
 from fcs_design.laws.registry import LAWS, LOOPS
 
-__all__ = ["MIN_FREQUENCY_RADPS", "REQUIRED_GAIN_MARGIN_DB", "REQUIRED_PHASE_MARGIN_DEG", "LoopMargins",
+__all__ = ["MIN_FREQUENCY_RADPS", "REQUIRED_GAIN_MARGIN_DB", "REQUIRED_PHASE_MARGIN_DEG", "REQUIRED_DISK_MARGIN",
+           "LoopMargins",
            "loop_margins", "many_loop_margins", "condition_margins", "margins_record", "design_margins", "margins_met",
            "margin_diagnosis"]
 
 MIN_FREQUENCY_RADPS = 2.0 * math.pi * 0.06     # MIL-F-9490D: margins apply from 0.06 Hz up
 REQUIRED_GAIN_MARGIN_DB = 6.0
 REQUIRED_PHASE_MARGIN_DEG = 45.0
+# The balanced disk whose real-axis intercepts are MIL-F-9490D's ±6 dB: (1 ± α/2) = g^±1 (1 ∓ α/2)
+# gives α = 2 (g − 1)/(g + 1), 2/3 for g = 2 (see the module text: no specification text found).
+_REQUIRED_GAIN = 10.0 ** (REQUIRED_GAIN_MARGIN_DB / 20.0)
+REQUIRED_DISK_MARGIN = 2.0 * (_REQUIRED_GAIN - 1.0) / (_REQUIRED_GAIN + 1.0)
+_PADE_ORDER = 10        # delay approximant for the stability count of a loop with a pole at s = 0
 # Frequency range of the margins [rad/s]: below every airframe mode, above every actuator
 # of interest. Crossovers are bracketed on a per-loop grid and refined on the exact
 # response; the grid is a coarse log grid plus points packed around every pole and zero
@@ -108,9 +133,18 @@ class LoopMargins:
     unstable_poles : int
         Open-loop unstable poles of the broken loop.
     failures : tuple of str
-        Requirements not met (empty when ≥ 6 dB and 45°).
+        Requirements not met (empty when the closed loop is stable with ≥ 6 dB, 45° and
+        the disk margin :data:`REQUIRED_DISK_MARGIN`); an unstable closed loop's first line says so.
     disk_frequency_radps : float or None
-        Where the disk margin's minimum of 2|1 + L|/|1 − L| is.
+        Where the disk margin's minimum of 2|1 + L|/|1 − L| is (from 0.06 Hz up).
+    gain_increase_margin_db : float or None
+        The smallest upward gain factor (> 1) at a phase crossover from 0.06 Hz up [dB].
+    closed_loop_unstable_poles : int
+        Poles of the closed loop 1/(1 + L) in the right half-plane.
+    stability_method : str
+        How they were counted: ``eigenvalues`` (of A − B C, no delay), ``nyquist`` (the
+        encirclements of −1 by the exact delayed L(jω)) or ``pade`` (eigenvalues with a
+        Padé approximant of the delay, where L has a pole at the origin).
     """
 
     loop: str
@@ -128,10 +162,19 @@ class LoopMargins:
     unstable_poles: int
     failures: tuple = ()
     disk_frequency_radps: float | None = None
+    gain_increase_margin_db: float | None = None
+    closed_loop_unstable_poles: int = 0
+    stability_method: str = "eigenvalues"
+
+    @property
+    def closed_loop_stable(self):
+        """Whether the closed loop 1/(1 + L) has no pole in the right half-plane."""
+        return self.closed_loop_unstable_poles == 0
 
     @property
     def ok(self):
-        return not self.failures
+        """Stable closed loop and every requirement met (never true of an unstable loop)."""
+        return self.closed_loop_stable and not self.failures
 
 
 def _db(x):
@@ -302,14 +345,15 @@ def _zeros(A, B, C):
     return zeros
 
 
-def _loop_grids(lam, zeros, delay_s):
+def _loop_grids(lam, zeros, delay_s, min_frequency_radps=MIN_FREQUENCY_RADPS):
     """Per loop, the sorted frequencies [rad/s] its response is evaluated on: (m, points).
 
     ``lam`` and ``zeros`` (m, ·) are the loops' poles and zeros, where the response turns fast.
     (A narrow dip of the disk margin's ratio, at a lightly damped closed-loop pole, needs no
     points of its own: :func:`_disk_brackets` finds it from the grid's chords.)
     """
-    base = _BASE_GRID
+    # the band's lower end is a grid point: the disk margin's minimum over the band may sit on it
+    base = np.append(_BASE_GRID, min_frequency_radps) if _LOW_RADPS < min_frequency_radps < _HIGH_RADPS else _BASE_GRID
     if delay_s > 0.0:
         step = _DELAY_STEP_RAD / delay_s
         start = step / (_BASE_RATIO - 1.0)           # where the log step grows past it
@@ -334,10 +378,15 @@ def _loop_grids(lam, zeros, delay_s):
     return W[:, :width_needed]
 
 
-def _group_margins(response, W, delay_s):
-    """Per loop on its grid W[j]: (gm, pm, phase-crossover ω, gain-crossover ω, disk α, its ω),
-    the crossovers as lists, every loop's brackets refined together; the zero-frequency
-    crossover is the caller's."""
+def _group_margins(response, W, delay_s, min_frequency_radps=MIN_FREQUENCY_RADPS):
+    """Per loop on its grid W[j]: (gm, pm, phase-crossover ω, gain-crossover ω, disk α, its ω,
+    encirclements), the crossovers as lists, every loop's brackets refined together; the
+    zero-frequency crossover is the caller's.
+
+    The encirclements are the counter-clockwise turns of L(jω) about −1 over ω in (0, ∞)
+    and its mirror (−∞, 0): every crossing of the real axis left of −1 counts twice, +1
+    each where Im L goes from positive to negative (the caller adds the crossing at ω = 0).
+    """
     m = len(W)
 
     def L(which, x):
@@ -358,15 +407,22 @@ def _group_margins(response, W, delay_s):
     Lg = bound(jg)
     wgc = _illinois(lambda i, x: np.abs(Lg(i, x)) - 1.0, a, b)
     pm = (np.degrees(np.angle(L(jg, wgc))) % 360.0) - 180.0 if wgc.size else wgc
-    jp, a, b = brackets(np.diff(L_grid.imag > 0.0, axis=1))
+    above = L_grid.imag > 0.0
+    jp, kp = np.nonzero(np.diff(above, axis=1))
+    a, b = W[jp, kp], W[jp, kp + 1]
+    downward = np.where(above[jp, kp], 1, -1)            # Im L from + to −: counter-clockwise about −1
     Lp = bound(jp)
     roots = _illinois(lambda i, x: Lp(i, x).imag, a, b)
     at = L(jp, roots) if roots.size else roots.astype(complex)
     keep = at.real < 0.0
+    left_of = keep & (np.abs(at) > 1.0)
+    turns = np.zeros(m, dtype=int)
+    np.add.at(turns, jp[left_of], 2 * downward[left_of])
     jp, wpc, gm = jp[keep], roots[keep], 1.0 / np.abs(at[keep])
-    alpha, w_alpha = _disk_batched(bound, W, L_grid)
+    alpha, w_alpha = _disk_batched(bound, W, L_grid, min_frequency_radps)
     gm_of, pm_of = _split(jp, m, gm, wpc), _split(jg, m, pm, wgc)
-    return [(g, p, wp, wg, al, wa) for (g, wp), (p, wg), al, wa in zip(gm_of, pm_of, alpha.tolist(), w_alpha.tolist())]
+    return [(g, p, wp, wg, al, wa, int(n)) for (g, wp), (p, wg), al, wa, n
+            in zip(gm_of, pm_of, alpha.tolist(), w_alpha.tolist(), turns.tolist())]
 
 
 def _split(owner, m, *arrays):
@@ -382,16 +438,18 @@ def _disk_ratio(L):
         return 2.0 * np.abs(1.0 + L) / np.abs(1.0 - L)
 
 
-def _disk_batched(bound, W, L_grid):
+def _disk_batched(bound, W, L_grid, min_frequency_radps=MIN_FREQUENCY_RADPS):
     """Balanced disk margin α = min 2|1 + L|/|1 − L| (skew 0, python-control's definition) of
-    every loop, with its frequency: the grid minimum, refined by golden section where a
-    lower value may lie between grid points (:func:`_disk_brackets`)."""
+    every loop over ω ≥ ``min_frequency_radps``, with its frequency: the grid minimum, refined
+    by golden section where a lower value may lie between grid points (:func:`_disk_brackets`)."""
     f = _disk_ratio(L_grid)
-    f = np.where(np.isnan(f), np.inf, f)
+    f = np.where(np.isnan(f) | (W < min_frequency_radps), np.inf, f)
     at = np.argmin(f, axis=1)
     rows = np.arange(len(W))
     alpha, w_alpha = f[rows, at], W[rows, at]
     j, lo, hi = _disk_brackets(W, L_grid, f, alpha)
+    inside = hi > min_frequency_radps                 # intervals below the band are not the disk margin's
+    j, lo, hi = j[inside], np.maximum(lo[inside], min_frequency_radps), hi[inside]
     if j.size:
         Lj = bound(j)
         x, value = _golden_minimum(lambda i, x: _disk_ratio(Lj(i, x)), lo, hi)
@@ -495,7 +553,8 @@ def loop_margins(A, B, C, loop, surface, delay_s=0.0, min_frequency_radps=MIN_FR
     return many_loop_margins([(A, B, C)], [(loop, surface)], delay_s, min_frequency_radps)[0]
 
 
-def _assemble(loop, surface, alpha, w_alpha, gm, pm, wpc, wgc, unstable, min_frequency_radps):
+def _assemble(loop, surface, alpha, w_alpha, gm, pm, wpc, wgc, unstable, min_frequency_radps, closed=0,
+              method="eigenvalues"):
     """LoopMargins from the disk margin and every crossover (see :func:`loop_margins`)."""
     alpha, dgm, dpm = _disk(alpha)
     # Crossovers above the grid (10^3.5 rad/s) are round-off: a loop rolling off as 1/s²
@@ -503,39 +562,51 @@ def _assemble(loop, surface, alpha, w_alpha, gm, pm, wpc, wgc, unstable, min_fre
     top = _HIGH_RADPS
     phase_crossings = [(float(g), float(w)) for g, w in zip(gm, wpc) if w <= top]
     gain_crossings = [(float(p), float(w)) for p, w in zip(pm, wgc) if w <= top]
-    up = [(g, w) for g, w in phase_crossings if g > 1.0 and w >= min_frequency_radps and math.isfinite(g)]
-    gain = min(up) if up else None
-    down = [g for g, _ in phase_crossings if 0.0 < g < 1.0] if unstable else []
+    band = [(g, w) for g, w in phase_crossings if w >= min_frequency_radps and math.isfinite(g) and g > 0.0]
+    # python-control's choice: the crossover whose 1/|L| is nearest 0 dB, signed
+    chosen = min(band, key=lambda x: (abs(math.log(x[0])), x[1])) if band else None
+    up = [(g, w) for g, w in band if g > 1.0]
+    increase = min(up) if up else None
+    down = [g for g, _ in phase_crossings if 0.0 < g < 1.0]
     reduction = _db(max(down)) if down else None
-    # python-control's phase margin is 180 + the phase wrapped to (-180, 180]; the phase
-    # change (lead or lag) that takes L(jω_c) to −1 is its magnitude. A crossover at
-    # +30° (a rate damper above the short period) is 150° from −1, not −150° unstable:
-    # the closed loop's stability is the eigenvalue check's, not this sign's.
-    graded = [(abs(p), w) for p, w in gain_crossings if w >= min_frequency_radps and math.isfinite(p)]
-    worst = min(graded) if graded else None
-    delays = [math.radians(p) / w for p, w in graded if w > 0.0]
+    # python-control's phase margin is 180° + the phase wrapped to [−180°, 180°); its choice is the
+    # crossover where that is smallest in magnitude, reported signed. Its magnitude is the phase
+    # change (lead or lag) that takes L(jω_c) to −1: graded once the closed loop is stable.
+    graded = [(p, w) for p, w in gain_crossings if w >= min_frequency_radps and math.isfinite(p)]
+    worst = min(graded, key=lambda x: (abs(x[0]), x[1])) if graded else None
+    # the lag a pure delay adds before L(jω_c) reaches −1: ((∠L + 180°) mod 360°)/ω_c
+    delays = [math.radians(p % 360.0) / w for p, w in graded if w > 0.0]
     failures = []
     where = f"{loop} loop (broken at the {surface})"
-    if gain is not None and _db(gain[0]) < REQUIRED_GAIN_MARGIN_DB:
-        failures.append(f"{where}: gain margin {_db(gain[0]):.2f} dB at {gain[1]:.3g} rad/s "
+    if closed:
+        failures.append(f"{where}: closed loop unstable, {closed} pole{'s' if closed > 1 else ''} in the right "
+                        f"half-plane (by {method}): its margins are not margins")
+    if increase is not None and _db(increase[0]) < REQUIRED_GAIN_MARGIN_DB:
+        failures.append(f"{where}: gain margin {_db(increase[0]):.2f} dB at {increase[1]:.3g} rad/s "
                         f"(required >= {REQUIRED_GAIN_MARGIN_DB:g} dB)")
     if reduction is not None and reduction > -REQUIRED_GAIN_MARGIN_DB:
         failures.append(f"{where}: gain-reduction margin {reduction:.2f} dB (required <= "
-                        f"-{REQUIRED_GAIN_MARGIN_DB:g} dB on an unstable airframe)")
-    if worst is not None and worst[0] < REQUIRED_PHASE_MARGIN_DEG:
+                        f"-{REQUIRED_GAIN_MARGIN_DB:g} dB{' on an unstable airframe' if unstable else ''})")
+    if worst is not None and abs(worst[0]) < REQUIRED_PHASE_MARGIN_DEG:
         failures.append(f"{where}: phase margin {worst[0]:.1f} deg at {worst[1]:.3g} rad/s "
                         f"(required >= {REQUIRED_PHASE_MARGIN_DEG:g} deg from 0.06 Hz up)")
+    if alpha < REQUIRED_DISK_MARGIN:
+        failures.append(f"{where}: disk margin {alpha:.3f} at {w_alpha:.3g} rad/s (required >= "
+                        f"{REQUIRED_DISK_MARGIN:.3f}, the balanced disk of ±{REQUIRED_GAIN_MARGIN_DB:g} dB, "
+                        "from 0.06 Hz up)")
     return LoopMargins(
         loop=loop, surface=surface,
-        gain_margin_db=None if gain is None else _db(gain[0]),
-        gain_margin_frequency_radps=None if gain is None else float(gain[1]),
+        gain_margin_db=None if chosen is None else _db(chosen[0]),
+        gain_margin_frequency_radps=None if chosen is None else float(chosen[1]),
         gain_reduction_margin_db=reduction,
         phase_margin_deg=None if worst is None else float(worst[0]),
         crossover_radps=None if worst is None else float(worst[1]),
         crossovers_radps=tuple(float(w) for _, w in sorted(graded, key=lambda x: x[1])),
         delay_margin_s=min(delays) if delays else None,
         disk_margin=alpha, disk_gain_margin_db=dgm, disk_phase_margin_deg=dpm,
-        unstable_poles=unstable, failures=tuple(failures), disk_frequency_radps=w_alpha)
+        unstable_poles=unstable, failures=tuple(failures), disk_frequency_radps=w_alpha,
+        gain_increase_margin_db=None if increase is None else _db(increase[0]),
+        closed_loop_unstable_poles=int(closed), stability_method=method)
 
 
 def _broken_loops(models, gains, elements):
@@ -594,16 +665,17 @@ def many_loop_margins(systems, names, delay_s=0.0, min_frequency_radps=MIN_FREQU
     -------
     list of LoopMargins, in the order of ``systems``
     """
-    found = _system_crossings(systems, delay_s)
-    return [_assemble(*name, alpha, w_alpha, gm, pm, wpc, wgc, unstable, min_frequency_radps)
-            for name, (gm, pm, wpc, wgc, alpha, w_alpha, unstable) in zip(names, found)]
+    found = _system_crossings(systems, delay_s, min_frequency_radps)
+    return [_assemble(*name, alpha, w_alpha, gm, pm, wpc, wgc, unstable, min_frequency_radps, closed, method)
+            for name, (gm, pm, wpc, wgc, alpha, w_alpha, unstable, closed, method) in zip(names, found)]
 
 
-def _system_crossings(systems, delay_s):
+def _system_crossings(systems, delay_s, min_frequency_radps=MIN_FREQUENCY_RADPS):
     """Per (A, B, C): (gm, pm [deg], phase-crossover ω, gain-crossover ω, disk α, its ω,
-    open-loop unstable poles), the crossovers as lists, as python-control's
-    ``stability_margins(returnall=True)`` gives them over the grid's range (zero frequency
-    included): gm is 1/|L| where ∠L = −180°, pm is 180° + ∠L(jω_c) wrapped to [−180°, 180°)."""
+    open-loop unstable poles, closed-loop unstable poles, how they were counted), the
+    crossovers as lists, as python-control's ``stability_margins(returnall=True)`` gives them
+    over the grid's range (zero frequency included): gm is 1/|L| where ∠L = −180°, pm is
+    180° + ∠L(jω_c) wrapped to [−180°, 180°); the disk margin over ω ≥ ``min_frequency_radps``."""
     out = [None] * len(systems)
     by_size = {}
     for k, (A, _, _) in enumerate(systems):
@@ -614,8 +686,11 @@ def _system_crossings(systems, delay_s):
         C = np.stack([systems[k][2] for k in ks]).astype(float)
         lam, V = np.linalg.eig(A)
         good = np.linalg.cond(V) < _CONDITION_LIMIT
-        W = _loop_grids(lam, _zeros(A, B, C), delay_s)
-        unstable = np.sum(np.linalg.eigvals(A).real > 0.0, axis=1)
+        W = _loop_grids(lam, _zeros(A, B, C), delay_s, min_frequency_radps)
+        unstable = np.sum(lam.real > 0.0, axis=1)
+        # closed-loop poles in the right half-plane, without the delay: A − B C (u = −y)
+        closed = np.sum(_right_half_plane(np.linalg.eigvals(A - B @ C)), axis=1)
+        at_origin = np.any(np.abs(lam) < 1e-9 * (1.0 + np.max(np.abs(lam), axis=1, keepdims=True)), axis=1)
         dc = _zero_frequency(A, B, C)
         for part in (good, ~good):
             idx = np.flatnonzero(part)
@@ -625,11 +700,49 @@ def _system_crossings(systems, delay_s):
                 response = _Modal(lam[idx], _residues(V[idx], B[idx], C[idx]))
             else:
                 response = _Solved(A[idx], B[idx], C[idx])
-            for i, (gm, pm, wpc, wgc, alpha, w_alpha) in zip(idx, _group_margins(response, W[idx], delay_s)):
-                if dc[i] is not None and dc[i].real < 0.0 and abs(dc[i].imag) <= 1e-12 * abs(dc[i]):
+            first = response.at(np.arange(idx.size), W[idx, 0]) * np.exp(-1j * W[idx, 0] * delay_s)
+            found = _group_margins(response, W[idx], delay_s, min_frequency_radps)
+            for i, L0plus, (gm, pm, wpc, wgc, alpha, w_alpha, turns) in zip(idx, first, found):
+                at_zero = dc[i] is not None and dc[i].real < 0.0 and abs(dc[i].imag) <= 1e-12 * abs(dc[i])
+                if at_zero:
                     wpc, gm = [0.0] + wpc, [1.0 / abs(dc[i])] + gm
-                out[ks[i]] = (gm, pm, wpc, wgc, alpha, w_alpha, int(unstable[i]))
+                if delay_s <= 0.0:
+                    count, method = int(closed[i]), "eigenvalues"
+                elif dc[i] is None or at_origin[i]:
+                    count, method = _pade_unstable(A[i], B[i], C[i], delay_s), "pade"
+                else:
+                    # Nyquist: Z = P − N, N counter-clockwise; the crossing at ω = 0 (L(0) < −1)
+                    # is passed once, from ω < 0 to ω > 0
+                    if at_zero and abs(dc[i]) > 1.0:
+                        turns += 1 if L0plus.imag < 0.0 else -1
+                    count, method = int(unstable[i]) - turns, "nyquist"
+                out[ks[i]] = (gm, pm, wpc, wgc, alpha, w_alpha, int(unstable[i]), count, method)
     return out
+
+
+def _right_half_plane(roots):
+    """Roots in the open right half-plane (a root on the axis to round-off is not counted)."""
+    return roots.real > 1e-9 * (1.0 + np.abs(roots))
+
+
+def _pade_unstable(A, B, C, delay_s, order=_PADE_ORDER):
+    """Right-half-plane poles of 1/(1 + L) with the delay replaced by its [order/order] Padé
+    approximant: the count where L has a pole at the origin (the Nyquist count's contour
+    would need its indentation). The approximant is exact in phase to ωτ ≈ order."""
+    from math import factorial
+
+    from scipy.signal import tf2ss
+
+    c = [factorial(2 * order - k) * factorial(order) / (factorial(2 * order) * factorial(k) * factorial(order - k))
+         for k in range(order + 1)]
+    num = [ck * (-delay_s) ** k for k, ck in enumerate(c)][::-1]
+    den = [ck * delay_s ** k for k, ck in enumerate(c)][::-1]
+    Az, Bz, Cz, Dz = tf2ss(num, den)
+    n, nz = A.shape[0], Az.shape[0]
+    At = np.block([[A, B @ Cz], [np.zeros((nz, n)), Az]])
+    Bt = np.vstack([B @ Dz, Bz])
+    Ct = np.hstack([C, np.zeros((1, nz))])
+    return int(np.sum(_right_half_plane(np.linalg.eigvals(At - Bt @ Ct))))
 
 
 def _zero_frequency(A, B, C):
@@ -663,7 +776,13 @@ def margins_record(margins):
                    "crossovers_radps": [_num(w) for w in m.crossovers_radps],
                    "disk_gain_margin_db": _num(m.disk_gain_margin_db),
                    "disk_phase_margin_deg": _num(m.disk_phase_margin_deg),
-                   "unstable_poles": m.unstable_poles, "ok": m.ok, "failures": list(m.failures)}
+                   "unstable_poles": m.unstable_poles, "ok": m.ok, "failures": list(m.failures),
+                   "gain_increase_margin_db": _num(m.gain_increase_margin_db),
+                   "disk_frequency_radps": _num(m.disk_frequency_radps),
+                   "disk_margin_required": _num(REQUIRED_DISK_MARGIN),
+                   "closed_loop_stable": m.closed_loop_stable,
+                   "closed_loop_unstable_poles": m.closed_loop_unstable_poles,
+                   "stability_method": m.stability_method}
             for name, m in margins.items()}
 
 
@@ -684,7 +803,7 @@ def design_margins(analysis, gains_by_condition, elements):
 
 
 def margins_met(margins):
-    """Whether every loop of every condition has >= 6 dB and 45 deg."""
+    """Whether every loop of every condition is closed-loop stable with its margins met."""
     return all(m.ok for loops in margins.values() for m in loops.values())
 
 
