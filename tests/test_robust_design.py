@@ -67,7 +67,8 @@ def test_results_carry_the_fresh_fraction(robust):
 
 
 @pytest.mark.parametrize("robust_section, message", [
-    ({"vertices": True}, "more than 64"),
+    ({"vertices": True, "derivatives": ["Cm_alpha", "Cm_q", "Cm_de", "Cn_beta", "Cn_r", "Cl_p", "Cl_beta", "Cn_dr", "Cl_da", "Cn_p"]}, "more than 512"),
+    ({"check_vertices": 1}, "check_vertices"),
     ({"derivatives": ["Cm_q", "Cx_nope"]}, "distinct table columns"),
     ({"perturbation": 0.9}, "perturbation"),
 ])

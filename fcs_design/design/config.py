@@ -28,7 +28,7 @@ def design_keys():
     return DESIGN_KEYS + tuple(d.name for d in designers())
 
 ROBUST_KEYS = ("perturbation", "derivatives", "vertices", "samples", "seed", "check_samples", "check_seed",
-               "margin")
+               "margin", "check_vertices")
 
 
 @dataclass(frozen=True)
@@ -42,8 +42,11 @@ class RobustConfig:
     derivatives : tuple of str
         Table columns perturbed.
     vertices : bool
-        Design against the box's 2^k vertices (when there are at most 64 of them)
-        instead of ``samples`` random plants.
+        Design against the box's 2^k vertices instead of ``samples`` random plants, for at
+        most :data:`fcs_design.plant.perturbation.MAX_DESIGN_VERTICES` (2^9 = 512) of them per
+        condition: every vertex plant is posed in the one NLP, so the cost grows with 2^k
+        (measured on the seed's three conditions, see the report of the branch that lifted
+        the limit from 64: the NLP's build and solve grow about linearly in the plants).
     samples, seed : int
         The design set: seeded Monte Carlo plants per condition.
     check_samples, check_seed : int
@@ -52,6 +55,9 @@ class RobustConfig:
         The design margin the perturbed plants keep inside the Level 1 bounds (None: the
         design's own ``margin``). A large design set may admit no design at the full
         margin on every plant; 0 asks Level 1 of them and the margin of the nominal ones.
+    check_vertices : bool
+        Also grade the gains on every vertex of the box (2^k plants per condition, the modes
+        and each vertex plant's own stability margins), beside the fresh samples.
     """
 
     perturbation: float = 0.20
@@ -62,12 +68,13 @@ class RobustConfig:
     check_samples: int = 200
     check_seed: int = 2
     margin: float | None = None
+    check_vertices: bool = True
 
     def design_spec(self):
-        from fcs_design.plant.perturbation import PerturbationSpec
+        from fcs_design.plant.perturbation import MAX_DESIGN_VERTICES, PerturbationSpec
 
-        return PerturbationSpec(self.derivatives, self.perturbation, 64 if self.vertices else 1, self.samples,
-                                self.seed)
+        return PerturbationSpec(self.derivatives, self.perturbation, MAX_DESIGN_VERTICES if self.vertices else 1,
+                                self.samples, self.seed)
 
     def check_spec(self):
         from fcs_design.plant.perturbation import PerturbationSpec
@@ -281,9 +288,15 @@ def _parse_robust(f):
     vertices = f.raw("vertices", default=False)
     if not isinstance(vertices, bool):
         raise f.error("vertices", "expected true or false")
-    if vertices and 2 ** len(derivatives) > 64:
-        raise f.error("vertices", f"2^{len(derivatives)} vertices is more than 64: perturb at most 6 derivatives "
-                                  "by vertices, or use samples")
+    from fcs_design.plant.perturbation import MAX_DESIGN_VERTICES
+
+    if vertices and 2 ** len(derivatives) > MAX_DESIGN_VERTICES:
+        limit = MAX_DESIGN_VERTICES.bit_length() - 1
+        raise f.error("vertices", f"2^{len(derivatives)} vertices is more than {MAX_DESIGN_VERTICES}: perturb at most "
+                                  f"{limit} derivatives by vertices, or use samples")
+    check_vertices = f.raw("check_vertices", default=True)
+    if not isinstance(check_vertices, bool):
+        raise f.error("check_vertices", "expected true or false")
     whole = dict(low=1, high=1000)
     return RobustConfig(
         perturbation=f.number("perturbation", default=default.perturbation, low=0.0, low_inclusive=False,
@@ -293,4 +306,4 @@ def _parse_robust(f):
         seed=int(f.number("seed", default=default.seed, low=0, high=2**32 - 1)),
         check_samples=int(f.number("check_samples", default=default.check_samples, low=1, high=10000)),
         check_seed=int(f.number("check_seed", default=default.check_seed, low=0, high=2**32 - 1)),
-        margin=f.number("margin", default=None, low=0.0, high=0.45))
+        margin=f.number("margin", default=None, low=0.0, high=0.45), check_vertices=check_vertices)

@@ -1,9 +1,24 @@
 """Robustness of given gains to the derivative errors: the independent check on every perturbed plant.
 
 The perturbed plants are :mod:`fcs_design.plant.perturbation`'s (tables scaled by
-factors in 1 ± fraction, models rebuilt); :func:`robustness` grades given gains on each
-with the independent check (:func:`fcs_design.design.verify.check_condition`) and
-reports, per condition, the fraction still Level 1 and the worst plant.
+factors in 1 ± fraction, models rebuilt). :func:`robustness` grades given gains, per
+condition, on
+
+* every vertex of the derivative box (2^k plants for k derivatives, 512 for the nine
+  defaults), where the worst case of a requirement monotone in each derivative lies, and
+* the random samples inside it (seeded Monte Carlo), where a requirement that is not
+  monotone may be worst;
+
+each plant by the independent check (the closed loop's modes re-identified and graded,
+:func:`fcs_design.design.verify`) and by the loop-at-a-time stability margins of its own
+closed loops (:func:`fcs_design.qualities.margins.many_loop_margins`); further per-plant
+criteria (roll performance, once the cockpit criteria exist) join through
+:data:`PLANT_EVALUATORS`. It reports the fraction Level 1 with margins met and the worst
+plant of each set, with its margins.
+
+Batched: a condition's plants are closed, eigen-decomposed and followed along their root
+loci as one stack, and all their broken loops go through one margin evaluation; only the
+identification and grading of each plant's modes is per plant.
 """
 
 from __future__ import annotations
@@ -12,9 +27,18 @@ import math
 import sys
 from dataclasses import dataclass
 
-from fcs_design.plant.perturbation import PerturbationSpec, _require_tables, perturbation_factors, perturbed_problem
+import numpy as np
 
-__all__ = ["WorstPlant", "ConditionRobustness", "robustness"]
+from fcs_design.plant.perturbation import (MAX_CHECK_VERTICES, PerturbationSpec, _require_tables, perturbation_factors,
+                                           perturbed_problem, vertex_factors)
+
+__all__ = ["WorstPlant", "PlantSet", "ConditionRobustness", "robustness", "check_plants", "PLANT_EVALUATORS"]
+
+# name -> callable(longitudinal, lateral, gains, elements, spec) -> (met: bool, margin: float, line: str or None),
+# evaluated on every perturbed plant (vertices and samples). The hook for criteria that are not
+# modal (roll performance flown with the actuators' limits): a plant that does not meet one is not
+# counted Level 1 and its line joins the plant's failures.
+PLANT_EVALUATORS: dict = {}
 
 
 @dataclass(frozen=True)
@@ -34,7 +58,11 @@ class WorstPlant:
     margin : float
         That requirement's normalised margin to its Level 1 bound (< 0 outside).
     failures : tuple of str
-        The check's failure lines for this plant.
+        The check's failure lines for this plant (its margins' and evaluators' included).
+    margins : dict or None
+        loop -> :class:`fcs_design.qualities.margins.LoopMargins` of this plant's closed loops.
+    margins_ok : bool
+        Whether every loop of this plant is closed-loop stable with its margins met.
     """
 
     factors: dict
@@ -43,6 +71,39 @@ class WorstPlant:
     requirement: str
     margin: float
     failures: tuple
+    margins: dict | None = None
+    margins_ok: bool = True
+
+
+@dataclass(frozen=True)
+class PlantSet:
+    """How a condition's gains fare on one set of perturbed plants (the vertices, or the samples).
+
+    Attributes
+    ----------
+    method : str
+        ``vertices`` or ``monte_carlo``.
+    samples : int
+    fraction_level1 : float
+        Fraction Level 1 by the independent check (the modes).
+    fraction_margins_ok : float
+        Fraction whose loops are closed-loop stable with their margins met.
+    fraction_all : float
+        Fraction with both (and every :data:`PLANT_EVALUATORS` criterion met).
+    worst : WorstPlant
+    worst_margins : dict
+        Over the set, per loop, the smallest disk margin, the smallest |phase margin| [deg],
+        the smallest gain-increase margin [dB] (None: none had a crossover) and the number of
+        plants whose closed loop is unstable.
+    """
+
+    method: str
+    samples: int
+    fraction_level1: float
+    fraction_margins_ok: float
+    fraction_all: float
+    worst: WorstPlant
+    worst_margins: dict
 
 
 @dataclass(frozen=True)
@@ -53,16 +114,24 @@ class ConditionRobustness:
     ----------
     name : str
     method : str
-        ``vertices`` or ``monte_carlo``.
+        ``vertices`` or ``monte_carlo``: the set the fields below describe (the samples' set
+        when both were evaluated, as before vertices were added).
     fraction : float
         The perturbation's relative half-width.
     samples : int
-        Number of perturbed plants graded.
+        Number of perturbed plants graded in that set.
     seed : int or None
         Monte Carlo seed (None for vertices).
     fraction_level1 : float
-        Fraction of the perturbed plants Level 1 by the independent check.
+        Fraction of that set's plants Level 1 by the independent check.
     worst : WorstPlant
+    vertices : PlantSet or None
+        Every vertex of the box (None: not evaluated, more than
+        :data:`fcs_design.plant.perturbation.MAX_CHECK_VERTICES`).
+    sampled : PlantSet or None
+        The random samples (or the vertex set when the spec itself is by vertices).
+    elapsed_s : float
+        Wall time of this condition's evaluation.
     """
 
     name: str
@@ -72,6 +141,9 @@ class ConditionRobustness:
     seed: int | None
     fraction_level1: float
     worst: WorstPlant
+    vertices: PlantSet | None = None
+    sampled: PlantSet | None = None
+    elapsed_s: float = 0.0
 
     @property
     def n_level1(self):
@@ -100,8 +172,107 @@ def _progress(iterable, total, description):
     return tqdm(iterable, total=total, desc=description, disable=not sys.stderr.isatty(), leave=False)
 
 
-def robustness(problem, gains_by_condition, spec=PerturbationSpec(), conditions=None, elements=None):
-    """Fraction of perturbed plants Level 1 by the independent check, per condition.
+def check_plants(name, plants, gains, spec, elements):
+    """The independent check of one condition's gains on many plants, batched.
+
+    ``plants`` is a sequence of (longitudinal, lateral) models of one condition (the same
+    state layout). Each axis's closed loops are built, stacked, eigen-decomposed and followed
+    along their root loci from the open loop as one batch (as
+    :func:`fcs_design.design.verify.check_design` does over conditions); each plant's modes
+    are then identified and graded. Gives what
+    :func:`fcs_design.design.verify.check_condition` gives plant by plant.
+    """
+    from fcs_design.design.verify import _verdict, closed_and_open
+    from fcs_design.qualities.analysis import analyze_models
+    from fcs_design.qualities.flying_qualities import level_bounds
+    from fcs_design.qualities.modes import eigen_decompositions, follow_root_loci
+
+    closed = []
+    for k in range(2):
+        pairs = [closed_and_open(p[k], gains, elements) for p in plants]
+        models = [m for m, _ in pairs]
+        if any(m is None for m in models) or len({m.A.shape for m in models}) != 1:
+            closed.append([(m, None, A0) for m, A0 in pairs])
+            continue
+        stack = np.stack([m.A for m in models])
+        eigen = eigen_decompositions(stack)
+        loci = follow_root_loci(np.stack([A0 for _, A0 in pairs]), stack, eigen)
+        closed.append(list(zip(models, eigen, loci)))
+    bounds = level_bounds(spec, 1)
+    return [_verdict(name, analyze_models(lon, lat, spec, (le, ae), (l0, a0)), gains, spec, bounds)
+            for (lon, le, l0), (lat, ae, a0) in zip(*closed)]
+
+
+def _plant_margins(plants, gains, elements):
+    """Per plant, {loop: LoopMargins} of its closed loops, every plant's loops in one batch."""
+    from fcs_design.qualities.margins import _broken_loops, many_loop_margins
+
+    loops = [(i,) + item for i, p in enumerate(plants) for item in _broken_loops(p, gains, elements)]
+    found = many_loop_margins([(A, B, C) for *_, A, B, C in loops], [(n, s) for _, n, s, *_ in loops],
+                              float(elements.delay_s))
+    out = [{} for _ in plants]
+    for (i, name, *_), m in zip(loops, found):
+        out[i][name] = m
+    return out
+
+
+def _worst_margins(margins):
+    """Per loop over a set of plants: the smallest disk, |phase| and gain-increase margins, the unstable count."""
+    out = {}
+    for loops in margins:
+        for loop, m in loops.items():
+            w = out.setdefault(loop, {"disk_margin_min": math.inf, "phase_margin_min_deg": None,
+                                      "gain_increase_margin_min_db": None, "closed_loop_unstable_plants": 0})
+            w["disk_margin_min"] = min(w["disk_margin_min"], m.disk_margin)
+            if m.phase_margin_deg is not None:
+                pm = abs(m.phase_margin_deg)
+                w["phase_margin_min_deg"] = pm if w["phase_margin_min_deg"] is None else min(w["phase_margin_min_deg"], pm)
+            if m.gain_increase_margin_db is not None:
+                g = m.gain_increase_margin_db
+                w["gain_increase_margin_min_db"] = g if w["gain_increase_margin_min_db"] is None \
+                    else min(w["gain_increase_margin_min_db"], g)
+            w["closed_loop_unstable_plants"] += not m.closed_loop_stable
+    return out
+
+
+def _grade_set(method, derivatives, factors, plants, cspec, gains, spec, elements):
+    """A :class:`PlantSet` of one condition's plants (rows of ``factors``)."""
+    checks = check_plants(cspec.name, plants, gains, spec, elements)
+    margins = _plant_margins(plants, gains, elements)
+    extra = [[fn(lon, lat, gains, elements, spec) for fn in PLANT_EVALUATORS.values()] for lon, lat in plants]
+    ok_margins = [all(m.ok for m in loops.values()) for loops in margins]
+    ok_extra = [all(met for met, _, _ in e) for e in extra]
+    ok_all = [c.level1 and a and b for c, a, b in zip(checks, ok_margins, ok_extra)]
+
+    def severity(i):
+        return (not ok_all[i],) + _severity(checks[i]) + (not ok_margins[i],)
+
+    i = max(range(len(checks)), key=severity)
+    check = checks[i]
+    requirement, margin = _limiting(check)
+    failures = tuple(check.failures) + tuple(f"{cspec.name}: {line}" for m in margins[i].values() for line in m.failures) \
+        + tuple(f"{cspec.name}: {line}" for met, _, line in extra[i] if not met and line)
+    worst = WorstPlant(factors=dict(zip(derivatives, map(float, factors[i]))), level=check.closed_loop.grade.level,
+                       level1=check.level1, requirement=requirement, margin=margin, failures=failures,
+                       margins=margins[i], margins_ok=ok_margins[i])
+    n = len(checks)
+    return PlantSet(method=method, samples=n, fraction_level1=sum(c.level1 for c in checks) / n,
+                    fraction_margins_ok=sum(ok_margins) / n, fraction_all=sum(ok_all) / n, worst=worst,
+                    worst_margins=_worst_margins(margins))
+
+
+def _models(problem, cspec, derivatives, factors):
+    from fcs_design.plant.models import build_models
+
+    out = []
+    for row in factors:
+        lon, lat, *_ = build_models(perturbed_problem(problem, dict(zip(derivatives, map(float, row)))), cspec)
+        out.append((lon, lat))
+    return out
+
+
+def robustness(problem, gains_by_condition, spec=PerturbationSpec(), conditions=None, elements=None, vertices=False):
+    """Per condition, how the gains fare on every vertex of the derivative box and on the samples.
 
     Parameters
     ----------
@@ -109,14 +280,20 @@ def robustness(problem, gains_by_condition, spec=PerturbationSpec(), conditions=
     gains_by_condition : dict
         condition name -> {gain: value}, as :func:`fcs_design.design.verify.check_design` takes.
     spec : PerturbationSpec
+        The sampled set (its ``method`` decides: the random samples, or the vertices).
     conditions : iterable of str, optional
         Names of the conditions to assess (all by default).
     elements : fcs_design.laws.closed_loop.LoopElements, optional
         Actuators, washout, sensors and delay of the loop (ideal loops by default).
+    vertices : bool
+        Also evaluate every vertex of the box (2^k plants; skipped, with ``vertices`` None,
+        beyond :data:`fcs_design.plant.perturbation.MAX_CHECK_VERTICES`).
 
     Returns
     -------
     tuple of ConditionRobustness
+        ``fraction_level1``, ``samples`` and ``worst`` describe ``spec``'s set (the modal check,
+        as before); ``sampled`` and ``vertices`` add the margins.
 
     Raises
     ------
@@ -125,37 +302,36 @@ def robustness(problem, gains_by_condition, spec=PerturbationSpec(), conditions=
     ValueError
         When a derivative named in ``spec`` is not a table column.
     """
-    from fcs_design.design.verify import check_condition
+    import time
+
     from fcs_design.laws.closed_loop import IDEAL
-    from fcs_design.plant.models import build_models
 
     elements = IDEAL if elements is None else elements
-
     wanted = None if conditions is None else set(conditions)
     chosen = [c for c in problem.conditions if wanted is None or c.name in wanted]
     for cspec in chosen:
         _require_tables(problem, cspec)
     factors = perturbation_factors(spec)
-    # the perturbed problems are the same for every condition: build them once
-    problems = [perturbed_problem(problem, dict(zip(spec.derivatives, map(float, row)))) for row in factors]
-    out = []
+    corners = None
+    if vertices and spec.method != "vertices" and 2 ** len(spec.derivatives) <= MAX_CHECK_VERTICES:
+        corners = vertex_factors(spec.derivatives, spec.fraction)
     fq = problem.flying_qualities
-    for cspec in chosen:
+    out = []
+    for cspec in _progress(chosen, len(chosen), "robustness"):
+        t0 = time.perf_counter()
         gains = gains_by_condition[cspec.name]
-        worst, n_level1 = None, 0
-        for row, p in _progress(zip(factors, problems), len(problems), f"robustness {cspec.name}"):
-            lon, lat, *_ = build_models(p, cspec)
-            check = check_condition(cspec.name, lon, lat, gains, fq, elements)
-            n_level1 += check.level1
-            if worst is None or _severity(check) > _severity(worst[1]):
-                worst = (row, check)
-        row, check = worst
-        requirement, margin = _limiting(check)
+        sampled = _grade_set(spec.method, spec.derivatives, factors,
+                             _models(problem, cspec, spec.derivatives, factors), cspec, gains, fq, elements)
+        at_vertices = sampled if spec.method == "vertices" else None
+        if corners is not None:
+            at_vertices = _grade_set("vertices", spec.derivatives, corners,
+                                     _models(problem, cspec, spec.derivatives, corners), cspec, gains, fq, elements)
+        # fraction_level1 keeps its meaning (the modal check on the sampled set); the worst plant is
+        # the modal check's unless a plant fails only its margins (then that one: it is worse)
         out.append(ConditionRobustness(
-            name=cspec.name, method=spec.method, fraction=spec.fraction, samples=len(problems),
+            name=cspec.name, method=spec.method, fraction=spec.fraction, samples=sampled.samples,
             seed=spec.seed if spec.method == "monte_carlo" else None,
-            fraction_level1=n_level1 / len(problems),
-            worst=WorstPlant(factors=dict(zip(spec.derivatives, map(float, row))),
-                             level=check.closed_loop.grade.level, level1=check.level1,
-                             requirement=requirement, margin=margin, failures=check.failures)))
+            fraction_level1=sampled.fraction_level1, worst=sampled.worst,
+            vertices=at_vertices, sampled=sampled, elapsed_s=time.perf_counter() - t0))
     return tuple(out)
+

@@ -208,7 +208,7 @@ def solve_problem(problem, analysis=None, designer=None):
     gains = {c.name: c.gains for c in outcome.checks}
     from fcs_design.design.certificate import certificates
 
-    fresh = robustness(problem, gains, robust.check_spec(), elements=problem.loop)
+    fresh = robustness(problem, gains, robust.check_spec(), elements=problem.loop, vertices=robust.check_vertices)
     certified = certificates(problem, outcome.checks, robust, problem.loop)
     return dataclasses.replace(outcome, robustness=tuple(fresh), certificates=certified)
 

@@ -352,13 +352,34 @@ def solve_record(outcome):
 
 
 def _robustness_record(r):
-    """Fresh perturbed plants (not the design set) graded with the design's gains."""
+    """Fresh perturbed plants (not the design set) graded with the design's gains: the samples
+    (the keys as before), and every vertex of the box with the worst vertex's margins."""
     w = r.worst
-    return {"perturbation": r.fraction, "method": r.method, "samples": r.samples, "seed": r.seed,
-            "fraction_level1": _rounded(r.fraction_level1, 6),
+    rec = {"perturbation": r.fraction, "method": r.method, "samples": r.samples, "seed": r.seed,
+           "fraction_level1": _rounded(r.fraction_level1, 6),
+           "worst": {"factors": {k: _rounded(v, 6) for k, v in w.factors.items()}, "level": w.level,
+                     "level1": w.level1, "requirement": w.requirement, "margin": _rounded(w.margin, 6),
+                     "failures": list(w.failures)}}
+    if r.sampled is not None:
+        rec["sampled"] = _plant_set_record(r.sampled)
+    if r.vertices is not None:
+        rec["vertices"] = _plant_set_record(r.vertices)
+    return rec
+
+
+def _plant_set_record(s):
+    """One set of perturbed plants: fractions, the worst plant with its margins, the worst margins."""
+    from fcs_design.qualities.margins import margins_record
+
+    w = s.worst
+    return {"method": s.method, "plants": s.samples, "fraction_level1": _rounded(s.fraction_level1, 6),
+            "fraction_margins_ok": _rounded(s.fraction_margins_ok, 6), "fraction_all": _rounded(s.fraction_all, 6),
             "worst": {"factors": {k: _rounded(v, 6) for k, v in w.factors.items()}, "level": w.level,
-                      "level1": w.level1, "requirement": w.requirement, "margin": _rounded(w.margin, 6),
-                      "failures": list(w.failures)}}
+                      "level1": w.level1, "margins_ok": w.margins_ok, "requirement": w.requirement,
+                      "margin": _rounded(w.margin, 6), "failures": list(w.failures),
+                      "margins": None if w.margins is None else margins_record(w.margins)},
+            "worst_margins": {loop: {k: (_rounded(v, 6) if isinstance(v, float) else v) for k, v in m.items()}
+                              for loop, m in s.worst_margins.items()}}
 
 
 def _between_record(b, names):

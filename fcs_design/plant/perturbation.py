@@ -25,10 +25,16 @@ import numpy as np
 
 from fcs_design.errors import InputError
 
-__all__ = ["DEFAULT_DERIVATIVES", "PerturbationSpec", "perturbation_factors", "perturbed_aircraft",
-           "perturbed_problem", "perturbed_models"]
+__all__ = ["DEFAULT_DERIVATIVES", "MAX_CHECK_VERTICES", "MAX_DESIGN_VERTICES", "PerturbationSpec", "perturbation_factors",
+           "vertex_factors", "perturbed_aircraft", "perturbed_problem", "perturbed_models"]
 
 DEFAULT_DERIVATIVES = ("Cm_alpha", "Cm_q", "Cm_de", "Cn_beta", "Cn_r", "Cl_p", "Cl_beta", "Cn_dr", "Cl_da")
+# Every vertex is checked up to 2^12 per condition (the nine defaults' 512 take about a second a
+# condition, benchmarks/bench_robust.py); beyond, the samples alone (the report says so).
+MAX_CHECK_VERTICES = 4096
+# A design on the vertices poses every vertex plant in one NLP: 2^9 = 512 per condition is what
+# design.robust {vertices: true} allows (see fcs_design.design.config.RobustConfig for its cost).
+MAX_DESIGN_VERTICES = 512
 
 
 @dataclass(frozen=True)
@@ -78,10 +84,20 @@ def perturbation_factors(spec):
     """
     k = len(spec.derivatives)
     if spec.method == "vertices":
-        corners = np.array(list(np.ndindex(*(2,) * k)), dtype=float)
-        return 1.0 + spec.fraction * (2.0 * corners - 1.0)
+        return vertex_factors(spec.derivatives, spec.fraction)
     rng = np.random.default_rng(spec.seed)
     return 1.0 + rng.uniform(-spec.fraction, spec.fraction, size=(spec.samples, k))
+
+
+def vertex_factors(derivatives, fraction):
+    """The 2^k vertices of the box, one row per plant, in binary order (the last derivative fastest).
+
+    >>> vertex_factors(("Cm_q", "Cl_p"), 0.2).tolist()
+    [[0.8, 0.8], [0.8, 1.2], [1.2, 0.8], [1.2, 1.2]]
+    """
+    k = len(derivatives)
+    corners = (np.arange(2 ** k)[:, None] >> np.arange(k - 1, -1, -1)[None, :]) & 1
+    return 1.0 + fraction * (2.0 * corners.astype(float) - 1.0)
 
 
 def _scaled_table(table, factors):

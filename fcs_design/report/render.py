@@ -357,16 +357,24 @@ def equivalent_systems_markdown(record):
 
 def margins_markdown(record):
     """The loop-at-a-time margins of every condition as a Markdown table."""
-    rows = ["Each loop broken at its actuator input, the other loops closed; crossovers from 0.06 Hz up. "
-            "'-' is an infinite margin (no crossover). Required: gain margin >= 6 dB (and a gain-reduction "
-            "margin <= -6 dB where the loop is open-loop unstable), phase margin >= 45° (MIL-F-9490D).", "",
-            "| condition | loop | GM [dB] | at [rad/s] | GRM [dB] | PM [°] | crossover [rad/s] | delay margin [s] "
-            "| disk margin | met |", "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["Each loop broken at its actuator input, the other loops closed; crossovers and the disk margin from "
+            "0.06 Hz up. The closed loop's stability is decided first (eigenvalues of the closed loop, or with a "
+            "delay the Nyquist count): an unstable closed loop is never met. GM and PM are python-control's "
+            "(the gain margin nearest 0 dB, negative when a crossover has |L| > 1; the phase margin smallest in "
+            "magnitude, signed: negative where the loop crosses |L| = 1 with phase lead). '-' is an infinite "
+            "margin (no crossover). Required: a stable closed loop, a gain-increase margin >= 6 dB (and a "
+            "gain-reduction margin <= -6 dB where a crossover has |L| > 1), |PM| >= 45° (MIL-F-9490D) and a disk "
+            "margin >= 0.667, the balanced disk of ±6 dB (no specification text for it was found).", "",
+            "| condition | loop | closed loop | GM [dB] | at [rad/s] | GRM [dB] | PM [°] | crossover [rad/s] "
+            "| delay margin [s] | disk margin | met |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in record["conditions"]:
         for loop, m in r.get("margins", {}).items():
             cells = [_fmt2(m[k]) for k in ("gain_margin_db", "gain_margin_frequency_radps", "gain_reduction_margin_db",
                                            "phase_margin_deg", "crossover_radps", "delay_margin_s", "disk_margin")]
-            rows.append(f"| {r['name']} | {loop} | " + " | ".join(cells) + f" | {'yes' if m['ok'] else '**no**'} |")
+            stable = m.get("closed_loop_stable", True)
+            state = "stable" if stable else f"**unstable ({m.get('closed_loop_unstable_poles')} RHP)**"
+            rows.append(f"| {r['name']} | {loop} | {state} | " + " | ".join(cells)
+                        + f" | {'yes' if m['ok'] else '**no**'} |")
     return "\n".join(rows)
 
 
@@ -481,6 +489,7 @@ def _solve_report(outcome, record):
                 md.append(f"| {r['name']} | {100 * rr['fraction_level1']:.1f} % of {rr['samples']} | "
                           f"{w['level']}, {w['requirement']} ({w['margin']:+.3f}) |")
         md.append("")
+        md += _vertices_markdown(record)
     if d.get("certificate"):
         md += ["### Convex certificate (LMI, cvxpy + Clarabel)", "",
                "One full state feedback common to every vertex of the derivative box, placing all poles in "
@@ -576,3 +585,31 @@ def _envelope_markdown(envelope, gains):
                   + f" | {_level(b['open_loop_level'])} | {_level(b['closed_loop_level'])}"
                   + ("" if b["level1"] else " (not Level 1)") + f" | {b['margin']} |")
     return md + [""]
+
+
+def _vertices_markdown(record):
+    """Every vertex of the derivative box: the fractions, the worst vertex and its margins."""
+    rows = [(r["name"], r["robustness"]) for r in record["conditions"]
+            if r.get("robustness") and r["robustness"].get("vertices")]
+    if not rows:
+        return []
+    md = ["Every vertex of the box (2^k plants per condition), graded by the independent check and by each vertex "
+          "plant's own loop-at-a-time margins; beside them the fresh samples' margins:", "",
+          "| condition | vertices Level 1 | margins met | both | worst vertex: level, limiting requirement (margin) "
+          "| its smallest disk margin, \\|PM\\| [°] | samples: margins met |", "|---|---|---|---|---|---|---|"]
+    for name, rr in rows:
+        v, s = rr["vertices"], rr.get("sampled")
+        w = v["worst"]
+        loops = (w.get("margins") or {}).values()
+        disk = min((m["disk_margin"] for m in loops if m["disk_margin"] is not None), default=None)
+        pm = min((abs(m["phase_margin_deg"]) for m in loops if m["phase_margin_deg"] is not None), default=None)
+        sampled = "-" if s is None else f"{100 * s['fraction_margins_ok']:.1f} %"
+        md.append(f"| {name} | {100 * v['fraction_level1']:.1f} % of {v['plants']} | "
+                  f"{100 * v['fraction_margins_ok']:.1f} % | {100 * v['fraction_all']:.1f} % | "
+                  f"{w['level']}, {w['requirement']} ({w['margin']:+.3f}) | {_fmt2(disk)}, {_fmt2(pm)} | "
+                  f"{sampled} |")
+    md += ["", "Worst vertex, factors on the derivatives: " + "; ".join(
+        f"{name}: " + ", ".join(f"{k} {v:g}" for k, v in rr["vertices"]["worst"]["factors"].items())
+        for name, rr in rows) + ".", ""]
+    return md
+
