@@ -33,7 +33,7 @@ def cubic(k):
     return tf_loop([k], np.poly([-1.0, -1.0, -1.0]))
 
 
-# (name, (num, den), delay [s]): 18 loops
+# (name, (num, den), delay [s]): 21 loops
 LOOPS = [
     ("60/(s+1)^3, unstable closed loop", ([60.0], np.poly([-1, -1, -1])), 0.0),
     ("2/(s+1)^3", ([2.0], np.poly([-1, -1, -1])), 0.0),
@@ -55,6 +55,9 @@ LOOPS = [
     ("resonance, 0.05 s delay", ([4.0 * 9.0], np.polymul([1.0, 0.3, 9.0], [1.0, 2.0])), 0.05),
     ("60/(s+1)^3, 0.02 s delay, unstable", ([60.0], np.poly([-1, -1, -1])), 0.02),
     ("unstable short period, 0.03 s delay", ([40.0, 20.0], np.polymul(np.poly([1.5, -4.0]), [1.0, 20.0])), 0.03),
+    ("2/(s(s+1)), 0.1 s delay (a pole at the origin)", ([2.0], [1.0, 1.0, 0.0]), 0.1),
+    ("2/(s(s+1)), 1.5 s delay, unstable", ([2.0], [1.0, 1.0, 0.0]), 1.5),
+    ("s/(s²+4), 1 s delay: undamped, unstable", ([1.0, 0.0], [1.0, 0.0, 4.0]), 1.0),
 ]
 
 
@@ -103,6 +106,8 @@ def test_margins_are_python_controls(name, tf, delay):
     ref = reference(A, B, C, delay, ours)
     rel = 1e-4 if delay else 1e-7
     assert ours.closed_loop_unstable_poles == ref["unstable"]
+    assert ours.stability_method == ("eigenvalues" if not delay else "pade" if np.any(
+        np.abs(np.linalg.eigvals(A).real) < 1e-9) else "nyquist")
     assert ours.closed_loop_stable is (ref["unstable"] == 0)
     if ref["unstable"]:
         assert not ours.ok and "closed loop unstable" in ours.failures[0]

@@ -144,7 +144,7 @@ class LoopMargins:
     stability_method : str
         How they were counted: ``eigenvalues`` (of A − B C, no delay), ``nyquist`` (the
         encirclements of −1 by the exact delayed L(jω)) or ``pade`` (eigenvalues with a
-        Padé approximant of the delay, where L has a pole at the origin).
+        Padé approximant of the delay, where L has a pole on the jω axis).
     """
 
     loop: str
@@ -690,7 +690,9 @@ def _system_crossings(systems, delay_s, min_frequency_radps=MIN_FREQUENCY_RADPS)
         unstable = np.sum(lam.real > 0.0, axis=1)
         # closed-loop poles in the right half-plane, without the delay: A − B C (u = −y)
         closed = np.sum(_right_half_plane(np.linalg.eigvals(A - B @ C)), axis=1)
-        at_origin = np.any(np.abs(lam) < 1e-9 * (1.0 + np.max(np.abs(lam), axis=1, keepdims=True)), axis=1)
+        # a pole on the jω axis (at the origin, or undamped) puts L(jω) at infinity on the Nyquist
+        # contour, which would need an indentation: such loops are counted with a Padé delay instead
+        on_axis = np.any(np.abs(lam.real) <= 1e-9 * (1.0 + np.abs(lam)), axis=1)
         dc = _zero_frequency(A, B, C)
         for part in (good, ~good):
             idx = np.flatnonzero(part)
@@ -708,7 +710,7 @@ def _system_crossings(systems, delay_s, min_frequency_radps=MIN_FREQUENCY_RADPS)
                     wpc, gm = [0.0] + wpc, [1.0 / abs(dc[i])] + gm
                 if delay_s <= 0.0:
                     count, method = int(closed[i]), "eigenvalues"
-                elif dc[i] is None or at_origin[i]:
+                elif dc[i] is None or on_axis[i]:
                     count, method = _pade_unstable(A[i], B[i], C[i], delay_s), "pade"
                 else:
                     # Nyquist: Z = P − N, N counter-clockwise; the crossing at ω = 0 (L(0) < −1)
@@ -727,7 +729,7 @@ def _right_half_plane(roots):
 
 def _pade_unstable(A, B, C, delay_s, order=_PADE_ORDER):
     """Right-half-plane poles of 1/(1 + L) with the delay replaced by its [order/order] Padé
-    approximant: the count where L has a pole at the origin (the Nyquist count's contour
+    approximant: the count where L has a pole on the jω axis (the Nyquist count's contour
     would need its indentation). The approximant is exact in phase to ωτ ≈ order."""
     from math import factorial
 
