@@ -82,7 +82,8 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
     diagnosis = [line for c in checks for line in c.failures]
     if not ok:
         head = "the modes meet Level 1 but" if all_level1 else "besides the modes,"
-        diagnosis += [f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):"]
+        diagnosis += [f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
+                      "MIL-F-9490D, and a disk margin >= 0.667):"]
         diagnosis += list(margin_diagnosis(margins))
     return CheckOutcome(problem, analysis, gains, tuple(dropped), checks, all_level1, margins, ok,
                         condition_responses(analysis, gains, problem.loop), tuple(diagnosis), criteria)

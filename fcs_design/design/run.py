@@ -310,7 +310,8 @@ def _with_loop_checks(outcome, problem):
     criteria = grade_loop_criteria(problem, outcome.checks, margins)
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
-    lines = () if ok else ((f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):",)
+    lines = () if ok else ((f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
+                            "MIL-F-9490D, and a disk margin >= 0.667):",)
                            + margin_diagnosis(margins))
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines, margins=margins, margins_ok=ok,
                                responses=condition_responses(outcome.analysis, gains, problem.loop),
