@@ -44,9 +44,11 @@ class RobustConfig:
     vertices : bool
         Design against the box's 2^k vertices instead of ``samples`` random plants, for at
         most :data:`fcs_design.plant.perturbation.MAX_DESIGN_VERTICES` (2^9 = 512) of them per
-        condition: every vertex plant is posed in the one NLP, so the cost grows with 2^k
-        (measured on the seed's three conditions, see the report of the branch that lifted
-        the limit from 64: the NLP's build and solve grow about linearly in the plants).
+        condition: every vertex plant is posed in the one NLP, so the cost grows with 2^k.
+        Measured on ``seed_fighter_robust.yaml``'s three conditions (load average 8 on two
+        cores): 2^6 = 64 vertices, IPOPT 4.0 s, the solve 16 s; 2^9 = 512 vertices, 36 945
+        variables and 84 654 constraints, IPOPT 56 s (after a first attempt that failed:
+        the relaxed design), the solve 255 s and 350 MB — affordable once, not in a loop.
     samples, seed : int
         The design set: seeded Monte Carlo plants per condition.
     check_samples, check_seed : int
