@@ -47,8 +47,9 @@ class RobustConfig:
         condition: every vertex plant is posed in the one NLP, so the cost grows with 2^k.
         Measured on ``seed_fighter_robust.yaml``'s three conditions (load average 8 on two
         cores): 2^6 = 64 vertices, IPOPT 4.0 s, the solve 16 s; 2^9 = 512 vertices, 36 945
-        variables and 84 654 constraints, IPOPT 56 s (after a first attempt that failed:
-        the relaxed design), the solve 255 s and 350 MB — affordable once, not in a loop.
+        variables and 84 654 constraints: the first attempt ends Infeasible_Problem_Detected
+        after 90 s (no design keeps the full margin at every vertex), the relaxed one solves
+        in 56 s, every vertex then Level 1; the solve 255 s and 350 MB, affordable once.
     samples, seed : int
         The design set: seeded Monte Carlo plants per condition.
     check_samples, check_seed : int
