@@ -70,8 +70,13 @@ class SolveOutcome:
 
     @property
     def ready(self):
-        """Level 1 by the independent check and the stability margins met: what the exit code says."""
-        return self.all_level1 and self.margins_ok
+        """Level 1 by the independent check, the stability margins and the gating loop criteria met: the exit code."""
+        return self.all_level1 and self.margins_ok and self.criteria_ok
+
+    @property
+    def criteria_ok(self):
+        """Every gating loop criterion beyond the margins (roll performance) Level 1 everywhere."""
+        return self.loop_criteria is None or self.loop_criteria.criteria_ok
     between: tuple = ()        # design.between.BetweenCheck: the points checked between design points
     added: tuple = ()          # names of the design points added where a point between failed
     total_time_s: float | None = None   # wall-clock time of the whole solve, every round [s]
@@ -126,7 +131,9 @@ def build_plants(analysis, config, elements=None):
                   dynamic_pressure_pa=np.array([c.condition.dynamic_pressure_pa for c in conditions]),
                   mach=np.array([c.condition.mach for c in conditions]),
                   altitude_m=np.array([c.condition.altitude_m for c in conditions]),
-                  n_alpha_g_per_rad=n_alpha, **axes)
+                  n_alpha_g_per_rad=n_alpha,
+                  surface_limits_rad=tuple((a.surface, float(a.position_limit_rad)) for a in elements.actuators
+                                           if a.position_limit_rad), **axes)
 
 
 def robust_plants(problem, analysis, config, elements=None):
@@ -261,6 +268,9 @@ def _solve_once(problem, analysis=None, designer=None):
     if not first.success:
         diagnosis.append(f"the Level 1 design problem ({config.schedule} schedule) has no solution: "
                          f"{first.summary}")
+    elif _poses_nothing(first, targets):
+        diagnosis.append(f"the {first.designer} designer poses none of the Level 1 bounds: the independent "
+                         "eigenvalue check finds its gains short of Level 1")
     else:
         diagnosis.append("the optimiser reported success but the independent eigenvalue check disagrees")
     for name, requirement, amount in relaxed.violations:
@@ -307,12 +317,14 @@ def _with_loop_checks(outcome, problem):
 
     gains = {c.name: c.gains for c in outcome.checks}
     margins = design_margins(outcome.analysis, gains, problem.loop)
-    criteria = grade_loop_criteria(problem, outcome.checks, margins)
+    criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis)
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
                             "MIL-F-9490D, and a disk margin >= 0.667):",)
                            + margin_diagnosis(margins))
+    if criteria.failures:
+        lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines, margins=margins, margins_ok=ok,
                                responses=condition_responses(outcome.analysis, gains, problem.loop),
                                loop_criteria=criteria)
@@ -328,6 +340,12 @@ def modelled_axes_only(config, analysis):
                 if any(getattr(c.open_loop, axis) is not None for c in analysis.conditions)}
     kept = tuple(g for g in config.gains if LAWS[g].axis in modelled)
     return config if kept == tuple(config.gains) else dataclasses.replace(config, gains=kept)
+
+
+def _poses_nothing(result, targets):
+    """Whether a designer left every design requirement to the check (an LQR, an eigenstructure assignment)."""
+    left = set(result.report.get("not_posed", ()))
+    return bool(left) and all(name in left for name, r in targets.requirements.items() if r.target(targets) is not None)
 
 
 def _not_posed(result, targets):
