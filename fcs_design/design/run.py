@@ -194,7 +194,7 @@ def solve_problem(problem, analysis=None, designer=None):
     gains = {c.name: c.gains for c in outcome.checks}
     from fcs_design.design.certificate import certificates
 
-    fresh = robustness(problem, gains, robust.check_spec(), elements=problem.loop)
+    fresh = robustness(problem, gains, robust.check_spec(), elements=problem.loop, vertices=robust.check_vertices)
     certified = certificates(problem, outcome.checks, robust, problem.loop)
     return dataclasses.replace(outcome, robustness=tuple(fresh), certificates=certified)
 
@@ -320,7 +320,8 @@ def _with_loop_checks(outcome, problem):
     criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis)
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
-    lines = () if ok else ((f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):",)
+    lines = () if ok else ((f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
+                            "MIL-F-9490D, and a disk margin >= 0.667):",)
                            + margin_diagnosis(margins))
     if criteria.failures:
         lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures
