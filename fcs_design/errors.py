@@ -8,7 +8,7 @@ found, which the command-line tools print before exiting with code 2.
 
 from __future__ import annotations
 
-__all__ = ["InputError", "OutputError", "excerpt"]
+__all__ = ["InputError", "OutputError", "Interrupted", "excerpt"]
 
 EXCERPT_CHARS = 60
 
@@ -91,3 +91,15 @@ class OutputError(Exception):
 
     The command-line tools print it as one line and exit with code 3.
     """
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C while an output set was being written, saying in which state it left the folder.
+
+    ``written`` is True when the new set was already swapped in (it is complete and in
+    place), False when the previous set is untouched.
+    """
+
+    def __init__(self, folder, written):
+        self.folder, self.written = str(folder), bool(written)
+        super().__init__(self.folder)

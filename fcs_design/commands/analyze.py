@@ -35,8 +35,7 @@ def main(argv=None):
     analysis = analyze_problem(problem)
     record = analysis_record(analysis)
     files = analysis_files(analysis, record)      # everything rendered before anything is written
-    for line in analysis.warnings:
-        print(line, file=sys.stderr)
+    cli.print_warnings(analysis.warnings)
     print(format_table(record["conditions"]))
     write_all(folder, files)
     print(f"wrote {', '.join(sorted(files))} in {folder}/")

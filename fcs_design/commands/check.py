@@ -42,8 +42,7 @@ def main(argv=None):
     outcome = check_gains(problem, gains, gains_file=args.gains)
     record = check_record(outcome, args.gains)
     files = check_files(outcome, record, with_report=not args.no_report)   # all rendered before writing
-    for line in outcome.analysis.warnings:
-        print(line, file=sys.stderr)
+    cli.print_warnings(outcome.analysis.warnings)
     print(format_table(record["conditions"], "closed_loop"))
     from fcs_design.io.gains_input import recorded_loop
 

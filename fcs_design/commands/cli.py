@@ -17,9 +17,13 @@ from fcs_design import __version__
 from fcs_design.errors import InputError, OutputError
 
 __all__ = ["print_verdict", "EXIT_OK", "EXIT_NOT_LEVEL1", "EXIT_BAD_INPUT", "EXIT_OUTPUT_ERROR", "EXIT_INTERRUPTED",
-           "parser", "run", "output_folder"]
+           "EXIT_BUG", "parser", "run", "output_folder", "print_warnings"]
 
 EXIT_OK, EXIT_NOT_LEVEL1, EXIT_BAD_INPUT, EXIT_OUTPUT_ERROR, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+EXIT_BUG = 70          # an unexpected exception: a bug in fcs-design (sysexits' EX_SOFTWARE), never "not Level 1"
+MAX_WARNING_LINES = 10   # more are summarised in one line; results.json lists them all
+BUG_HELP = (" 70 an unexpected error, a bug in fcs-design (one line says where its traceback was saved; "
+            "please report it).")
 
 OUTPUTS_HELP = ("Outputs go to reports/<name>/ under the current directory (<name>: the problem's `name`, "
                 "or its file name), or to --out DIR; the folder is replaced as a whole set, and is refused "
@@ -33,7 +37,7 @@ class _Parser(argparse.ArgumentParser):
 
 def parser(prog, description, exit_codes):
     """The shared parser: ``problem``, ``--out`` and ``--version``; ``exit_codes`` ends the help."""
-    p = _Parser(prog=prog, description=description, epilog=f"{OUTPUTS_HELP} Exit codes: {exit_codes}")
+    p = _Parser(prog=prog, description=description, epilog=f"{OUTPUTS_HELP} Exit codes: {exit_codes}{BUG_HELP}")
     p.add_argument("problem", help="problem file (YAML)")
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/<problem name>/ under the "
                                                 "current directory)")
@@ -52,23 +56,75 @@ def output_folder(args, problem):
 
 def run(main, argv=None):
     """Call ``main(argv)``; turn bad input into one line and exit code 2, write errors into 3,
-    Ctrl-C into 130 (the previous output set intact)."""
+    Ctrl-C into 130 (saying whether the new set is in place or the previous one untouched), and
+    any other exception into one line naming where its traceback was saved and exit code 70."""
+    from fcs_design.errors import Interrupted
+
     try:
-        code = main(argv)
+        with _numerical_warnings():
+            code = main(argv)
     except InputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         code = EXIT_BAD_INPUT
     except OutputError as exc:
         print(f"error: {exc}", file=sys.stderr)
         code = EXIT_OUTPUT_ERROR
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as exc:
         if argv is None:
             _ignore_interrupts()
-        print("interrupted: no output written (the previous output set is untouched)", file=sys.stderr)
+        if isinstance(exc, Interrupted) and exc.written:
+            print(f"interrupted after the new output set was swapped in: {exc.folder}/ holds the new set, "
+                  "complete", file=sys.stderr)
+        else:
+            print("interrupted: no output written (the previous output set is untouched)", file=sys.stderr)
         code = EXIT_INTERRUPTED
+    except Exception as exc:        # noqa: BLE001 -- anything else is ours to fix, and says so
+        where = _save_traceback(exc)
+        print(f"internal error ({type(exc).__name__}): this is a bug in fcs-design, not a problem with "
+              f"your input; {where} (exit {EXIT_BUG})", file=sys.stderr)
+        code = EXIT_BUG
     if argv is None:       # the real command: a Ctrl-C while the interpreter exits would only print noise
         _ignore_interrupts()
     sys.exit(code)
+
+
+def _save_traceback(exc):
+    """Write the traceback to a file of its own; say where (or that it could not be saved)."""
+    import tempfile
+    import traceback
+
+    text = "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+    try:
+        fd, path = tempfile.mkstemp(prefix="fcs-design-crash-", suffix=".txt")
+        with open(fd, "w", encoding="utf-8") as stream:
+            stream.write(f"fcs-design {__version__}, {' '.join(sys.argv)!s:.2000}\n{text}")
+    except OSError:
+        return "its traceback could not be saved"
+    return f"the traceback is saved in {path}"
+
+
+def _numerical_warnings():
+    """numpy's floating-point RuntimeWarnings carry nothing for a user: the results say where a
+    number is not finite (a diverged response, an undefined mode), so they are not printed."""
+    import contextlib
+    import warnings
+
+    stack = contextlib.ExitStack()
+    stack.enter_context(warnings.catch_warnings())
+    warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"numpy(\.|$)")
+    warnings.filterwarnings("ignore", category=RuntimeWarning,
+                            message=r"(overflow|invalid value|divide by zero|underflow) encountered")
+    return stack
+
+
+def print_warnings(lines, prefix=""):
+    """At most MAX_WARNING_LINES warning lines on stderr; the rest summarised in one line."""
+    lines = list(lines)
+    for line in lines[:MAX_WARNING_LINES]:
+        print(f"{prefix}{line}", file=sys.stderr)
+    if len(lines) > MAX_WARNING_LINES:
+        print(f"{prefix}... and {len(lines) - MAX_WARNING_LINES} more (all {len(lines)} are listed in "
+              "results.json)", file=sys.stderr)
 
 
 def _ignore_interrupts():

@@ -8,11 +8,14 @@ fits the modes and compares them with our linear models
 
 Writes ``fly.json``, ``fcs_jsbsim.xml`` and the other exports, ``aircraft/``,
 ``time_histories/*.csv`` and ``figures/fly_<condition>.png``; the default folder is
-``reports/<problem name>/fly/``.
+``reports/<problem name>-fly/``, a sibling of solve's ``reports/<problem name>/`` (each
+folder is replaced as a whole by its own command, so neither deletes the other's).
 
 Exit 0 when every trim check passes, every fitted open-loop mode is within 5 % of
 our open-loop model and every augmented damping within 10 % of the design's; 1
-otherwise (or when the design is not Level 1); 2 on bad input.
+otherwise; 1 also, with nothing flown and nothing written, when the design is not
+Level 1 by the independent check (no gains of a failed design are exported); 2 on
+bad input.
 """
 
 from __future__ import annotations
@@ -127,9 +130,10 @@ def _summary(flights):
 def main(argv=None):
     p = cli.parser("python -m fcs_design.fly",
                    "Fly the designed augmentation in JSBSim and compare the modes with the linear models.",
-                   "0 every trim and mode check passes; 1 not, or the design is not Level 1; 2 bad input "
-                   "(one line, nothing written); 3 the outputs could not be written (the previous set "
-                   "untouched); 130 interrupted. (fly's default folder is reports/<name>/fly/.)")
+                   "0 every trim and mode check passes; 1 not, or the design is not Level 1 (then nothing is "
+                   "flown or written); 2 bad input (one line, nothing written); 3 the outputs could not be "
+                   "written (the previous set untouched); 130 interrupted. (fly's default folder is "
+                   "reports/<name>-fly/, beside solve's.)")
     p.add_argument("--no-study", action="store_true", help="skip the integration-step measurement")
     args = p.parse_args(argv)
     from fcs_design.design.run import solve_problem
@@ -153,19 +157,25 @@ def main(argv=None):
     from fcs_design.sim import campaign
     from fcs_design.sim.aircraft_xml import aircraft_files, flown_conditions
 
-    folder = cli.output_folder(args, problem) if args.out else Path("reports") / problem.name / "fly"
+    folder = cli.output_folder(args, problem) if args.out else Path("reports") / f"{problem.name}-fly"
     from fcs_design.io.outputs import check_output_folder
 
     check_output_folder(folder)                   # refused before any work
     outcome = solve_problem(problem)
+    if not outcome.all_level1:
+        cli.print_warnings(outcome.analysis.warnings)
+        for line in outcome.diagnosis:
+            print(f"not Level 1: {line}", file=sys.stderr)
+        print("fly: the design is NOT Level 1 by the independent check; nothing flown and nothing written "
+              "(solve writes its report and results.json)")
+        return cli.EXIT_NOT_LEVEL1
     try:
         exports = export_files(gain_schedule(outcome, solve_record(outcome)))
         files = {f"aircraft/{k}": v for k, v in aircraft_files(problem, exports["fcs_jsbsim.xml"]).items()}
     except ValueError as exc:
         raise InputError(f"cannot generate the JSBSim aircraft: {exc}", file=problem.path,
                          field="aircraft") from None
-    for line in outcome.analysis.warnings:
-        print(line, file=sys.stderr)
+    cli.print_warnings(outcome.analysis.warnings)
     import tempfile
 
     with tempfile.TemporaryDirectory(prefix="fcs-fly-") as tmp:
@@ -206,8 +216,6 @@ def main(argv=None):
                              f"allowed {100 * m.tolerance[k]:g} %)" for k in m.tolerance
                              if abs(m.relative_error[k]) > m.tolerance[k])
                  for f in flights for m in f.modes if not m.within]
-    if not outcome.all_level1:
-        failures.append("the design is not Level 1 by the independent check")
     for line in failures:
         print(f"fly: {line}", file=sys.stderr)
     verdict = "JSBSim flies the aircraft we designed for" if not failures else \

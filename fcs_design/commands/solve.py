@@ -8,8 +8,6 @@ when interrupted.
 
 from __future__ import annotations
 
-import sys
-
 from fcs_design.commands import cli
 
 __all__ = ["main"]
@@ -25,6 +23,9 @@ def main(argv=None):
                    EXIT_CODES)
     p.add_argument("--no-report", action="store_true", help="write no report.md and no figures")
     args = p.parse_args(argv)
+    import time
+
+    t0 = time.perf_counter()
     from fcs_design.io.outputs import write_all
     from fcs_design.io.problem import load_problem
     from fcs_design.report.render import solve_files
@@ -37,11 +38,12 @@ def main(argv=None):
     folder = cli.output_folder(args, problem)     # refused before any work or printing
     analysis = analyze_problem(problem)
     check_before_design(analysis)                 # what no design could fix or export, before designing
+    t1 = time.perf_counter()
     outcome = solve_problem(problem, analysis)
+    t2 = time.perf_counter()
     record = solve_record(outcome)
     files = solve_files(outcome, record, with_report=not args.no_report)  # all rendered before writing
-    for line in outcome.analysis.warnings:
-        print(line, file=sys.stderr)
+    cli.print_warnings(outcome.analysis.warnings)
     print(format_table(record["conditions"], "closed_loop"))
     d = outcome.design
     print(f"design: {outcome.config.schedule} schedule, {outcome.config.objective}, {d.summary}, "
@@ -54,12 +56,15 @@ def main(argv=None):
         print(f"between design points: {envelope['checked']} checked, {envelope['not_level1']} not Level 1{worst}; "
               f"{len(envelope['added_points'])} design points added"
               + (f" ({', '.join(envelope['added_points'])})" if envelope["added_points"] else ""))
-    n = len(outcome.analysis.conditions)
-    print(f"solve: {n} design point{'' if n == 1 else 's'}, {outcome.total_time_s:.2f} s in all "
-          f"(models, design, checks{' at and between the points' if envelope is not None else ''})")
-    for line in outcome.warnings:
-        print(f"warning: {line}", file=sys.stderr)
+    cli.print_warnings(outcome.warnings, "warning: ")
     write_all(folder, files)
+    t3 = time.perf_counter()
+    n = len(outcome.analysis.conditions)
+    parts = [("load and models", t1 - t0), *outcome.phase_times_s, ("outputs", t3 - t2)]
+    # the whole command's time with its parts (they add up to it, to the rounding)
+    print(f"solve: {n} design point{'' if n == 1 else 's'}, {t3 - t0:.2f} s in all ("
+          + ", ".join(f"{what} {t:.2f} s" for what, t in parts)
+          + (", checked at and between the points" if envelope is not None else "") + ")")
     return cli.print_verdict(outcome, files, folder, ": no gain files written")
 
 if __name__ == "__main__":

@@ -74,6 +74,7 @@ class SolveOutcome:
     between: tuple = ()        # design.between.BetweenCheck: the points checked between design points
     added: tuple = ()          # names of the design points added where a point between failed
     total_time_s: float | None = None   # wall-clock time of the whole solve, every round [s]
+    phase_times_s: tuple = ()   # (phase, seconds) of solve_problem: design and check, loop checks, robustness, ...
 
 
 def _guess(modes, axis):
@@ -186,18 +187,26 @@ def _designer(designer):
 def solve_problem(problem, analysis=None, designer=None):
     """Design and independently check the gains of a problem (see :func:`_solve`); with
     ``design.robust``, the gains are then graded on fresh perturbed plants."""
-    outcome = _with_loop_checks(_solve(problem, analysis, designer), problem)
+    t0 = time.perf_counter()
+    outcome = _solve(problem, analysis, designer)
+    t1 = time.perf_counter()
+    outcome = _with_loop_checks(outcome, problem)
+    t2 = time.perf_counter()
+    phases = (("design and check", t1 - t0), ("margins and responses", t2 - t1))
     robust = outcome.config.robust
     if robust is None:
-        return outcome
+        return dataclasses.replace(outcome, phase_times_s=phases)
     from fcs_design.plant.perturbation import robustness
 
     gains = {c.name: c.gains for c in outcome.checks}
     from fcs_design.design.certificate import certificates
 
     fresh = robustness(problem, gains, robust.check_spec(), elements=problem.loop)
+    t3 = time.perf_counter()
     certified = certificates(problem, outcome.checks, robust, problem.loop)
-    return dataclasses.replace(outcome, robustness=tuple(fresh), certificates=certified)
+    t4 = time.perf_counter()
+    phases += (("robustness", t3 - t2), ("certificate", t4 - t3))
+    return dataclasses.replace(outcome, robustness=tuple(fresh), certificates=certified, phase_times_s=phases)
 
 
 def _solve(problem, analysis=None, designer=None):

@@ -18,7 +18,14 @@ Files and folders are created with the process's umask, as any file would be.
 
 The folder replaced must be one fcs-design wrote (it holds the marker file
 ``.fcs-design``), an empty folder, or a folder holding only names fcs-design writes:
-a run never deletes someone's other files because ``--out`` pointed at them.
+a run never deletes someone's other files because ``--out`` pointed at them. The
+temporary folders a killed run leaves behind are removed only when their name is
+exactly one this module makes for this folder (matched literally, never as a glob
+of the user's name) and they hold the marker, which is written into a temporary
+folder before anything else.
+
+An output path that is a symbolic link to a folder is followed: the set is swapped
+in at the link's target, and the link stays as it was. A link to nothing is refused.
 """
 
 from __future__ import annotations
@@ -33,9 +40,14 @@ from pathlib import Path
 
 from fcs_design.errors import InputError, OutputError
 
-__all__ = ["MARKER", "check_output_folder", "write_all"]
+__all__ = ["MARKER", "check_output_folder", "write_all", "MAX_FOLDER_NAME_BYTES"]
 
 MARKER = ".fcs-design"
+MARKER_TEXT = "written by fcs-design; this folder is replaced as a whole\n"
+# The temporary siblings are named .NAME.XXXXXXXX.new / .NAME.lock: the name must leave room
+# for them within a file system's 255-byte name limit.
+MAX_FOLDER_NAME_BYTES = 200
+_TEMP_ALPHABET = set("abcdefghijklmnopqrstuvwxyz0123456789_")     # tempfile's random names
 _OURS = {"results.json", "report.md", "gains.csv", "gains.json", "fcs_jsbsim.xml", MARKER}
 _SYSTEM = ("/proc", "/sys", "/dev")
 
@@ -53,10 +65,31 @@ def check_output_folder(folder):
     ------
     InputError
         (field ``--out``) when the path, or a folder on the way to it, is not a folder
-        (a file, ``/dev/null``), lies under /proc, /sys or /dev, is the root, or is a
+        (a file, ``/dev/null``), lies under /proc, /sys or /dev, is the root, is a
+        symbolic link to nothing, has a name too long for its temporary siblings, or is a
         folder holding files fcs-design did not write.
     """
     folder = Path(folder)
+    try:
+        _check_output_folder(folder)
+    except OSError as exc:        # a name too long, a loop of links, a folder we may not list
+        raise InputError(f"cannot use the output folder: {exc.strerror or exc}", file=_short(folder),
+                         field="--out") from None
+
+
+def _short(folder):
+    text = str(folder)
+    return text if len(text) <= 120 else text[:60] + "..." + text[-40:]
+
+
+def _check_output_folder(folder):
+    if len(os.fsencode(folder.name)) > MAX_FOLDER_NAME_BYTES:
+        raise InputError(f"expected a folder name of at most {MAX_FOLDER_NAME_BYTES} bytes (its temporary "
+                         f"siblings .NAME.XXXXXXXX.new must fit the file system), got "
+                         f"{len(os.fsencode(folder.name))}", file=_short(folder), field="--out")
+    if folder.is_symlink() and not folder.exists():
+        raise InputError(f"the output folder is a symbolic link to {os.readlink(folder)!s:.80}, which does not "
+                         "exist", file=_short(folder), field="--out")
     resolved = Path(os.path.realpath(folder))
     if resolved == Path(resolved.anchor) or str(resolved) in ("", "."):
         raise InputError("expected an output folder, got the file-system root", file=folder, field="--out")
@@ -69,6 +102,10 @@ def check_output_folder(folder):
             raise InputError(f"expected a folder to write into, but {p} is {what}", file=folder, field="--out")
     if resolved.is_dir():
         foreign = _foreign_entries(resolved)
+        if foreign == ["fly"] and (resolved / "fly" / MARKER).is_file():
+            raise InputError("the folder holds fly/, the output of an older fcs-design fly (fly now writes "
+                             "reports/<name>-fly/); move it away, solve would replace it", file=folder,
+                             field="--out")
         if foreign:
             raise InputError(f"the folder holds {foreign[0]!s:.60}, which fcs-design did not write; refusing to "
                              "replace it (choose an empty or new folder)", file=folder, field="--out")
@@ -131,9 +168,15 @@ def _exchange(a, b):
     raise OSError(errno, os.strerror(errno), str(b))
 
 
+def _mark(root):
+    """The marker first: a temporary folder left by a killed run is then known to be ours."""
+    with open(root / MARKER, "w", encoding="utf-8") as stream:
+        stream.write(MARKER_TEXT)
+
+
 def _write_tree(root, files, mask):
     os.chmod(root, 0o777 & ~mask)        # mkdtemp makes 0700; the set follows the umask
-    for name, content in {**files, MARKER: "written by fcs-design; this folder is replaced as a whole\n"}.items():
+    for name, content in {**files, MARKER: MARKER_TEXT}.items():
         target = root / name
         if Path(name).is_absolute() or ".." in Path(name).parts:
             raise ValueError(f"output name outside the folder: {name}")
@@ -146,11 +189,19 @@ def _write_tree(root, files, mask):
 
 
 def _remove_stale(parent, name):
-    """Temporary folders of runs killed before they could clean up (only under the lock)."""
-    for entry in parent.glob(f".{name}.*.new"):
-        shutil.rmtree(entry, ignore_errors=True)
-    for entry in parent.glob(f".{name}.*.old"):
-        shutil.rmtree(entry, ignore_errors=True)
+    """Temporary folders of runs killed before they could clean up (only under the lock).
+
+    Only a folder named exactly ``.NAME.<tempfile's 8 random characters>.new`` or ``.old``
+    (compared as text: a name like ``*`` is no pattern) that holds the marker is ours.
+    """
+    head = f".{name}."
+    for entry in os.scandir(parent):
+        tail = entry.name[len(head):]
+        if (entry.name.startswith(head) and len(tail) == 12 and tail[8:] in (".new", ".old")
+                and set(tail[:8]) <= _TEMP_ALPHABET and entry.is_dir(follow_symlinks=False)
+                and os.path.isfile(os.path.join(entry.path, MARKER))
+                and not os.path.islink(os.path.join(entry.path, MARKER))):
+            shutil.rmtree(entry.path, ignore_errors=True)
 
 
 def write_all(folder, files):
@@ -174,10 +225,14 @@ def write_all(folder, files):
     OutputError
         When writing fails (no space, no permission); the previous set is untouched.
     """
-    folder = Path(folder)
-    check_output_folder(folder)
+    from fcs_design.errors import Interrupted
+
+    given = Path(folder)
+    check_output_folder(given)
+    folder = Path(os.path.realpath(given)) if given.is_symlink() else given    # the link stays; its target is replaced
     parent, name = folder.parent, folder.name
     mask = _umask()
+    state = {"swapped": False}
     try:
         parent.mkdir(parents=True, exist_ok=True)
         with _locked(parent, name):
@@ -185,18 +240,27 @@ def write_all(folder, files):
             _remove_stale(parent, name)
             staging = Path(tempfile.mkdtemp(prefix=f".{name}.", suffix=".new", dir=parent))
             try:
+                _mark(staging)
                 _write_tree(staging, files, mask)
-                _swap(staging, folder)
+                _swap(staging, folder, state)
             finally:
                 shutil.rmtree(staging, ignore_errors=True)   # the old set after a swap, else the new one
     except OSError as exc:
-        raise OutputError(f"cannot write the output set in {folder}: {exc.strerror or exc}; "
+        if state["swapped"]:      # only the old set's removal failed: the new set is in place
+            return [given / n for n in files]
+        raise OutputError(f"cannot write the output set in {given}: {exc.strerror or exc}; "
                           "the previous set is untouched") from None
-    return [folder / n for n in files]
+    except KeyboardInterrupt:
+        raise Interrupted(given, written=state["swapped"]) from None
+    return [given / n for n in files]
 
 
-def _swap(staging, folder):
-    """Put ``staging`` at ``folder``; afterwards ``staging`` holds the old set (or nothing)."""
+def _swap(staging, folder, state):
+    """Put ``staging`` at ``folder``; afterwards ``staging`` holds the old set (or nothing).
+
+    SIGINT is held back during the renames; ``state["swapped"]`` says, for a Ctrl-C
+    delivered right after, that the new set is in place.
+    """
     with _no_interrupt():
         if not folder.exists():
             os.rename(staging, folder)
@@ -205,3 +269,4 @@ def _swap(staging, folder):
             os.rename(folder, old)
             os.rename(staging, folder)
             os.rename(old, staging)
+        state["swapped"] = True
