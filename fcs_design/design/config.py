@@ -252,8 +252,8 @@ def _parse_robust(f):
         perturbation=f.number("perturbation", default=default.perturbation, low=0.0, low_inclusive=False,
                               high=0.5),
         derivatives=tuple(derivatives), vertices=vertices,
-        samples=int(f.number("samples", default=default.samples, **whole)),
-        seed=int(f.number("seed", default=default.seed, low=0, high=2**32 - 1)),
-        check_samples=int(f.number("check_samples", default=default.check_samples, low=1, high=10000)),
-        check_seed=int(f.number("check_seed", default=default.check_seed, low=0, high=2**32 - 1)),
+        samples=f.integer("samples", default=default.samples, **whole),      # 2.5 is refused, not truncated
+        seed=f.integer("seed", default=default.seed, low=0, high=2**32 - 1),
+        check_samples=f.integer("check_samples", default=default.check_samples, low=1, high=10000),
+        check_seed=f.integer("check_seed", default=default.check_seed, low=0, high=2**32 - 1),
         margin=f.number("margin", default=None, low=0.0, high=0.45))

@@ -50,7 +50,7 @@ def read_input(path, what="file", limit=None):
                          file=path)
     if st.st_size > limit:
         raise InputError(f"cannot read {what}: {st.st_size} bytes is more than the limit of "
-                         f"{limit // 2**20} MiB", file=path)
+                         f"{_bytes(limit)}", file=path)
     try:
         fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0))
         with os.fdopen(fd, "rb") as stream:
@@ -60,11 +60,15 @@ def read_input(path, what="file", limit=None):
     except OSError as exc:
         raise InputError(f"cannot read {what}: {exc.strerror}", file=path) from None
     if len(data) > limit:
-        raise InputError(f"cannot read {what}: more than the limit of {limit // 2**20} MiB", file=path)
+        raise InputError(f"cannot read {what}: more than the limit of {_bytes(limit)}", file=path)
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
         raise InputError(f"cannot read {what}: not UTF-8 text (byte {exc.start})", file=path) from None
+
+
+def _bytes(n):
+    return f"{n // 2**20} MiB" if n % 2**20 == 0 else f"{n} bytes"
 
 
 def _file_kind(mode):
@@ -77,26 +81,27 @@ def _file_kind(mode):
     return "a special file"
 
 
+# YAML 1.2's core schema reads 6e1, 1e-3 and 1.0e5 as numbers; PyYAML's YAML 1.1 resolver reads
+# them as strings (it wants a dot and a signed exponent), which no user could guess.
+_EXPONENT_FLOAT = r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"
+
+
 def _loader_class():
-    """A SafeLoader that refuses duplicate keys and bounds nesting and alias expansion."""
+    """PyYAML's safe loader (its C one, libyaml, where installed) that refuses duplicate keys.
+
+    Nesting and the number of values are bounded before composing (:func:`_prescan`):
+    libyaml composes recursively in C, where a file of a million ``[`` would crash the
+    interpreter, and composing a few million values takes minutes before any check could
+    refuse them. Exponent floats without a dot are numbers (YAML 1.2).
+    """
+    import re
+
     import yaml
 
     class Refused(yaml.MarkedYAMLError):
         pass
 
-    class Loader(yaml.SafeLoader):
-        depth = 0
-
-        def compose_node(self, parent, index):
-            self.depth += 1
-            try:
-                if self.depth > MAX_YAML_DEPTH:
-                    raise Refused(problem=f"nested more than {MAX_YAML_DEPTH} levels deep",
-                                  problem_mark=self.peek_event().start_mark)
-                return super().compose_node(parent, index)
-            finally:
-                self.depth -= 1
-
+    class Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
         def construct_mapping(self, node, deep=False):
             seen = set()
             for key_node, _ in node.value:
@@ -113,7 +118,43 @@ def _loader_class():
                                   problem_mark=key_node.start_mark)
             return super().construct_mapping(node, deep)
 
+    Loader.add_implicit_resolver("tag:yaml.org,2002:float", re.compile(_EXPONENT_FLOAT),
+                                 list("-+0123456789."))
     return Loader, Refused
+
+
+def _prescan(text, loader_class, refused):
+    """Walk the parser's events once, refusing deep nesting and too many values before composing.
+
+    Counts every value as written (an alias counts once here; :func:`_check_expansion`
+    counts what aliases expand to) and stops at the first bound passed, so that a 4 MiB
+    file of two million values is refused after one million, in about two seconds.
+    """
+    import yaml
+
+    starts = (yaml.SequenceStartEvent, yaml.MappingStartEvent)
+    ends = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
+    values = (yaml.ScalarEvent, yaml.AliasEvent) + starts
+    loader = loader_class(text)
+    try:
+        depth = count = 0
+        while True:
+            event = loader.get_event()
+            if isinstance(event, values):
+                count += 1
+                if count > MAX_YAML_NODES:
+                    raise refused(problem=f"more than {MAX_YAML_NODES} values", problem_mark=event.start_mark)
+                if isinstance(event, starts):
+                    depth += 1
+                    if depth > MAX_YAML_DEPTH:
+                        raise refused(problem=f"nested more than {MAX_YAML_DEPTH} levels deep",
+                                      problem_mark=event.start_mark)
+            elif isinstance(event, ends):
+                depth -= 1
+            elif isinstance(event, yaml.StreamEndEvent):
+                return
+    finally:
+        loader.dispose()
 
 
 def _check_expansion(root, refused):
@@ -165,8 +206,10 @@ def load_yaml(path, what="file"):
     path = Path(path)
     text = read_input(path, what)
     Loader, Refused = _loader_class()
-    loader = Loader(text)
+    loader = None
     try:
+        _prescan(text, Loader, Refused)
+        loader = Loader(text)
         node = loader.get_single_node()
         if node is not None:
             _check_expansion(node, Refused)
@@ -177,17 +220,27 @@ def load_yaml(path, what="file"):
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(exc, "problem", None) or "invalid YAML"
+        problem = getattr(exc, "problem", None) or _reader_problem(exc) or "invalid YAML"
         raise InputError(f"YAML syntax error{where}: {excerpt(problem)}", file=path) from None
     except ValueError as exc:      # e.g. an integer of more than 4300 digits (Python's own limit)
         raise InputError(f"cannot read a value: {excerpt(str(exc))}", file=path) from None
     except RecursionError:
         raise InputError(f"nested too deeply (limit {MAX_YAML_DEPTH} levels)", file=path) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
     if not isinstance(data, dict):
         raise InputError(f"expected a mapping at the top level, got {_kind(data)}", file=path)
     return data
+
+
+def _reader_problem(exc):
+    """A reader error's own words (a NUL byte, a control character): PyYAML gives it no ``problem``."""
+    reason = getattr(exc, "reason", None)
+    if reason is None:
+        return None
+    position = getattr(exc, "position", None)
+    return f"{reason} (character {position + 1})" if isinstance(position, int) else str(reason)
 
 
 def _kind(value):
@@ -314,12 +367,22 @@ class Fields:
 
 
 def real_number(value):
-    """``value`` as a float if it is a finite real number (not a boolean, not a 400-digit integer), else None."""
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    """``value`` as a float if it is a finite real number (not a boolean, not a 400-digit integer), else None.
+
+    Any real number type is a number: numpy's scalars (``np.float32(0.8)``) from a
+    problem built in code as much as Python's own.
+
+    >>> import numpy as np
+    >>> real_number(np.float32(0.5)), real_number(True), real_number("6e1")
+    (0.5, None, None)
+    """
+    import numbers
+
+    if isinstance(value, bool) or type(value).__name__ == "bool_" or not isinstance(value, numbers.Real):
         return None
     try:
         x = float(value)
-    except OverflowError:
+    except (OverflowError, ValueError, TypeError):
         return None
     return x if math.isfinite(x) else None
 

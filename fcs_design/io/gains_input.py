@@ -24,10 +24,10 @@ Examples
 from __future__ import annotations
 
 import json
-import math
 from pathlib import Path
 
-from fcs_design.errors import InputError
+from fcs_design.errors import InputError, excerpt
+from fcs_design.io.fields import read_input, real_number
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["MAX_GAINS_FILE_BYTES", "load_gains", "per_condition_gains", "recorded_loop"]
@@ -37,21 +37,27 @@ GAIN_ABS_MAX = 1000.0                 # far beyond any damper; refuses garbage, 
 
 
 def load_gains(path, condition_names):
-    """{condition: {gain: value}} from a gains file, for the problem's ``condition_names``."""
+    """{condition: {gain: value}} from a gains file, for the problem's ``condition_names``.
+
+    The file is read as every input is (:func:`fcs_design.io.fields.read_input`): a
+    regular file only (a FIFO or ``/dev/zero`` behind a link is refused, never read), at
+    most :data:`MAX_GAINS_FILE_BYTES` counted as read, not as ``stat`` says.
+    """
     path = Path(path)
+    data = _parse(read_input(path, "file", limit=MAX_GAINS_FILE_BYTES), path)
+    return per_condition_gains(data, tuple(condition_names), path)
+
+
+def _parse(text, path):
+    """The JSON of a gains file; nesting, huge integers and syntax errors as one line."""
     try:
-        size = path.stat().st_size
-    except OSError as exc:
-        raise InputError(f"cannot read file: {exc.strerror}", file=path) from None
-    if size > MAX_GAINS_FILE_BYTES:
-        raise InputError(f"expected a gains file of at most {MAX_GAINS_FILE_BYTES} bytes, got {size}", file=path)
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise InputError(f"cannot read file: {exc}", file=path) from None
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise InputError(f"JSON syntax error at line {exc.lineno}, column {exc.colno}: {exc.msg}", file=path) from None
-    return per_condition_gains(data, tuple(condition_names), path)
+    except RecursionError:
+        raise InputError("JSON nested too deeply (a gains file needs 4 levels)", file=path) from None
+    except ValueError:      # an integer of more than 4300 digits (Python's own limit)
+        raise InputError("cannot read a value: an integer of more than 4300 digits", file=path) from None
 
 
 def recorded_loop(path):
@@ -64,9 +70,9 @@ def recorded_loop(path):
     from fcs_design.io.loop_config import LOOP_KEYS, parse_loop
 
     try:
-        rows = json.loads(Path(path).read_text(encoding="utf-8")).get("conditions")
+        rows = _parse(read_input(path, "file", limit=MAX_GAINS_FILE_BYTES), path).get("conditions")
         row = rows[0] if isinstance(rows, list) and rows and isinstance(rows[0], dict) else {}
-    except (OSError, ValueError, AttributeError):
+    except (_Bad, AttributeError):
         return None
     if "actuators" not in row:
         return None
@@ -92,7 +98,7 @@ def per_condition_gains(data, condition_names, file):
             if not isinstance(row, dict) or not isinstance(row.get("name"), str) or "gains" not in row:
                 raise InputError("expected {\"name\": ..., \"gains\": {...}}", file=file, field=where)
             if row["name"] in given:
-                raise InputError(f"expected unique condition names, got '{row['name']}' twice", file=file,
+                raise InputError(f"expected unique condition names, got {excerpt(row['name'])} twice", file=file,
                                  field=f"{where}.name")
             given[row["name"]] = _gain_set(row["gains"], file, f"{where}.gains")
         return _matched(given, condition_names, file, "conditions")
@@ -109,19 +115,25 @@ def per_condition_gains(data, condition_names, file):
         given = {k: _gain_set(v, file, k) for k, v in data.items()}
         return _matched(given, condition_names, file, "")
     bad = next((k for k in data if k not in LAWS), None)
-    raise InputError(f"unknown gain '{bad}'; expected gains among {', '.join(LAWS)}, or condition names "
-                     f"mapping to gain sets", file=file, field=bad)
+    raise InputError(f"unknown gain {excerpt(bad)}; expected gains among {', '.join(LAWS)}, or condition names "
+                     f"mapping to gain sets", file=file, field=None if bad is None else _name(bad))
 
 
 def _matched(given, condition_names, file, field):
     unknown = [n for n in given if n not in condition_names]
     if unknown:
-        raise InputError(f"condition '{unknown[0]}' is not in the problem; its conditions are "
-                         f"{', '.join(condition_names)}", file=file, field=field or unknown[0])
+        raise InputError(f"condition {excerpt(unknown[0])} is not in the problem; its conditions are "
+                         f"{excerpt(', '.join(condition_names), 200)}", file=file,
+                         field=field or _name(unknown[0]))
     missing = [n for n in condition_names if n not in given]
     if missing:
         raise InputError(f"no gains for condition '{missing[0]}' of the problem", file=file, field=field or None)
     return {n: given[n] for n in condition_names}
+
+
+def _name(key):
+    """A key as a field name: itself when short and printable, else a bounded excerpt."""
+    return key if isinstance(key, str) and len(key) <= 40 and key.isprintable() else excerpt(key, 40)
 
 
 def _gain_set(value, file, where):
@@ -129,11 +141,13 @@ def _gain_set(value, file, where):
         raise InputError("expected a mapping of gain names to numbers", file=file, field=where or None)
     out = {}
     for gain, x in value.items():
-        field = f"{where}.{gain}" if where else gain
+        field = f"{where}.{_name(gain)}" if where else _name(gain)
         if gain not in LAWS:
-            raise InputError(f"unknown gain '{gain}'; expected one of {', '.join(LAWS)}", file=file, field=field)
-        if isinstance(x, bool) or not isinstance(x, (int, float)) or not math.isfinite(x) or abs(x) > GAIN_ABS_MAX:
+            raise InputError(f"unknown gain {excerpt(gain)}; expected one of {', '.join(LAWS)}", file=file,
+                             field=field)
+        number = real_number(x)          # a 400-digit integer is not finite; NaN, Infinity, true are refused
+        if number is None or abs(number) > GAIN_ABS_MAX:
             raise InputError(f"expected a finite number with |{gain}| <= {GAIN_ABS_MAX:g} "
-                             f"({LAWS[gain].gain_unit}), got {x!r}", file=file, field=field)
-        out[gain] = float(x)
+                             f"({LAWS[gain].gain_unit}), got {excerpt(x)}", file=file, field=field)
+        out[gain] = number
     return out

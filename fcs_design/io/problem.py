@@ -24,7 +24,7 @@ gives one line naming the file, field and valid range.
 
 from __future__ import annotations
 
-import math
+import numbers
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -39,7 +39,7 @@ from fcs_design.plant.linear_model import LINEAR_MODELS, n_alpha_constant_speed
 from fcs_design.design.config import DESIGN_KEYS, DesignConfig, parse_design
 from fcs_design.laws.closed_loop import IDEAL, LoopElements
 from fcs_design.errors import InputError, excerpt
-from fcs_design.io.fields import Fields, load_yaml
+from fcs_design.io.fields import Fields, load_yaml, real_number
 from fcs_design.qualities.flying_qualities import (AIRCRAFT_CLASSES, CATEGORIES, FLIGHT_PHASES,
                                                    FlyingQualitiesSpec)
 
@@ -264,6 +264,8 @@ def _problem_name(top, path):
 def _matrix(f, key):
     """A 2-D matrix of real numbers (booleans refused), entries bounded by MATRIX_ENTRY_MAX."""
     value = f.raw(key)
+    if isinstance(value, np.ndarray) and value.ndim == 2:     # a problem built in code
+        value = value.tolist()
     rows = value if isinstance(value, list) else None
     if not rows or not all(isinstance(r, list) for r in rows) or len({len(r) for r in rows}) != 1 \
             or not rows[0] or len(rows) > 16 or len(rows[0]) > 16:
@@ -271,13 +273,10 @@ def _matrix(f, key):
                            f"{excerpt(value)}")
     for i, row in enumerate(rows):
         for j, x in enumerate(row):
-            if isinstance(x, bool) or not isinstance(x, (int, float)):
+            if isinstance(x, bool) or not isinstance(x, numbers.Real) or type(x).__name__ == "bool_":
                 raise f.error(key, f"expected numbers, got {excerpt(x)} at row {i + 1}, column {j + 1}")
-            try:
-                finite = math.isfinite(x) and abs(x) <= MATRIX_ENTRY_MAX
-            except OverflowError:
-                finite = False
-            if not finite:
+            number = real_number(x)
+            if number is None or abs(number) > MATRIX_ENTRY_MAX:
                 raise f.error(key, f"expected finite numbers of magnitude <= {MATRIX_ENTRY_MAX:g}, got "
                                    f"{excerpt(x)} at row {i + 1}, column {j + 1}")
-    return np.array(rows, dtype=float)
+    return np.array([[float(x) for x in row] for row in rows], dtype=float)
