@@ -69,7 +69,7 @@ class Analysis:
 
     def to_statespace(self, condition, axis):
         """The open loop of one condition and axis as a :class:`control.StateSpace`."""
-        model = getattr(_condition(self.result, condition).open_loop, axis)
+        model = getattr(_condition(self.result, condition).open_loop, _axis(axis))
         if model is None:
             raise KeyError(f"condition {condition!r} has no {axis} model")
         return model.to_statespace()
@@ -150,7 +150,7 @@ class Design:
         """
         from fcs_design.design.verify import interconnection
 
-        model = getattr(_condition(self.outcome.analysis, condition).open_loop, axis)
+        model = getattr(_condition(self.outcome.analysis, condition).open_loop, _axis(axis))
         if model is None:
             raise KeyError(f"condition {condition!r} has no {axis} model")
         gains = self.gains[condition]
@@ -168,7 +168,35 @@ class Design:
         return modes_markdown(self.record["conditions"], ("open_loop", "closed_loop"))
 
 
+def _axis(axis):
+    if axis not in ("longitudinal", "lateral"):
+        raise ValueError(f"expected axis 'longitudinal' or 'lateral', got {_short(axis)}")
+    return axis
+
+
+def _short(value):
+    from fcs_design.errors import excerpt
+
+    return excerpt(value)
+
+
+def _problem(problem, caller):
+    """A Problem, loaded first when given as a path; anything else is a TypeError saying what was expected."""
+    import os
+
+    from fcs_design.io.problem import Problem
+
+    if isinstance(problem, (str, os.PathLike)):
+        return load_problem(problem)
+    if not isinstance(problem, Problem):
+        raise TypeError(f"{caller}: expected a problem (fd.load_problem(...)) or a problem file path, got "
+                        f"{type(problem).__name__}")
+    return problem
+
+
 def _condition(analysis, name):
+    if not isinstance(name, str):
+        raise TypeError(f"expected a condition name (str), got {type(name).__name__}")
     for c in analysis.conditions:
         if c.name == name:
             return c
@@ -182,20 +210,29 @@ def _level(level):
 
 
 def analyze(problem):
-    """The open-loop analysis of every condition: an :class:`Analysis`."""
+    """The open-loop analysis of every condition: an :class:`Analysis`.
+
+    ``problem``: a loaded problem, or a problem file path (loaded first).
+    """
     from fcs_design.qualities.analysis import analyze_problem
 
+    problem = _problem(problem, "analyze")
     return Analysis(problem, analyze_problem(problem))
 
 
 def solve(problem, designer=None):
     """Design the gains of every condition at once and check them independently: a :class:`Design`.
 
+    ``problem``: a loaded problem, or a problem file path (loaded first).
     ``designer``: any :class:`fcs_design.design.designer.Designer` (default: the
     CasADi pole-matching designer).
     """
     from fcs_design.design.run import solve_problem
 
+    problem = _problem(problem, "solve")
+    if designer is not None and not callable(getattr(designer, "design", None)):
+        raise TypeError(f"solve: expected a designer (an object with a design(plants, targets, config) method), "
+                        f"got {type(designer).__name__}")
     return Design(problem, solve_problem(problem, designer=designer))
 
 
@@ -205,9 +242,13 @@ def write_outputs(result, folder, with_report=True):
     Gain files are written only for a design that is Level 1 everywhere. Returns the
     paths written.
     """
+    import os
+
     from fcs_design.io.outputs import write_all
     from fcs_design.report.render import analysis_files, solve_files
 
+    if not isinstance(folder, (str, os.PathLike)):
+        raise TypeError(f"write_outputs: expected a folder path (str or pathlib.Path), got {type(folder).__name__}")
     if isinstance(result, Design):
         files = solve_files(result.outcome, result.record, with_report=with_report)
     elif isinstance(result, Analysis):

@@ -161,6 +161,7 @@ def load_problem(path, base_dir=None):
     >>> [c.name for c in p.conditions], p.flying_qualities.aircraft_class
     (['C1', 'C2', 'C3'], 'IV')
     """
+    _check_source(path, base_dir)
     if isinstance(path, Mapping):
         data, path = dict(path), Path(base_dir if base_dir is not None else ".") / "<problem>"
     else:
@@ -213,6 +214,21 @@ def load_problem(path, base_dir=None):
     return Problem(name=name, path=str(path), aircraft=aircraft, atmosphere=model_name,
                    extrapolation=extrapolation, flying_qualities=spec,
                    conditions=tuple(conditions), design=design, linear_model=linear_model, loop=loop)
+
+
+def _check_source(path, base_dir):
+    """A problem comes from a path or a mapping; anything else is a TypeError saying so."""
+    import os
+
+    if not isinstance(path, (str, os.PathLike, Mapping)):
+        raise TypeError(f"load_problem: expected a problem file path (str or pathlib.Path) or a mapping, got "
+                        f"{type(path).__name__}")
+    if isinstance(path, str) and (not path or "\0" in path):
+        raise InputError("expected a problem file path, got an empty name or one with a NUL byte",
+                         file=excerpt(path))
+    if base_dir is not None and not isinstance(base_dir, (str, os.PathLike)):
+        raise TypeError(f"load_problem: expected base_dir to be a folder path (str or pathlib.Path), got "
+                        f"{type(base_dir).__name__}")
 
 
 def _user_state_space(cond, fc):
