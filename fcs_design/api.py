@@ -22,15 +22,16 @@ from dataclasses import dataclass
 __all__ = ["load_problem", "analyze", "solve", "write_outputs", "Analysis", "Design"]
 
 
-def load_problem(source, base_dir=None):
+def load_problem(source, base_dir=None, bounds=None):
     """A validated problem from a YAML file or from a mapping built in code.
 
     See :func:`fcs_design.io.problem.load_problem`; bad input raises
     :class:`fcs_design.errors.InputError` naming file, field and valid range.
+    ``bounds``: a :class:`fcs_design.io.bounds.Bounds` (default: its defaults).
     """
     from fcs_design.io.problem import load_problem as _load
 
-    return _load(source, base_dir=base_dir)
+    return _load(source, base_dir=base_dir, bounds=bounds)
 
 
 @dataclass(frozen=True)
@@ -180,14 +181,14 @@ def _short(value):
     return excerpt(value)
 
 
-def _problem(problem, caller):
+def _problem(problem, caller, bounds=None):
     """A Problem, loaded first when given as a path; anything else is a TypeError saying what was expected."""
     import os
 
     from fcs_design.io.problem import Problem
 
     if isinstance(problem, (str, os.PathLike)):
-        return load_problem(problem)
+        return load_problem(problem, bounds=bounds)
     if not isinstance(problem, Problem):
         raise TypeError(f"{caller}: expected a problem (fd.load_problem(...)) or a problem file path, got "
                         f"{type(problem).__name__}")
@@ -209,27 +210,33 @@ def _level(level):
     return ">3" if level == WORSE_THAN_LEVEL_3 else str(level)
 
 
-def analyze(problem):
+def analyze(problem, bounds=None):
     """The open-loop analysis of every condition: an :class:`Analysis`.
 
     ``problem``: a loaded problem, or a problem file path (loaded first).
+    ``bounds``: the most work it may ask for (:class:`fcs_design.io.bounds.Bounds`),
+    checked before any work; past one, an InputError names it.
     """
+    from fcs_design.io.bounds import check_work
     from fcs_design.qualities.analysis import analyze_problem
 
-    problem = _problem(problem, "analyze")
+    problem = _problem(problem, "analyze", bounds)
+    check_work(problem, bounds, responses=False)
     return Analysis(problem, analyze_problem(problem))
 
 
-def solve(problem, designer=None):
+def solve(problem, designer=None, bounds=None):
     """Design the gains of every condition at once and check them independently: a :class:`Design`.
 
     ``problem``: a loaded problem, or a problem file path (loaded first).
     ``designer``: any :class:`fcs_design.design.designer.Designer` (default: the
-    CasADi pole-matching designer).
+    CasADi pole-matching designer). ``bounds``: as :func:`analyze`'s.
     """
     from fcs_design.design.run import solve_problem
+    from fcs_design.io.bounds import check_work
 
-    problem = _problem(problem, "solve")
+    problem = _problem(problem, "solve", bounds)
+    check_work(problem, bounds)
     if designer is not None and not callable(getattr(designer, "design", None)):
         raise TypeError(f"solve: expected a designer (an object with a design(plants, targets, config) method), "
                         f"got {type(designer).__name__}")

@@ -26,11 +26,10 @@ def main(argv=None):
     args = p.parse_args(argv)
     from fcs_design.qualities.analysis import analyze_problem
     from fcs_design.io.outputs import write_all
-    from fcs_design.io.problem import load_problem
     from fcs_design.report.render import analysis_files
     from fcs_design.io.results import analysis_record, format_table
 
-    problem = load_problem(args.problem)
+    problem = cli.load(args, responses=False)
     folder = cli.output_folder(args, problem)     # refused before any work or printing
     analysis = analyze_problem(problem)
     record = analysis_record(analysis)

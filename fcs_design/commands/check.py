@@ -31,11 +31,10 @@ def main(argv=None):
     from fcs_design.design.grade import check_gains
     from fcs_design.io.gains_input import load_gains
     from fcs_design.io.outputs import check_output_folder, write_all
-    from fcs_design.io.problem import load_problem
     from fcs_design.io.results import check_record, format_table
     from fcs_design.report.render import check_files
 
-    problem = load_problem(args.problem)
+    problem = cli.load(args)
     gains = load_gains(args.gains, [c.name for c in problem.conditions])
     folder = Path(args.out) if args.out else Path("reports") / f"{problem.name}-check"
     check_output_folder(folder)                   # refused before any work or printing

@@ -42,7 +42,21 @@ def parser(prog, description, exit_codes):
     p.add_argument("--out", metavar="DIR", help="output folder (default: reports/<problem name>/ under the "
                                                 "current directory)")
     p.add_argument("--version", action="version", version=f"%(prog)s (fcs-design {__version__})")
+    from fcs_design.io.bounds import add_options
+
+    add_options(p)
     return p
+
+
+def load(args, responses=True):
+    """The problem of ``args``, refused (exit 2) before any work if it asks for more than the bounds allow."""
+    from fcs_design.io.bounds import check_work, from_args
+    from fcs_design.io.problem import load_problem
+
+    bounds = from_args(args)
+    problem = load_problem(args.problem, bounds=bounds)
+    check_work(problem, bounds, responses=responses)
+    return problem
 
 
 def output_folder(args, problem):

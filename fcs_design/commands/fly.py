@@ -140,11 +140,10 @@ def main(argv=None):
     from fcs_design.errors import InputError
     from fcs_design.io.export import export_files
     from fcs_design.io.outputs import write_all
-    from fcs_design.io.problem import load_problem
     from fcs_design.io.results import solve_record, to_json
     from fcs_design.report.render import gain_schedule
 
-    problem = load_problem(args.problem)
+    problem = cli.load(args)
     if problem.aircraft is None or problem.aircraft.longitudinal_table is None \
             or problem.aircraft.lateral_table is None:
         raise InputError("flying needs an aircraft file with longitudinal and lateral tables",

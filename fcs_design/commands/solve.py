@@ -27,14 +27,13 @@ def main(argv=None):
 
     t0 = time.perf_counter()
     from fcs_design.io.outputs import write_all
-    from fcs_design.io.problem import load_problem
     from fcs_design.report.render import solve_files
     from fcs_design.io.results import format_table, solve_record
     from fcs_design.design.precheck import check_before_design
     from fcs_design.design.run import solve_problem
     from fcs_design.qualities.analysis import analyze_problem
 
-    problem = load_problem(args.problem)
+    problem = cli.load(args)
     folder = cli.output_folder(args, problem)     # refused before any work or printing
     analysis = analyze_problem(problem)
     check_before_design(analysis)                 # what no design could fix or export, before designing

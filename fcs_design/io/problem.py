@@ -134,7 +134,7 @@ def flight_condition(name, altitude_m, mach, model):
         speed_of_sound_mps=state.speed_of_sound_mps, gravity_mps2=state.gravity_mps2)
 
 
-def load_problem(path, base_dir=None):
+def load_problem(path, base_dir=None, bounds=None):
     """Load and validate a problem file (and the aircraft it names).
 
     Parameters
@@ -145,6 +145,9 @@ def load_problem(path, base_dir=None):
         For a mapping: the folder its relative paths (``aircraft``) start from
         (default: the current folder). Errors then name the mapping as
         ``<base_dir>/<problem>``.
+    bounds : fcs_design.io.bounds.Bounds, optional
+        Its ``max_conditions`` is checked before any condition is read (the rest of the
+        work is checked by :func:`fcs_design.io.bounds.check_work`).
 
     Returns
     -------
@@ -186,6 +189,9 @@ def load_problem(path, base_dir=None):
     items = top.items("conditions")
     if not items:
         raise top.error("conditions", "expected at least one condition, got an empty list")
+    from fcs_design.io.bounds import check_condition_count
+
+    check_condition_count(len(items), path, bounds)       # before reading any of them
     for where, item in items:
         cond = Fields(item, path, where, ("name", "altitude_m", "mach", "state_space"))
         cname = cond.string("name")
