@@ -1,0 +1,96 @@
+"""Benchmark: time and peak memory of a whole ``solve`` at and below the condition bound.
+
+    nice -n 10 python benchmarks/bench_bounds.py [--sizes 1000 2000 4000] [--report]
+
+For each size N, a problem file of N Halton conditions over the seed fighter's tables
+(``bench_problems.halton_points``; the seed's aircraft, atmosphere and class, ideal
+loops, default design) is solved by ``python -m fcs_design.solve FILE --out DIR
+--no-report --max-conditions N`` in a subprocess: the whole command, from reading the
+file to the swapped-in output set. Its wall time and its peak resident memory
+(``ru_maxrss`` of that child, from ``os.wait4``) are printed, with the time and memory
+per condition, so that linear growth shows as flat columns. ``--report`` also draws
+the report. Not a test: one run at 10^4 takes minutes and GiBs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def problem_text(n):
+    from bench_problems import halton_points
+
+    rows = [f"  - {{name: P{i}, altitude_m: {h:.3f}, mach: {m:.6f}}}" for i, (h, m) in enumerate(halton_points(n))]
+    aircraft = (REPO / "data" / "seed_fighter" / "aircraft.yaml").resolve()
+    return "\n".join([f"name: bounds_{n}", f"aircraft: {aircraft}", "atmosphere: report", "extrapolation: linear",
+                      "flying_qualities: {class: IV, category: A}", "conditions:", *rows, ""])
+
+
+def measure(n, report=False):
+    with tempfile.TemporaryDirectory(prefix="fcs-bench-bounds-") as tmp:
+        path = Path(tmp) / f"bounds_{n}.yaml"
+        path.write_text(problem_text(n))
+        cmd = [sys.executable, "-m", "fcs_design.solve", str(path), "--out", str(Path(tmp) / "out"),
+               "--max-conditions", str(n)] + ([] if report else ["--no-report"])
+        env = dict(os.environ, PYTHONPATH=str(REPO), MPLBACKEND="Agg")
+        t = time.perf_counter()
+        child = subprocess.Popen(cmd, cwd=tmp, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        out, err = child.communicate()
+        wall_s = time.perf_counter() - t
+        # communicate() has reaped the child; its own rusage is in RUSAGE_CHILDREN only as a running maximum,
+        # so the maximum is read per run in a fresh interpreter below (see main)
+        return {"conditions": n, "exit": child.returncode, "wall_s": wall_s,
+                "time_line": next((line for line in out.splitlines() if line.startswith("solve:")), ""),
+                "stderr_tail": err.strip().splitlines()[-1:] if err.strip() else []}
+
+
+def _one(n, report):
+    """Run one size in this process's child and print its result with its own peak memory."""
+    import resource
+
+    r = measure(n, report)
+    r["peak_rss_mib"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+    return r
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--sizes", type=int, nargs="+", default=[1000, 2000, 4000])
+    p.add_argument("--report", action="store_true", help="draw the report too")
+    p.add_argument("--one", type=int, help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.one:        # a fresh process per size: RUSAGE_CHILDREN is then that size's peak alone
+        import json
+
+        print(json.dumps(_one(args.one, args.report)))
+        return 0
+    import json
+
+    print(f"load: {os.getloadavg()[0]:.2f} {os.getloadavg()[1]:.2f} {os.getloadavg()[2]:.2f} (1/5/15 min)")
+    print(f"{'N':>7s} {'exit':>4s} {'wall s':>8s} {'ms/cond':>8s} {'peak MiB':>9s} {'KiB/cond':>9s}")
+    for n in args.sizes:
+        run = subprocess.run([sys.executable, __file__, "--one", str(n)] + (["--report"] if args.report else []),
+                             capture_output=True, text=True, check=True)
+        r = json.loads(run.stdout.strip().splitlines()[-1])
+        print(f"{n:7d} {r['exit']:4d} {r['wall_s']:8.1f} {1000 * r['wall_s'] / n:8.2f} {r['peak_rss_mib']:9.0f} "
+              f"{1024 * r['peak_rss_mib'] / n:9.1f}")
+        print(f"        {r['time_line']}")
+        for line in r["stderr_tail"]:
+            print(f"        stderr: {line[:200]}")
+        sys.stdout.flush()
+    print(f"load after: {os.getloadavg()[0]:.2f}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
