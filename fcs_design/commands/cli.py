@@ -157,6 +157,8 @@ def print_verdict(outcome, files, folder, consequence=""):
         print(f"{label}: {line}", file=sys.stderr)
     if outcome.ready:
         verdict = "every condition Level 1 (independent eigenvalue check), >= 6 dB / 45 deg on every loop"
+    elif outcome.all_level1 and outcome.margins_ok:
+        verdict = "modes Level 1 and margins met but a surface stays on its limit (see above)" + consequence
     elif outcome.all_level1:
         verdict = "modes Level 1 but stability margins NOT met" + consequence
     else:

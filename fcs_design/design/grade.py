@@ -36,10 +36,11 @@ class CheckOutcome:
     margins_ok: bool
     responses: dict
     diagnosis: tuple
+    saturated: tuple = ()      # lines: a closed-loop surface a manoeuvre holds on a limit (time_response)
 
     @property
     def ready(self):
-        return self.all_level1 and self.margins_ok
+        return self.all_level1 and self.margins_ok and not self.saturated
 
 
 def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
@@ -53,7 +54,7 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
     from fcs_design.design.verify import check_design
     from fcs_design.qualities.analysis import analyze_problem
     from fcs_design.qualities.margins import design_margins, margin_diagnosis, margins_met
-    from fcs_design.qualities.time_response import condition_responses
+    from fcs_design.qualities.time_response import condition_responses, saturation_lines
 
     analysis = analysis or analyze_problem(problem)
     gains, dropped = {}, []
@@ -80,5 +81,7 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
         head = "the modes meet Level 1 but" if all_level1 else "besides the modes,"
         diagnosis += [f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):"]
         diagnosis += list(margin_diagnosis(margins))
+    responses = condition_responses(analysis, gains, problem.loop)
+    saturated = tuple(line for _, line in saturation_lines(responses))
     return CheckOutcome(problem, analysis, gains, tuple(dropped), checks, all_level1, margins, ok,
-                        condition_responses(analysis, gains, problem.loop), tuple(diagnosis))
+                        responses, tuple(diagnosis) + saturated, saturated)

@@ -67,10 +67,13 @@ class SolveOutcome:
     margins_ok: bool = True        # >= 6 dB and 45 deg on every loop (MIL-F-9490D)
     responses: dict | None = None  # manoeuvre -> open/closed-loop responses (fcs_design.qualities.time_response)
 
+    saturated: tuple = ()          # lines: a closed-loop surface a manoeuvre holds on a limit (time_response)
+
     @property
     def ready(self):
-        """Level 1 by the independent check and the stability margins met: what the exit code says."""
-        return self.all_level1 and self.margins_ok
+        """Level 1 by the independent check, the stability margins met and no surface held on a limit:
+        what the exit code says."""
+        return self.all_level1 and self.margins_ok and not self.saturated
     between: tuple = ()        # design.between.BetweenCheck: the points checked between design points
     added: tuple = ()          # names of the design points added where a point between failed
     total_time_s: float | None = None   # wall-clock time of the whole solve, every round [s]
@@ -316,7 +319,7 @@ def _with_loop_checks(outcome, problem):
     diagnosis says why, and ``ready`` (the exit code) is False.
     """
     from fcs_design.qualities.margins import design_margins, margin_diagnosis, margins_met
-    from fcs_design.qualities.time_response import condition_responses
+    from fcs_design.qualities.time_response import condition_responses, saturation_lines
 
     gains = {c.name: c.gains for c in outcome.checks}
     margins = design_margins(outcome.analysis, gains, problem.loop)
@@ -324,8 +327,10 @@ def _with_loop_checks(outcome, problem):
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):",)
                            + margin_diagnosis(margins))
-    return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines, margins=margins, margins_ok=ok,
-                               responses=condition_responses(outcome.analysis, gains, problem.loop))
+    responses = condition_responses(outcome.analysis, gains, problem.loop)
+    saturated = tuple(line for _, line in saturation_lines(responses))
+    return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines + saturated, margins=margins,
+                               margins_ok=ok, responses=responses, saturated=saturated)
 
 
 def modelled_axes_only(config, analysis):

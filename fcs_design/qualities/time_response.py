@@ -46,7 +46,12 @@ import numpy as np
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["simulate_many", "Manoeuvre", "MANOEUVRES", "SurfaceHistory", "Response", "simulate", "condition_responses",
-           "responses_record"]
+           "responses_record", "saturation_lines", "HELD_FRACTION"]
+
+# A closed-loop surface held on a limit for more than this share of a manoeuvre's samples (or
+# still on its position limit at the end) does not fly the manoeuvre: the loop is open there,
+# whatever the linear margins say (a limit too small to move the surface is held all the time).
+HELD_FRACTION = 0.5
 
 
 @dataclass(frozen=True)
@@ -123,6 +128,19 @@ class SurfaceHistory:
         if self.rate_limit_radps is None or self.rate_radps is None:
             return np.zeros(self.deflection_rad.shape[0], dtype=bool)
         return self.peak_rate_radps >= self.rate_limit_radps * (1.0 - 1e-6)
+
+    def held(self):
+        """(share of samples on the position limit, on the rate limit, on the position limit at the end) per row."""
+        rows = self.deflection_rad.shape[0]
+        on_pos = on_rate = np.zeros(self.deflection_rad.shape, dtype=bool)
+        with np.errstate(invalid="ignore"):         # a diverged response's NaN is on no limit
+            if self.position_limit_rad is not None:
+                on_pos = np.abs(self.deflection_rad) >= self.position_limit_rad * (1.0 - 1e-9)
+            if self.rate_limit_radps is not None and self.rate_radps is not None:
+                on_rate = np.abs(self.rate_radps) >= self.rate_limit_radps * (1.0 - 1e-6)
+        if not rows or not self.deflection_rad.shape[1]:
+            return np.zeros(rows), np.zeros(rows), np.zeros(rows, dtype=bool)
+        return on_pos.mean(axis=1), on_rate.mean(axis=1), on_pos[:, -1]
 
     @property
     def beyond_limits(self):
@@ -615,6 +633,25 @@ def _rows(r, rows):
 def _deg(x):
     x = float(x)
     return round(math.degrees(x), 6) if math.isfinite(x) else None    # a diverged response
+
+
+def saturation_lines(responses):
+    """(condition, line) for every closed-loop surface a manoeuvre holds on a limit (see HELD_FRACTION)."""
+    out = []
+    for name, flown in responses.items():
+        for surface, h in flown["closed_loop"].surfaces.items():
+            position, rate, at_end = h.held()
+            for k, condition in enumerate(flown["conditions"]):
+                if position[k] > HELD_FRACTION or at_end[k]:
+                    out.append((condition, f"{condition}: {name}: the {surface} stays on its position limit "
+                                           f"{math.degrees(h.position_limit_rad):.3g} deg ({100 * position[k]:.0f} % "
+                                           f"of the response{', and at its end' if at_end[k] else ''}): the "
+                                           "manoeuvre is not flown by the loop"))
+                if rate[k] > HELD_FRACTION:
+                    out.append((condition, f"{condition}: {name}: the {surface} stays on its rate limit "
+                                           f"{math.degrees(h.rate_limit_radps):.3g} deg/s ({100 * rate[k]:.0f} % of "
+                                           "the response): the manoeuvre is not flown by the loop"))
+    return tuple(out)
 
 
 def responses_record(responses, condition):
