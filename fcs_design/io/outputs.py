@@ -102,7 +102,7 @@ def _check_output_folder(folder):
             raise InputError(f"expected a folder to write into, but {p} is {what}", file=folder, field="--out")
     if resolved.is_dir():
         foreign = _foreign_entries(resolved)
-        if foreign == ["fly"] and (resolved / "fly" / MARKER).is_file():
+        if "fly" in foreign and set(foreign) <= {"fly", ".fly.lock"} and (resolved / "fly" / MARKER).is_file():
             raise InputError("the folder holds fly/, the output of an older fcs-design fly (fly now writes "
                              "reports/<name>-fly/); move it away, solve would replace it", file=folder,
                              field="--out")
@@ -139,15 +139,25 @@ def _locked(parent, name):
 
 @contextlib.contextmanager
 def _no_interrupt():
-    """Hold SIGINT back (delivered afterwards) while the folders are swapped."""
+    """Hold SIGINT back (raised as KeyboardInterrupt afterwards) while the folders are swapped.
+
+    Blocking the signal in this thread is not enough: a process-directed SIGINT may be
+    taken by another thread (a BLAS or CasADi worker), and Python then raises it in this
+    one at once. So the handler is replaced too, by one that only notes the signal.
+    """
     main = threading.current_thread() is threading.main_thread() and hasattr(signal, "pthread_sigmask")
+    caught = []
     if main:
+        previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
         signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
         if main:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})    # a held-back SIGINT is noted now
+            signal.signal(signal.SIGINT, previous)
+    if caught and previous not in (signal.SIG_IGN, None):
+        raise KeyboardInterrupt
 
 
 def _exchange(a, b):
