@@ -37,7 +37,9 @@ def printed(command, args, out, capsys):
 
 def mask_times(text):
     text = re.sub(r"(iterations, )\d+\.\d+ s", r"\1<time> s", text)
-    return re.sub(r"(design points?, )\d+\.\d+ s in all", r"\1<time> s in all", text)
+    text = re.sub(r"(design points?, )\d+\.\d+ s in all", r"\1<time> s in all", text)
+    # the solve line's parts (load and models, design and check, ...): wall-clock times too
+    return re.sub(r"^(solve: .*)$", lambda m: re.sub(r"\d+\.\d+ s\b", "<time> s", m.group(1)), text, flags=re.M)
 
 
 def compare(name, text):
