@@ -330,7 +330,10 @@ class _Structure:
                                      # bounds on single variables reach IPOPT as bounds, not rows
                                      # of the KKT system (measured, full loops: 169 -> 82
                                      # iterations and 40 -> 30 ms each at 300 conditions)
-                                     "detect_simple_bounds": True},
+                                     "detect_simple_bounds": True,
+                                     # "NaN detected" lines on stderr carry nothing a user can act on: IPOPT
+                                     # steps back from such points, and its status is in the summary
+                                     "show_eval_warnings": False},
                     {"print_level": 0, "sb": "yes", "max_iter": config.max_iter, "tol": 1e-9,
                      "acceptable_tol": 1e-7})
         self.build_time_s = time.perf_counter() - t0
