@@ -477,3 +477,28 @@ def test_a_subprocess_crash_free_bad_input_exit_code():
     proc = subprocess.run([sys.executable, "-m", "fcs_design.analyze", str(ROOT / "problems")],
                           capture_output=True, text=True, cwd=ROOT, env=dict(os.environ, PYTHONPATH=str(ROOT)))
     assert proc.returncode == 2 and proc.stderr.count("\n") == 1 and "a folder" in proc.stderr
+
+
+def test_problem_file_a_fifo_or_a_link_to_one_is_refused_at_once(tmp_path, capsys):
+    fifo = tmp_path / "p.yaml"
+    os.mkfifo(fifo)
+    link = tmp_path / "link.yaml"
+    link.symlink_to(fifo)
+    for path in (fifo, link):
+        t = time.perf_counter()
+        code, _, err = run(analyze, [path, "--out", tmp_path / "o"], capsys)
+        assert code == 2 and "got a FIFO" in err and time.perf_counter() - t < 2.0
+
+
+def test_out_of_memory_is_named_and_not_exit_1(monkeypatch, capsys, tmp_path):
+    import tempfile
+
+    import fcs_design.qualities.analysis as analysis_module
+
+    def hungry(problem):
+        raise MemoryError
+
+    monkeypatch.setattr(analysis_module, "analyze_problem", hungry)
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    code, _, err = run(analyze, [SEED_PROBLEM, "--out", tmp_path / "o"], capsys)
+    assert code == 70 and "out of memory" in err and "--max-" in err

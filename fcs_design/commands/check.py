@@ -49,8 +49,7 @@ def main(argv=None):
     if recorded is not None and recorded != problem.loop:
         print("note: the gains file was designed with other loop elements than this problem's; they are "
               "graded on the problem's (its loop section)", file=sys.stderr)
-    for c, g in outcome.dropped:
-        print(f"note: {g} dropped at {c}: no model of its axis", file=sys.stderr)
+    cli.print_warnings([f"{g} dropped at {c}: no model of its axis" for c, g in outcome.dropped], "note: ")
     write_all(folder, files)
     return cli.print_verdict(outcome, files, folder)
 

@@ -94,8 +94,13 @@ def run(main, argv=None):
         code = EXIT_INTERRUPTED
     except Exception as exc:        # noqa: BLE001 -- anything else is ours to fix, and says so
         where = _save_traceback(exc)
-        print(f"internal error ({type(exc).__name__}): this is a bug in fcs-design, not a problem with "
-              f"your input; {where} (exit {EXIT_BUG})", file=sys.stderr)
+        if isinstance(exc, MemoryError):
+            print("internal error (MemoryError): out of memory; the --max-... bounds (see --help) are meant to "
+                  f"refuse such work before it starts, so this is a bug in fcs-design; {where} (exit {EXIT_BUG})",
+                  file=sys.stderr)
+        else:
+            print(f"internal error ({type(exc).__name__}): this is a bug in fcs-design, not a problem with "
+                  f"your input; {where} (exit {EXIT_BUG})", file=sys.stderr)
         code = EXIT_BUG
     if argv is None:       # the real command: a Ctrl-C while the interpreter exits would only print noise
         _ignore_interrupts()

@@ -14,8 +14,8 @@ folder is replaced as a whole by its own command, so neither deletes the other's
 Exit 0 when every trim check passes, every fitted open-loop mode is within 5 % of
 our open-loop model and every augmented damping within 10 % of the design's; 1
 otherwise; 1 also, with nothing flown and nothing written, when the design is not
-Level 1 by the independent check (no gains of a failed design are exported); 2 on
-bad input.
+ready (not Level 1 by the independent check, margins short, or a surface held on a
+limit: no gains of a failed design are exported); 2 on bad input.
 """
 
 from __future__ import annotations
@@ -130,8 +130,8 @@ def _summary(flights):
 def main(argv=None):
     p = cli.parser("python -m fcs_design.fly",
                    "Fly the designed augmentation in JSBSim and compare the modes with the linear models.",
-                   "0 every trim and mode check passes; 1 not, or the design is not Level 1 (then nothing is "
-                   "flown or written); 2 bad input (one line, nothing written); 3 the outputs could not be "
+                   "0 every trim and mode check passes; 1 not, or the design is not Level 1 or not ready (then "
+                   "nothing is flown or written); 2 bad input (one line, nothing written); 3 the outputs could not be "
                    "written (the previous set untouched); 130 interrupted. (fly's default folder is "
                    "reports/<name>-fly/, beside solve's.)")
     p.add_argument("--no-study", action="store_true", help="skip the integration-step measurement")
@@ -161,12 +161,14 @@ def main(argv=None):
 
     check_output_folder(folder)                   # refused before any work
     outcome = solve_problem(problem)
-    if not outcome.all_level1:
+    if not outcome.ready:          # what solve would write no gain files for is not exported or flown
         cli.print_warnings(outcome.analysis.warnings)
+        label = "not ready" if outcome.all_level1 else "not Level 1"
         for line in outcome.diagnosis:
-            print(f"not Level 1: {line}", file=sys.stderr)
-        print("fly: the design is NOT Level 1 by the independent check; nothing flown and nothing written "
-              "(solve writes its report and results.json)")
+            print(f"{label}: {line}", file=sys.stderr)
+        what = "NOT Level 1 by the independent check" if not outcome.all_level1 else "not ready (see above)"
+        print(f"fly: the design is {what}; nothing flown and nothing written (solve writes its report and "
+              "results.json)")
         return cli.EXIT_NOT_LEVEL1
     try:
         exports = export_files(gain_schedule(outcome, solve_record(outcome)))
