@@ -502,3 +502,23 @@ def test_out_of_memory_is_named_and_not_exit_1(monkeypatch, capsys, tmp_path):
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     code, _, err = run(analyze, [SEED_PROBLEM, "--out", tmp_path / "o"], capsys)
     assert code == 70 and "out of memory" in err and "--max-" in err
+
+
+def test_a_file_of_too_many_conditions_is_refused_from_the_parser_events(tmp_path):
+    rows = "".join(f"- {{name: P{i}, altitude_m: {3000 + i % 5000}, mach: 0.7}}\n" for i in range(30_000))
+    path = tmp_path / "many.yaml"
+    path.write_text(f"name: many\naircraft: {SEED_AIRCRAFT}\nflying_qualities: {{class: IV, category: A}}\n"
+                    f"conditions:\n{rows}")
+    t = time.perf_counter()
+    with pytest.raises(InputError, match="conditions: 30000, more than the bound of 10000"):
+        load_problem(path)
+    assert time.perf_counter() - t < 3.0          # counted from the events: nothing composed or built
+
+
+def test_top_level_list_lengths_are_counted_from_the_events():
+    from fcs_design.io.fields import _loader_class, _prescan
+
+    loader, refused = _loader_class()
+    text = "a: [1, 2, [3, 4]]\nb: {x: [1]}\nc: []\nd: [{e: 1}, {f: [1, 2]}]\n"
+    assert _prescan(text, loader, refused) == {"a": 3, "c": 0, "d": 2}
+    assert _prescan("- 1\n- 2\n", loader, refused) == {}

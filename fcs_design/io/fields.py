@@ -129,6 +129,12 @@ def _prescan(text, loader_class, refused):
     Counts every value as written (an alias counts once here; :func:`_check_expansion`
     counts what aliases expand to) and stops at the first bound passed, so that a 4 MiB
     file of two million values is refused after one million, in about two seconds.
+
+    Returns
+    -------
+    dict
+        For each top-level key whose value is a list, its number of items (so that a
+        caller can bound, say, the conditions before anything is composed).
     """
     import yaml
 
@@ -136,23 +142,39 @@ def _prescan(text, loader_class, refused):
     ends = (yaml.SequenceEndEvent, yaml.MappingEndEvent)
     values = (yaml.ScalarEvent, yaml.AliasEvent) + starts
     loader = loader_class(text)
+    lengths = {}
+    stack = []           # per open collection: [is a mapping, values seen in it, its key in the top mapping]
     try:
-        depth = count = 0
+        count = 0
         while True:
             event = loader.get_event()
             if isinstance(event, values):
                 count += 1
                 if count > MAX_YAML_NODES:
                     raise refused(problem=f"more than {MAX_YAML_NODES} values", problem_mark=event.start_mark)
+                key = None
+                if stack:
+                    parent = stack[-1]
+                    parent[1] += 1
+                    if len(stack) == 1 and parent[0]:
+                        if parent[1] % 2 == 1:            # a key of the top-level mapping
+                            parent[2] = event.value if isinstance(event, yaml.ScalarEvent) else None
+                        else:
+                            key = parent[2]
+                    elif len(stack) == 2 and stack[1][2] is not None:    # an item of a top-level list
+                        lengths[stack[1][2]] = lengths.get(stack[1][2], 0) + 1
                 if isinstance(event, starts):
-                    depth += 1
-                    if depth > MAX_YAML_DEPTH:
+                    if len(stack) >= MAX_YAML_DEPTH:
                         raise refused(problem=f"nested more than {MAX_YAML_DEPTH} levels deep",
                                       problem_mark=event.start_mark)
+                    is_list = isinstance(event, yaml.SequenceStartEvent)
+                    stack.append([not is_list, 0, key if is_list and key is not None else None])
+                    if stack[-1][2] is not None:
+                        lengths.setdefault(key, 0)
             elif isinstance(event, ends):
-                depth -= 1
+                stack.pop()
             elif isinstance(event, yaml.StreamEndEvent):
-                return
+                return lengths
     finally:
         loader.dispose()
 
@@ -194,12 +216,14 @@ def _check_expansion(root, refused):
         stack.extend((c, False) for c in children(node) if id(c) not in size)
 
 
-def load_yaml(path, what="file"):
+def load_yaml(path, what="file", check_lengths=None):
     """Parse a YAML file into a mapping, or raise InputError naming the file.
 
     The file must be a regular file of at most :data:`MAX_INPUT_BYTES`; duplicate keys,
     nesting deeper than :data:`MAX_YAML_DEPTH` and aliases expanding to more than
-    :data:`MAX_YAML_NODES` values are refused.
+    :data:`MAX_YAML_NODES` values are refused. ``check_lengths``, if given, is called with
+    {top-level key: number of items} of the top-level lists before anything is composed
+    (it raises to refuse).
     """
     import yaml
 
@@ -208,12 +232,16 @@ def load_yaml(path, what="file"):
     Loader, Refused = _loader_class()
     loader = None
     try:
-        _prescan(text, Loader, Refused)
+        lengths = _prescan(text, Loader, Refused)
+        if check_lengths is not None:
+            check_lengths(lengths)
         loader = Loader(text)
         node = loader.get_single_node()
         if node is not None:
             _check_expansion(node, Refused)
         data = None if node is None else loader.construct_document(node)
+    except InputError:             # a caller's check_lengths refusal, already one line
+        raise
     except Refused as exc:
         mark = exc.problem_mark
         raise InputError(f"{exc.problem} at line {mark.line + 1}, column {mark.column + 1}", file=path) from None

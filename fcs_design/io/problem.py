@@ -168,7 +168,10 @@ def load_problem(path, base_dir=None, bounds=None):
     if isinstance(path, Mapping):
         data, path = dict(path), Path(base_dir if base_dir is not None else ".") / "<problem>"
     else:
-        data = load_yaml(path)
+        from fcs_design.io.bounds import check_condition_count
+
+        # the conditions are counted from the parser's events, before the file's values are built
+        data = load_yaml(path, check_lengths=lambda n: check_condition_count(n.get("conditions", 0), path, bounds))
     top = Fields(data, path, "", ("name", "aircraft", "atmosphere", "extrapolation", "linear_model",
                                   "flying_qualities", "conditions", "design", "loop"))
     name = _problem_name(top, path)
