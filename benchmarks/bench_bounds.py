@@ -10,6 +10,12 @@ file to the swapped-in output set. Its wall time and its peak resident memory
 (``ru_maxrss`` of that child, from ``os.wait4``) are printed, with the time and memory
 per condition, so that linear growth shows as flat columns. ``--report`` also draws
 the report. Not a test: one run at 10^4 takes minutes and GiBs.
+
+The points are written with every digit (``repr``): rounded to a few decimals, two
+Halton points can come to share a q̄ within the export's grouping tolerance, and the
+JSBSim export then falls back to an altitude x Mach table of N x N cells (measured:
+95 s of a 134 s solve at 1000 conditions, in ``io.schedule.grid``), which is another
+scaling than the one measured here.
 """
 
 from __future__ import annotations
@@ -30,7 +36,7 @@ REPO = Path(__file__).resolve().parents[1]
 def problem_text(n):
     from bench_problems import halton_points
 
-    rows = [f"  - {{name: P{i}, altitude_m: {h:.3f}, mach: {m:.6f}}}" for i, (h, m) in enumerate(halton_points(n))]
+    rows = [f"  - {{name: P{i}, altitude_m: {h!r}, mach: {m!r}}}" for i, (h, m) in enumerate(halton_points(n))]
     aircraft = (REPO / "data" / "seed_fighter" / "aircraft.yaml").resolve()
     return "\n".join([f"name: bounds_{n}", f"aircraft: {aircraft}", "atmosphere: report", "extrapolation: linear",
                       "flying_qualities: {class: IV, category: A}", "conditions:", *rows, ""])
