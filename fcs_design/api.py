@@ -229,17 +229,18 @@ def solve(problem, designer=None, bounds=None):
     """Design the gains of every condition at once and check them independently: a :class:`Design`.
 
     ``problem``: a loaded problem, or a problem file path (loaded first).
-    ``designer``: any :class:`fcs_design.design.designer.Designer` (default: the
-    CasADi pole-matching designer). ``bounds``: as :func:`analyze`'s.
+    ``designer``: any :class:`fcs_design.design.designer.Designer`, or the name of a
+    registered one (:mod:`fcs_design.design.designers`); default: the problem's
+    ``design.designer`` (the CasADi pole-matching designer). ``bounds``: as :func:`analyze`'s.
     """
     from fcs_design.design.run import solve_problem
     from fcs_design.io.bounds import check_work
 
     problem = _problem(problem, "solve", bounds)
     check_work(problem, bounds)
-    if designer is not None and not callable(getattr(designer, "design", None)):
-        raise TypeError(f"solve: expected a designer (an object with a design(plants, targets, config) method), "
-                        f"got {type(designer).__name__}")
+    if designer is not None and not isinstance(designer, str) and not callable(getattr(designer, "design", None)):
+        raise TypeError(f"solve: expected a designer (an object with a design(plants, targets, config) method, or "
+                        f"the name of a registered one), got {type(designer).__name__}")
     return Design(problem, solve_problem(problem, designer=designer))
 
 

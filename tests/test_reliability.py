@@ -21,7 +21,7 @@ from fcs_design.commands import analyze, check, cli, fly, solve
 from fcs_design.errors import InputError, Interrupted
 from fcs_design.io import outputs
 from fcs_design.io.bounds import Bounds, check_work
-from fcs_design.io.fields import MAX_YAML_NODES, load_yaml
+from fcs_design.fields import MAX_YAML_NODES, load_yaml
 from fcs_design.io.gains_input import load_gains
 from fcs_design.io.outputs import MARKER, check_output_folder, write_all
 from fcs_design.io.problem import load_problem
@@ -264,7 +264,7 @@ def test_a_million_brackets_do_not_crash_the_c_loader(tmp_path):
 
 
 def test_the_c_loader_is_used_and_keeps_every_refusal(tmp_path):
-    from fcs_design.io.fields import _loader_class
+    from fcs_design.fields import _loader_class
 
     if yaml.__with_libyaml__:
         assert issubclass(_loader_class()[0], yaml.CSafeLoader)
@@ -516,7 +516,7 @@ def test_a_file_of_too_many_conditions_is_refused_from_the_parser_events(tmp_pat
 
 
 def test_top_level_list_lengths_are_counted_from_the_events():
-    from fcs_design.io.fields import _loader_class, _prescan
+    from fcs_design.fields import _loader_class, _prescan
 
     loader, refused = _loader_class()
     text = "a: [1, 2, [3, 4]]\nb: {x: [1]}\nc: []\nd: [{e: 1}, {f: [1, 2]}]\n"

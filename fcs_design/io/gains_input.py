@@ -27,7 +27,7 @@ import json
 from pathlib import Path
 
 from fcs_design.errors import InputError, excerpt
-from fcs_design.io.fields import read_input, real_number
+from fcs_design.fields import read_input, real_number
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["MAX_GAINS_FILE_BYTES", "load_gains", "per_condition_gains", "recorded_loop"]
@@ -39,7 +39,7 @@ GAIN_ABS_MAX = 1000.0                 # far beyond any damper; refuses garbage, 
 def load_gains(path, condition_names):
     """{condition: {gain: value}} from a gains file, for the problem's ``condition_names``.
 
-    The file is read as every input is (:func:`fcs_design.io.fields.read_input`): a
+    The file is read as every input is (:func:`fcs_design.fields.read_input`): a
     regular file only (a FIFO or ``/dev/zero`` behind a link is refused, never read), at
     most :data:`MAX_GAINS_FILE_BYTES` counted as read, not as ``stat`` says.
     """
@@ -66,7 +66,7 @@ def recorded_loop(path):
     None for a hand-written file (it records none) or one whose record does not parse.
     """
     from fcs_design.errors import InputError as _Bad
-    from fcs_design.io.fields import Fields
+    from fcs_design.fields import Fields
     from fcs_design.io.loop_config import LOOP_KEYS, parse_loop
 
     try:

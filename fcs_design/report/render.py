@@ -86,16 +86,13 @@ def _finish_fixed(pending, outcome):
     finally:
         pool.terminate()
 
-_ROWS = (
-    ("short_period", "Short period", ("natural_frequency_radps", "damping_ratio", "cap", "n_alpha_g_per_rad",
-                                      "time_to_double_s")),
-    ("phugoid", "Phugoid", ("natural_frequency_radps", "damping_ratio", "time_to_double_s")),
-    ("roll_subsidence", "Roll subsidence", ("time_constant_s",)),
-    ("dutch_roll", "Dutch roll", ("natural_frequency_radps", "damping_ratio", "zeta_omega_radps",
-                                  "phi_beta_ratio", "omega2_phi_beta_rad2ps2", "zeta_omega_min_radps")),
-    ("spiral", "Spiral", ("eigenvalue", "time_to_double_s")),
-    ("roll_spiral", "Roll-spiral", ("natural_frequency_radps", "damping_ratio")),
-)
+def _rows():
+    """(criterion, title, the record values shown) of every modal criterion, in registry order."""
+    from fcs_design.qualities.criteria import registered
+
+    return [(c.name, c.title, c.report_parameters) for c in registered() if set(c.needs) == {"modes"}]
+
+
 _NAMES = {"natural_frequency_radps": "ωn", "damping_ratio": "ζ", "cap": "CAP", "time_to_double_s": "T2",
           "time_constant_s": "T", "zeta_omega_radps": "ζωn", "eigenvalue": "λ",
           "n_alpha_g_per_rad": "n/α [g/rad]", "phi_beta_ratio": "|φ/β|",
@@ -128,7 +125,7 @@ def modes_markdown(records, sections=("open_loop",)):
     header = "| condition | mode | " + " | ".join(f"{s.replace('_', ' ')} | level" for s in sections) + " |"
     lines = [header, "|" + "---|" * (2 + 2 * len(sections))]
     for rec in records:
-        for key, title, params in _ROWS:
+        for key, title, params in _rows():
             cells = []
             present = False
             for s in sections:
@@ -137,7 +134,7 @@ def modes_markdown(records, sections=("open_loop",)):
                     cells += ["–", "–"]
                     continue
                 present = True
-                text = ", ".join(f"{_NAMES[p]} {_fmt(m.get(p))}" for p in params if m.get(p) is not None)
+                text = ", ".join(f"{_NAMES.get(p, p)} {_fmt(m.get(p))}" for p in params if m.get(p) is not None)
                 if m.get("note"):
                     text += f" ({m['note']})"
                 cells += [text or "not identified", _level(m.get("level"))]
@@ -146,6 +143,40 @@ def modes_markdown(records, sections=("open_loop",)):
         lines.append(f"| {rec['name']} | **worst** | " + " | ".join(f" | **{_level(rec[s]['level'])}**"
                                                                      for s in sections).lstrip(" |") + " |")
     return "\n".join(lines)
+
+
+def _designer_text(name):
+    from fcs_design.design.designers import designers
+
+    return next((e.description for e in designers() if e.name == name), "a designer given through the API")
+
+
+def criteria_markdown(record):
+    """Every criterion graded on the closed loop: its Level per condition, its source, designed for or checked."""
+    from fcs_design.qualities.criteria import MODAL, registered_criterion
+
+    names = []
+    for r in record["conditions"]:
+        graded = [n for n, m in r.get("closed_loop", {}).items()
+                  if isinstance(m, dict) and "level" in m and "checks" in m]
+        for n in graded + list(r.get("criteria", {})):
+            if n not in names:
+                names.append(n)
+    if not names:
+        return "No criterion was graded."
+    rows = ["| criterion | source | design | " + " | ".join(r["name"] for r in record["conditions"]) + " |",
+            "|---|---|---|" + "---|" * len(record["conditions"])]
+    for n in names:
+        c = registered_criterion(n)
+        levels = []
+        for r in record["conditions"]:
+            m = r.get("criteria", {}).get(n) or r.get("closed_loop", {}).get(n)
+            levels.append("–" if not m or m.get("modelled") is False else
+                          _level(m.get("level")) + ("" if m.get("margin") is None else f" ({m['margin']:+.3f})"))
+        design = c.designed + ("" if c.gating or n in MODAL else ", not gating")
+        rows.append(f"| {c.title} | {c.source} | {design} | " + " | ".join(levels) + " |")
+    return "\n".join(rows + ["", "Level (margin to the Level 1 boundary, normalised; positive inside). "
+                              "`posed`: the designer constrains it; `checked only`: the independent check grades it."])
 
 
 def _condition_table(records):
@@ -233,8 +264,6 @@ def solve_files(outcome, record, with_report=True):
     from fcs_design.errors import InputError
     from fcs_design.io.results import to_json
 
-    if with_report:
-        record = with_equivalent_systems(outcome, record)
     files = {"results.json": to_json(record)}
     if outcome.ready:
         from fcs_design.io.export import export_files
@@ -247,38 +276,6 @@ def solve_files(outcome, record, with_report=True):
     if with_report:
         files.update(_solve_report(outcome, record))
     return files
-
-
-EQUIVALENT_SYSTEMS_MAX = 20    # pitch and lateral fits take 40-80 ms a condition: the report fits the first 20
-
-
-def with_equivalent_systems(outcome, record):
-    """``record`` with each closed loop's MIL-STD-1797A equivalent systems (first conditions only).
-
-    Fitted for the report, and only for real loops: the modal grades alone do not say
-    how a loop with actuators, filters or delays flies, while an ideal loop is of the
-    airframe's own order and its modes are its equivalent system.
-    """
-    from fcs_design.qualities.equivalent_systems import condition_equivalents
-    from fcs_design.qualities.flying_qualities import level_bounds
-
-    problem = outcome.analysis.problem
-    if problem.loop.ideal:
-        return record
-    spec = problem.flying_qualities
-    bounds = {lv: level_bounds(spec, lv) for lv in (1, 2, 3)}
-    conditions = []
-    for i, (r, check) in enumerate(zip(record["conditions"], outcome.checks)):
-        r = dict(r)
-        if i < EQUIVALENT_SYSTEMS_MAX:
-            r["equivalent_systems"] = _json_ready(condition_equivalents(check.closed_loop, bounds))
-        conditions.append(r)
-    return {**record, "conditions": conditions}
-
-
-def _json_ready(d):
-    return {k: (_json_ready(v) if isinstance(v, dict) else (round(float(v), 6) if isinstance(v, float) else v))
-            for k, v in d.items()}
 
 
 _MUAD_BOUND_TEXT = {"gain_upper": ("gain above its upper bound", "dB"),
@@ -453,7 +450,8 @@ def _solve_report(outcome, record):
           f"Aircraft class {spec.aircraft_class}, category {spec.category}{_phase(spec)} (MIL-F-8785C). Control laws: "
           + "; ".join(d["control_laws"][g] for g in d["gains"]) + f" ({d['gain_units']}).", "",
           f"Schedule `{d['schedule']}`, objective `{d['objective']}`, design margin {d['margin']:g} inside every "
-          f"Level 1 boundary{' (not kept everywhere: see the design warnings)' if d['warnings'] else ''}. One CasADi/IPOPT problem over {d['size']['conditions']} conditions "
+          f"Level 1 boundary{' (not kept everywhere: see the design warnings)' if d['warnings'] else ''}. Designer "
+          f"`{d['designer']}` ({_designer_text(d['designer'])}): one problem over {d['size']['conditions']} conditions "
           f"({d['size']['variables']} variables, {d['size']['constraints']} constraints): {s['status']} in "
           f"{s['iterations']} iterations, {s['solve_time_s']:.3f} s (build {s['build_time_s']:.3f} s)"
           + (f"; the whole solve (models, design, checks{' at and between the points' if envelope else ''}) "
@@ -463,6 +461,7 @@ def _solve_report(outcome, record):
           "## Loop elements", "", loop_markdown(record.get("loop")), "",
           "## Stability margins", "", margins_markdown(record), "",
           "## Equivalent systems", "", equivalent_systems_markdown(record), "",
+          "## Criteria", "", criteria_markdown(record), "",
           "## Time responses with surface limits", "", responses_markdown(record), ""]
     if envelope is not None:
         md += _envelope_markdown(envelope, d["gains"])
@@ -536,6 +535,8 @@ def check_files(outcome, record, with_report=True):
     md += ["## Modes before and after", "", modes_markdown(record["conditions"], ("open_loop", "closed_loop")), "",
            "## Loop elements", "", loop_markdown(record.get("loop")), "",
            "## Stability margins", "", margins_markdown(record), "",
+           "## Equivalent systems", "", equivalent_systems_markdown(record), "",
+           "## Criteria", "", criteria_markdown(record), "",
            "## Time responses with surface limits", "", responses_markdown(record), ""]
     if record["diagnosis"]:
         md += ["## Diagnosis", ""] + [f"- {line}" for line in record["diagnosis"]] + [""]
