@@ -522,3 +522,25 @@ def test_top_level_list_lengths_are_counted_from_the_events():
     text = "a: [1, 2, [3, 4]]\nb: {x: [1]}\nc: []\nd: [{e: 1}, {f: [1, 2]}]\n"
     assert _prescan(text, loader, refused) == {"a": 3, "c": 0, "d": 2}
     assert _prescan("- 1\n- 2\n", loader, refused) == {}
+
+
+@pytest.mark.parametrize("kind,message", [("folder", "got a folder"), ("latin1", "not UTF-8"),
+                                          ("bom", None), ("huge", "more than the limit")])
+def test_gains_files_of_every_kind_are_read_or_refused_in_one_line(tmp_path, kind, message, monkeypatch):
+    import fcs_design.io.gains_input as gains_input
+
+    path = tmp_path / "g.json"
+    if kind == "folder":
+        path.mkdir()
+    elif kind == "latin1":
+        path.write_bytes('{"K_q": 0.1, "é": 1}'.encode("latin-1"))
+    elif kind == "bom":
+        path.write_bytes(b"\xef\xbb\xbf" + b'{"K_q": 0.1}')
+    else:
+        monkeypatch.setattr(gains_input, "MAX_GAINS_FILE_BYTES", 100)
+        path.write_text('{"K_q": ' + " " * 200 + "0.1}")
+    if message is None:
+        assert load_gains(path, ["C1"]) == {"C1": {"K_q": 0.1}}
+    else:
+        with pytest.raises(InputError, match=message):
+            load_gains(path, ["C1"])
