@@ -200,10 +200,20 @@ def test_too_many_conditions_are_refused_before_any_is_read(tmp_path, capsys):
     assert code == 2 and "--max-conditions" in err and not (tmp_path / "o").exists()
 
 
+def test_the_default_bounds_agree(tmp_path):
+    from fcs_design.io.bounds import DEFAULT_BOUNDS, response_samples
+
+    # at the condition bound the response bound is not what refuses a plain problem
+    problem = load_problem(seed_mapping(conditions=_conditions(3)))
+    per_condition = response_samples(problem) // 3
+    assert per_condition == 6510
+    assert DEFAULT_BOUNDS.max_conditions * per_condition <= DEFAULT_BOUNDS.max_response_samples
+
+
 def test_the_default_condition_bound_is_stated(tmp_path):
-    data = seed_mapping(conditions=_conditions(10_001))
+    data = seed_mapping(conditions=_conditions(4_001))
     t = time.perf_counter()
-    with pytest.raises(InputError, match="more than the bound of 10000"):
+    with pytest.raises(InputError, match="more than the bound of 4000"):
         load_problem(data)
     assert time.perf_counter() - t < 2.0
 
@@ -510,7 +520,7 @@ def test_a_file_of_too_many_conditions_is_refused_from_the_parser_events(tmp_pat
     path.write_text(f"name: many\naircraft: {SEED_AIRCRAFT}\nflying_qualities: {{class: IV, category: A}}\n"
                     f"conditions:\n{rows}")
     t = time.perf_counter()
-    with pytest.raises(InputError, match="conditions: 30000, more than the bound of 10000"):
+    with pytest.raises(InputError, match="conditions: 30000, more than the bound of 4000"):
         load_problem(path)
     assert time.perf_counter() - t < 3.0          # counted from the events: nothing composed or built
 

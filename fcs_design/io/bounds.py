@@ -7,8 +7,13 @@ refused as bad input (exit code 2) with one line naming the bound, the count the
 problem asks for, and the command-line option (or :class:`Bounds` field in the API)
 that raises it, for a user who means it and has the machine for it.
 
-The defaults are what was measured to run on a laptop-class machine (4 GiB, a few
-minutes at most): ``benchmarks/bench_bounds.py`` measures time and memory at them.
+The defaults are what was measured to run in under 4 GiB and a few minutes
+(``benchmarks/bench_bounds.py``, ideal loops, a full altitude x Mach grid, no report):
+4000 conditions took 2.6 GiB and 3 min on a loaded 2-core machine (1000: 0.73 GiB,
+31 s; 2000: 1.3 GiB, 68 s). Memory grows by about 0.7 MiB per condition, most of it
+the time responses (every sample of every state is kept for the figures), so 10^4
+conditions would need about 7 GiB: that is what --max-conditions and
+--max-response-samples are raised for, on a machine that has it.
 """
 
 from __future__ import annotations
@@ -45,14 +50,16 @@ class Bounds:
         (``--max-envelope-points``).
     max_response_samples : int
         Time-response samples: conditions x manoeuvres x time steps at the coarsest step
-        (0.02 s), open and closed loop (``--max-response-samples``).
+        (0.02 s), open and closed loop (``--max-response-samples``). A loop faster than
+        20 rad/s is flown at a finer step (down to 0.2 ms), known only once the gains
+        are: this counts the least the responses take.
     """
 
-    max_conditions: int = 10_000
+    max_conditions: int = 4_000
     max_robust_design_plants: int = 2_000
     max_robust_check_plants: int = 200_000
     max_envelope_points: int = 20_000
-    max_response_samples: int = 70_000_000
+    max_response_samples: int = 30_000_000
 
 
 DEFAULT_BOUNDS = Bounds()
