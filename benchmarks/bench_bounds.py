@@ -63,7 +63,7 @@ def measure(n, report=False, layout="grid"):
         path = Path(tmp) / f"bounds_{n}.yaml"
         path.write_text(problem_text(n, layout))
         cmd = [sys.executable, "-m", "fcs_design.solve", str(path), "--out", str(Path(tmp) / "out"),
-               "--max-conditions", str(n)] + ([] if report else ["--no-report"])
+               "--max-conditions", str(n), "--max-response-samples", str(10**12)] + ([] if report else ["--no-report"])
         env = dict(os.environ, PYTHONPATH=str(REPO), MPLBACKEND="Agg")
         t = time.perf_counter()
         child = subprocess.Popen(cmd, cwd=tmp, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
