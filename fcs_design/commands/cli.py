@@ -151,6 +151,18 @@ def _ignore_interrupts():
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def not_flown(outcome):
+    """``fly`` of a design that is not ready: its diagnosis, one verdict line, nothing flown or written; exit 1."""
+    print_warnings(outcome.analysis.warnings)
+    label = "not ready" if outcome.all_level1 else "not Level 1"
+    for line in outcome.diagnosis:
+        print(f"{label}: {line}", file=sys.stderr)
+    what = "NOT Level 1 by the independent check" if not outcome.all_level1 else "not ready (see above)"
+    print(f"fly: the design is {what}; nothing flown and nothing written (solve writes its report and "
+          "results.json)")
+    return EXIT_NOT_LEVEL1
+
+
 def print_verdict(outcome, files, folder, consequence=""):
     """The diagnosis lines and the one verdict line of a solve or a check; returns the exit code.
 

@@ -39,6 +39,7 @@ def _loop_flown(problem, sas_xml, dt_s):
     exported = any(s["modelled_in"] == "fcs_jsbsim.xml" for s in surfaces.values())
     return {"ideal": problem.loop.ideal, "surfaces": surfaces,
             "washout": rec["washout"], "sensors": rec["sensors"], "delay_s": rec["delay_s"],
+            **({"filters": rec["filters"]} if "filters" in rec else {}),
             "filters_modelled_in": "fcs_jsbsim.xml",
             # JSBSim runs <flight_control> after the systems: the exported actuator reads the pilot's command
             # of the previous frame
@@ -62,6 +63,9 @@ def _flown_line(loop):
     parts += [f"{k} sensor lag {v['lag_s']:g} s" for k, v in loop["sensors"].items() if v["lag_s"] > 0.0]
     if loop["delay_s"] > 0.0:
         parts.append(f"delay {loop['delay_s']:g} s")
+    from fcs_design.io.loop_config import filter_lines
+
+    parts += filter_lines(loop)
     return ", ".join(parts)
 
 
@@ -144,6 +148,11 @@ def main(argv=None):
     from fcs_design.report.render import gain_schedule
 
     problem = cli.load(args)
+    if getattr(problem, "source", None) is not None:         # aircraft: {jsbsim: ...}: fly that aircraft
+        from fcs_design.sim import jsbsim_fly
+
+        return jsbsim_fly.run(args, problem, cli.output_folder(args, problem) if args.out
+                              else Path("reports") / f"{problem.name}-fly")
     if problem.aircraft is None or problem.aircraft.longitudinal_table is None \
             or problem.aircraft.lateral_table is None:
         raise InputError("flying needs an aircraft file with longitudinal and lateral tables",
@@ -162,14 +171,7 @@ def main(argv=None):
     check_output_folder(folder)                   # refused before any work
     outcome = solve_problem(problem)
     if not outcome.ready:          # what solve would write no gain files for is not exported or flown
-        cli.print_warnings(outcome.analysis.warnings)
-        label = "not ready" if outcome.all_level1 else "not Level 1"
-        for line in outcome.diagnosis:
-            print(f"{label}: {line}", file=sys.stderr)
-        what = "NOT Level 1 by the independent check" if not outcome.all_level1 else "not ready (see above)"
-        print(f"fly: the design is {what}; nothing flown and nothing written (solve writes its report and "
-              "results.json)")
-        return cli.EXIT_NOT_LEVEL1
+        return cli.not_flown(outcome)
     try:
         exports = export_files(gain_schedule(outcome, solve_record(outcome)))
         files = {f"aircraft/{k}": v for k, v in aircraft_files(problem, exports["fcs_jsbsim.xml"]).items()}
