@@ -25,6 +25,8 @@ def main(argv=None):
           "Commands (each takes --help and --version; installed, `fcs-design <command> ...` is the same):")
     for usage, what in COMMANDS:
         print(f"  {usage}\n      {what}")
+    print("\nExit codes: 0 success (solve, check, fly: Level 1 and ready); 1 not; 2 bad input; 3 outputs not written; "
+          "70 a bug in fcs-design (its traceback saved); 130 interrupted.")
     return 0 if not argv or argv in (["--help"], ["-h"]) else 2
 
 
