@@ -479,7 +479,7 @@ def test_the_printed_time_is_the_whole_commands_with_its_parts(tmp_path, capsys)
     parts = [float(x) for x in re.findall(r"([\d.]+) s(?=[,)])", line.split("in all", 1)[1])]
     for what in ("load and models", "design and check", "margins and responses", "outputs"):
         assert what in line
-    assert abs(sum(parts) - total) <= 0.01 * len(parts) + 1e-9 and total <= wall
+    assert abs(sum(parts) - total) <= 0.01 * len(parts) + 1e-9 and total <= wall + 0.005   # printed to 0.01 s
 
 
 def test_a_subprocess_crash_free_bad_input_exit_code():
