@@ -77,7 +77,7 @@ SIGN_RULES = ("damping", "free")
 SCHEDULES = ("per_condition", "fixed", "qbar")
 OBJECTIVES = ("min_effort", "max_margin")
 # How a per_condition schedule's gains are interpolated between its conditions (see
-# fcs_design.io.schedule): over q̄ alone, or over altitude and Mach (checked between points).
+# fcs_design.design.schedule): over q̄ alone, or over altitude and Mach (checked between points).
 INTERPOLATIONS = ("qbar", "altitude_mach")
 MAX_ADDED_POINTS = 100
 
@@ -127,7 +127,7 @@ class DesignConfig:
         Design against perturbed plants too (see :class:`RobustConfig`).
     interpolation : str
         ``qbar`` (a per_condition schedule is tabulated over q̄, the default) or
-        ``altitude_mach`` (over altitude and Mach, see :mod:`fcs_design.io.schedule`;
+        ``altitude_mach`` (over altitude and Mach, see :mod:`fcs_design.design.schedule`;
         then Level 1 is also checked between the design points).
     max_added_points : int
         With ``altitude_mach``: how many failing midpoints may be added as design
@@ -161,6 +161,7 @@ class DesignConfig:
     margins_designed: bool = True
     margin_frequencies: int = 40
     designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
+    designer_settings: dict = field(default_factory=dict)   # the designer's own section, as given
 
     def structure_key(self):
         """Every field, hashable: what keys a designer's cached problem built for this config."""
@@ -238,7 +239,8 @@ def parse_design(f):
                         limits=limits, smoothness=smoothness, weights=weights, max_iter=int(max_iter),
                         signs=signs, roll_time_constant_min_s=t_roll_min, robust=robust,
                         interpolation=interpolation, max_added_points=int(added),
-                        margins_designed=designed, margin_frequencies=frequencies, designer=designer)
+                        margins_designed=designed, margin_frequencies=frequencies, designer=designer,
+                        designer_settings=settings)
 
 
 def _parse_designer(f):
@@ -252,7 +254,9 @@ def _parse_designer(f):
     if own is not None:
         section = f.mapping(name, tuple(entry.settings))
         for key, (default, low, high) in entry.settings.items():
-            if section.has(key):
+            if section.has(key) and isinstance(default, float):   # a real-valued setting
+                settings[key] = float(section.number(key, low=low, high=high))
+            elif section.has(key):
                 settings[key] = int(section.integer(key, low=low, high=high))
     return name, settings
 
