@@ -339,7 +339,8 @@ def _with_loop_checks(outcome, problem):
     responses = condition_responses(outcome.analysis, gains, problem.loop)
     saturated = tuple(line for _, line in saturation_lines(responses))
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines + saturated, margins=margins,
-                               margins_ok=ok, responses=responses, loop_criteria=criteria, saturated=saturated)
+                               margins_ok=ok, responses=responses, loop_criteria=criteria, saturated=saturated,
+                               warnings=tuple(outcome.warnings) + criteria.unverified)
 
 
 def modelled_axes_only(config, analysis):
