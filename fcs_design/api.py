@@ -22,15 +22,16 @@ from dataclasses import dataclass
 __all__ = ["load_problem", "analyze", "solve", "write_outputs", "Analysis", "Design"]
 
 
-def load_problem(source, base_dir=None):
+def load_problem(source, base_dir=None, bounds=None):
     """A validated problem from a YAML file or from a mapping built in code.
 
     See :func:`fcs_design.io.problem.load_problem`; bad input raises
     :class:`fcs_design.errors.InputError` naming file, field and valid range.
+    ``bounds``: a :class:`fcs_design.io.bounds.Bounds` (default: its defaults).
     """
     from fcs_design.io.problem import load_problem as _load
 
-    return _load(source, base_dir=base_dir)
+    return _load(source, base_dir=base_dir, bounds=bounds)
 
 
 @dataclass(frozen=True)
@@ -69,7 +70,7 @@ class Analysis:
 
     def to_statespace(self, condition, axis):
         """The open loop of one condition and axis as a :class:`control.StateSpace`."""
-        model = getattr(_condition(self.result, condition).open_loop, axis)
+        model = getattr(_condition(self.result, condition).open_loop, _axis(axis))
         if model is None:
             raise KeyError(f"condition {condition!r} has no {axis} model")
         return model.to_statespace()
@@ -150,7 +151,7 @@ class Design:
         """
         from fcs_design.design.verify import interconnection
 
-        model = getattr(_condition(self.outcome.analysis, condition).open_loop, axis)
+        model = getattr(_condition(self.outcome.analysis, condition).open_loop, _axis(axis))
         if model is None:
             raise KeyError(f"condition {condition!r} has no {axis} model")
         gains = self.gains[condition]
@@ -168,7 +169,35 @@ class Design:
         return modes_markdown(self.record["conditions"], ("open_loop", "closed_loop"))
 
 
+def _axis(axis):
+    if axis not in ("longitudinal", "lateral"):
+        raise ValueError(f"expected axis 'longitudinal' or 'lateral', got {_short(axis)}")
+    return axis
+
+
+def _short(value):
+    from fcs_design.errors import excerpt
+
+    return excerpt(value)
+
+
+def _problem(problem, caller, bounds=None):
+    """A Problem, loaded first when given as a path; anything else is a TypeError saying what was expected."""
+    import os
+
+    from fcs_design.io.problem import Problem
+
+    if isinstance(problem, (str, os.PathLike)):
+        return load_problem(problem, bounds=bounds)
+    if not isinstance(problem, Problem):
+        raise TypeError(f"{caller}: expected a problem (fd.load_problem(...)) or a problem file path, got "
+                        f"{type(problem).__name__}")
+    return problem
+
+
 def _condition(analysis, name):
+    if not isinstance(name, str):
+        raise TypeError(f"expected a condition name (str), got {type(name).__name__}")
     for c in analysis.conditions:
         if c.name == name:
             return c
@@ -181,22 +210,37 @@ def _level(level):
     return ">3" if level == WORSE_THAN_LEVEL_3 else str(level)
 
 
-def analyze(problem):
-    """The open-loop analysis of every condition: an :class:`Analysis`."""
+def analyze(problem, bounds=None):
+    """The open-loop analysis of every condition: an :class:`Analysis`.
+
+    ``problem``: a loaded problem, or a problem file path (loaded first).
+    ``bounds``: the most work it may ask for (:class:`fcs_design.io.bounds.Bounds`),
+    checked before any work; past one, an InputError names it.
+    """
+    from fcs_design.io.bounds import check_work
     from fcs_design.qualities.analysis import analyze_problem
 
+    problem = _problem(problem, "analyze", bounds)
+    check_work(problem, bounds, responses=False)
     return Analysis(problem, analyze_problem(problem))
 
 
-def solve(problem, designer=None):
+def solve(problem, designer=None, bounds=None):
     """Design the gains of every condition at once and check them independently: a :class:`Design`.
 
+    ``problem``: a loaded problem, or a problem file path (loaded first).
     ``designer``: any :class:`fcs_design.design.designer.Designer`, or the name of a
     registered one (:mod:`fcs_design.design.designers`); default: the problem's
-    ``design.designer`` (the CasADi pole-matching designer).
+    ``design.designer`` (the CasADi pole-matching designer). ``bounds``: as :func:`analyze`'s.
     """
     from fcs_design.design.run import solve_problem
+    from fcs_design.io.bounds import check_work
 
+    problem = _problem(problem, "solve", bounds)
+    check_work(problem, bounds)
+    if designer is not None and not isinstance(designer, str) and not callable(getattr(designer, "design", None)):
+        raise TypeError(f"solve: expected a designer (an object with a design(plants, targets, config) method, or "
+                        f"the name of a registered one), got {type(designer).__name__}")
     return Design(problem, solve_problem(problem, designer=designer))
 
 
@@ -206,9 +250,13 @@ def write_outputs(result, folder, with_report=True):
     Gain files are written only for a design that is Level 1 everywhere. Returns the
     paths written.
     """
+    import os
+
     from fcs_design.io.outputs import write_all
     from fcs_design.report.render import analysis_files, solve_files
 
+    if not isinstance(folder, (str, os.PathLike)):
+        raise TypeError(f"write_outputs: expected a folder path (str or pathlib.Path), got {type(folder).__name__}")
     if isinstance(result, Design):
         files = solve_files(result.outcome, result.record, with_report=with_report)
     elif isinstance(result, Analysis):

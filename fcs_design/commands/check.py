@@ -31,19 +31,17 @@ def main(argv=None):
     from fcs_design.design.grade import check_gains
     from fcs_design.io.gains_input import load_gains
     from fcs_design.io.outputs import check_output_folder, write_all
-    from fcs_design.io.problem import load_problem
     from fcs_design.io.results import check_record, format_table
     from fcs_design.report.render import check_files
 
-    problem = load_problem(args.problem)
+    problem = cli.load(args)
     gains = load_gains(args.gains, [c.name for c in problem.conditions])
     folder = Path(args.out) if args.out else Path("reports") / f"{problem.name}-check"
     check_output_folder(folder)                   # refused before any work or printing
     outcome = check_gains(problem, gains, gains_file=args.gains)
     record = check_record(outcome, args.gains)
     files = check_files(outcome, record, with_report=not args.no_report)   # all rendered before writing
-    for line in outcome.analysis.warnings:
-        print(line, file=sys.stderr)
+    cli.print_warnings(outcome.analysis.warnings)
     print(format_table(record["conditions"], "closed_loop"))
     from fcs_design.io.gains_input import recorded_loop
 
@@ -51,8 +49,7 @@ def main(argv=None):
     if recorded is not None and recorded != problem.loop:
         print("note: the gains file was designed with other loop elements than this problem's; they are "
               "graded on the problem's (its loop section)", file=sys.stderr)
-    for c, g in outcome.dropped:
-        print(f"note: {g} dropped at {c}: no model of its axis", file=sys.stderr)
+    cli.print_warnings([f"{g} dropped at {c}: no model of its axis" for c, g in outcome.dropped], "note: ")
     write_all(folder, files)
     return cli.print_verdict(outcome, files, folder)
 

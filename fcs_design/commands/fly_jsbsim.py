@@ -34,8 +34,9 @@ def run(args, problem, folder):
                          "remove the loop section to fly it", file=problem.path, field="loop")
     check_output_folder(folder)
     outcome = solve_problem(problem)
-    for line in outcome.analysis.warnings:
-        print(line, file=sys.stderr)
+    if not outcome.ready:            # no gains of a failed design are exported or flown (issue 22)
+        return cli.not_flown(outcome)
+    cli.print_warnings(outcome.analysis.warnings)
     try:
         exports = export_files(gain_schedule(outcome, solve_record(outcome)))
     except ValueError as exc:

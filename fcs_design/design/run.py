@@ -68,10 +68,13 @@ class SolveOutcome:
     responses: dict | None = None  # manoeuvre -> open/closed-loop responses (fcs_design.qualities.time_response)
     loop_criteria: object = None   # design.loop_criteria.LoopCriteria: margin and equivalent-system criteria
 
+    saturated: tuple = ()          # lines: a closed-loop surface a manoeuvre holds on a limit (time_response)
+
     @property
     def ready(self):
-        """Level 1 by the independent check, the stability margins and the gating loop criteria met: the exit code."""
-        return self.all_level1 and self.margins_ok and self.criteria_ok
+        """Level 1 by the independent check, the stability margins and the gating loop criteria met, and no
+        surface held on a limit: the exit code."""
+        return self.all_level1 and self.margins_ok and self.criteria_ok and not self.saturated
 
     @property
     def criteria_ok(self):
@@ -80,6 +83,7 @@ class SolveOutcome:
     between: tuple = ()        # design.between.BetweenCheck: the points checked between design points
     added: tuple = ()          # names of the design points added where a point between failed
     total_time_s: float | None = None   # wall-clock time of the whole solve, every round [s]
+    phase_times_s: tuple = ()   # (phase, seconds) of solve_problem: design and check, loop checks, robustness, ...
 
 
 def build_plants(analysis, config, elements=None):
@@ -185,18 +189,26 @@ def _designer(designer, config, problem):
 def solve_problem(problem, analysis=None, designer=None):
     """Design and independently check the gains of a problem (see :func:`_solve`); with
     ``design.robust``, the gains are then graded on fresh perturbed plants."""
-    outcome = _with_loop_checks(_solve(problem, analysis, designer), problem)
+    t0 = time.perf_counter()
+    outcome = _solve(problem, analysis, designer)
+    t1 = time.perf_counter()
+    outcome = _with_loop_checks(outcome, problem)
+    t2 = time.perf_counter()
+    phases = (("design and check", t1 - t0), ("margins and responses", t2 - t1))
     robust = outcome.config.robust
     if robust is None:
-        return outcome
+        return dataclasses.replace(outcome, phase_times_s=phases)
     from fcs_design.design.robustness import robustness
 
     gains = {c.name: c.gains for c in outcome.checks}
     from fcs_design.design.certificate import certificates
 
     fresh = robustness(problem, gains, robust.check_spec(), elements=problem.loop, vertices=robust.check_vertices)
+    t3 = time.perf_counter()
     certified = certificates(problem, outcome.checks, robust, problem.loop)
-    return dataclasses.replace(outcome, robustness=tuple(fresh), certificates=certified)
+    t4 = time.perf_counter()
+    phases += (("robustness", t3 - t2), ("certificate", t4 - t3))
+    return dataclasses.replace(outcome, robustness=tuple(fresh), certificates=certified, phase_times_s=phases)
 
 
 def _solve(problem, analysis=None, designer=None):
@@ -311,7 +323,7 @@ def _with_loop_checks(outcome, problem):
     diagnosis says why, and ``ready`` (the exit code) is False.
     """
     from fcs_design.qualities.margins import design_margins, margin_diagnosis
-    from fcs_design.qualities.time_response import condition_responses
+    from fcs_design.qualities.time_response import condition_responses, saturation_lines
 
     from fcs_design.design.loop_criteria import grade_loop_criteria
 
@@ -325,9 +337,11 @@ def _with_loop_checks(outcome, problem):
                            + margin_diagnosis(margins))
     if criteria.failures:
         lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures
-    return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines, margins=margins, margins_ok=ok,
-                               responses=condition_responses(outcome.analysis, gains, problem.loop),
-                               loop_criteria=criteria, warnings=tuple(outcome.warnings) + criteria.unverified)
+    responses = condition_responses(outcome.analysis, gains, problem.loop)
+    saturated = tuple(line for _, line in saturation_lines(responses))
+    return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines + saturated, margins=margins,
+                               margins_ok=ok, responses=responses, loop_criteria=criteria, saturated=saturated,
+                               warnings=tuple(outcome.warnings) + criteria.unverified)
 
 
 def modelled_axes_only(config, analysis):

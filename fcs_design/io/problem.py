@@ -24,7 +24,7 @@ gives one line naming the file, field and valid range.
 
 from __future__ import annotations
 
-import math
+import numbers
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -39,7 +39,7 @@ from fcs_design.plant.linear_model import LINEAR_MODELS, n_alpha_constant_speed
 from fcs_design.design.config import DesignConfig, design_keys, parse_design
 from fcs_design.laws.closed_loop import IDEAL, LoopElements
 from fcs_design.errors import InputError, excerpt
-from fcs_design.fields import Fields, load_yaml
+from fcs_design.fields import Fields, load_yaml, real_number
 from fcs_design.qualities.flying_qualities import (AIRCRAFT_CLASSES, CATEGORIES, FLIGHT_PHASES,
                                                    FlyingQualitiesSpec)
 
@@ -82,7 +82,7 @@ class Problem:
         return Path(self.path).parent
 
 
-def load_problem(path, base_dir=None):
+def load_problem(path, base_dir=None, bounds=None):
     """Load and validate a problem file (and the aircraft it names).
 
     Parameters
@@ -93,6 +93,9 @@ def load_problem(path, base_dir=None):
         For a mapping: the folder its relative paths (``aircraft``) start from
         (default: the current folder). Errors then name the mapping as
         ``<base_dir>/<problem>``.
+    bounds : fcs_design.io.bounds.Bounds, optional
+        Its ``max_conditions`` is checked before any condition is read (the rest of the
+        work is checked by :func:`fcs_design.io.bounds.check_work`).
 
     Returns
     -------
@@ -109,10 +112,14 @@ def load_problem(path, base_dir=None):
     >>> [c.name for c in p.conditions], p.flying_qualities.aircraft_class
     (['C1', 'C2', 'C3'], 'IV')
     """
+    _check_source(path, base_dir)
     if isinstance(path, Mapping):
         data, path = dict(path), Path(base_dir if base_dir is not None else ".") / "<problem>"
     else:
-        data = load_yaml(path)
+        from fcs_design.io.bounds import check_condition_count
+
+        # the conditions are counted from the parser's events, before the file's values are built
+        data = load_yaml(path, check_lengths=lambda n: check_condition_count(n.get("conditions", 0), path, bounds))
     top = Fields(data, path, "", ("name", "aircraft", "atmosphere", "extrapolation", "linear_model",
                                   "flying_qualities", "conditions", "design", "loop"))
     name = _problem_name(top, path)
@@ -136,6 +143,9 @@ def load_problem(path, base_dir=None):
     items = top.items("conditions")
     if not items:
         raise top.error("conditions", "expected at least one condition, got an empty list")
+    from fcs_design.io.bounds import check_condition_count
+
+    check_condition_count(len(items), path, bounds)       # before reading any of them
     for where, item in items:
         cond = Fields(item, path, where, ("name", "altitude_m", "mach", "state_space")
                       + (("properties",) if jsbsim is not None else ()))
@@ -184,6 +194,21 @@ def _jsbsim_aircraft(top):
     from fcs_design.sources.jsbsim_problem import parse_aircraft
 
     return parse_aircraft(top)
+
+
+def _check_source(path, base_dir):
+    """A problem comes from a path or a mapping; anything else is a TypeError saying so."""
+    import os
+
+    if not isinstance(path, (str, os.PathLike, Mapping)):
+        raise TypeError(f"load_problem: expected a problem file path (str or pathlib.Path) or a mapping, got "
+                        f"{type(path).__name__}")
+    if isinstance(path, str) and (not path or "\0" in path):
+        raise InputError("expected a problem file path, got an empty name or one with a NUL byte",
+                         file=excerpt(path))
+    if base_dir is not None and not isinstance(base_dir, (str, os.PathLike)):
+        raise TypeError(f"load_problem: expected base_dir to be a folder path (str or pathlib.Path), got "
+                        f"{type(base_dir).__name__}")
 
 
 def _user_state_space(cond, fc):
@@ -300,6 +325,8 @@ def _problem_name(top, path):
 def _matrix(f, key):
     """A 2-D matrix of real numbers (booleans refused), entries bounded by MATRIX_ENTRY_MAX."""
     value = f.raw(key)
+    if isinstance(value, np.ndarray) and value.ndim == 2:     # a problem built in code
+        value = value.tolist()
     rows = value if isinstance(value, list) else None
     if not rows or not all(isinstance(r, list) for r in rows) or len({len(r) for r in rows}) != 1 \
             or not rows[0] or len(rows) > 16 or len(rows[0]) > 16:
@@ -307,13 +334,10 @@ def _matrix(f, key):
                            f"{excerpt(value)}")
     for i, row in enumerate(rows):
         for j, x in enumerate(row):
-            if isinstance(x, bool) or not isinstance(x, (int, float)):
+            if isinstance(x, bool) or not isinstance(x, numbers.Real) or type(x).__name__ == "bool_":
                 raise f.error(key, f"expected numbers, got {excerpt(x)} at row {i + 1}, column {j + 1}")
-            try:
-                finite = math.isfinite(x) and abs(x) <= MATRIX_ENTRY_MAX
-            except OverflowError:
-                finite = False
-            if not finite:
+            number = real_number(x)
+            if number is None or abs(number) > MATRIX_ENTRY_MAX:
                 raise f.error(key, f"expected finite numbers of magnitude <= {MATRIX_ENTRY_MAX:g}, got "
                                    f"{excerpt(x)} at row {i + 1}, column {j + 1}")
-    return np.array(rows, dtype=float)
+    return np.array([[float(x) for x in row] for row in rows], dtype=float)
