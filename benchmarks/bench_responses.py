@@ -134,6 +134,7 @@ def main(argv=None):
     if args.before:
         return before_after(args)
 
+    from fcs_design.io import results
     from fcs_design.qualities import time_response as tr
 
     print(f"load average {[round(v, 2) for v in os.getloadavg()]}")
@@ -143,7 +144,7 @@ def main(argv=None):
         analysis, gains, loop = inputs(n, args.cache)
         fast_s, fast = timed(lambda: tr.condition_responses(analysis, gains, loop), args.repeats)
         names = [c.name for c in analysis.conditions]
-        record_s, _ = timed(lambda: [tr.responses_record(fast, c) for c in names], 1)
+        record_s, _ = timed(lambda: [results.responses_record(fast, c) for c in names], 1)
         plain_s = dpeak = dstate = None
         if args.plain:
             plain_s, plain = timed(lambda: tr.condition_responses(analysis, gains, loop, method="plain"),

@@ -97,7 +97,7 @@ def test_the_washout_leaves_a_steady_turns_yaw_rate_unopposed(full):
 
 def test_a_diverging_loop_gives_no_numbers_rather_than_a_crash():
     from fcs_design.plant.linear_model import LinearModel
-    from fcs_design.qualities.time_response import responses_record
+    from fcs_design.io.results import responses_record
 
     model = LinearModel("longitudinal", ("q",), ("elevator",), np.array([[40.0]]), np.array([[-1.0]]))
     loop = build(model, ("K_q",))

@@ -12,7 +12,7 @@ from fcs_design.laws.registry import LAWS, in_order
 from fcs_design.qualities.criteria import MODAL, registered_criterion
 from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3
 
-__all__ = ["equivalents_record", "condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
+__all__ = ["margins_record", "responses_record", "equivalents_record", "condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
            "to_json"]
 
 _MODE_ORDER = MODAL
@@ -23,6 +23,58 @@ def _rounded(x, digits=6):
         return None
     x = float(x)
     return None if not math.isfinite(x) else round(x, digits)
+
+
+def _degrees(x):
+    return _rounded(math.degrees(float(x)), 6)
+
+
+def margins_record(loops):
+    """{loop: {...}} for results.json (None: an infinite margin, no crossover)."""
+    from fcs_design.qualities import margins
+    return {name: {"gain_margin_db": _rounded(m.gain_margin_db), "phase_margin_deg": _rounded(m.phase_margin_deg),
+                   "crossover_radps": _rounded(m.crossover_radps), "delay_margin_s": _rounded(m.delay_margin_s),
+                   "disk_margin": _rounded(m.disk_margin),
+                   "gain_margin_frequency_radps": _rounded(m.gain_margin_frequency_radps),
+                   "gain_reduction_margin_db": _rounded(m.gain_reduction_margin_db),
+                   "crossovers_radps": [_rounded(w) for w in m.crossovers_radps],
+                   "disk_gain_margin_db": _rounded(m.disk_gain_margin_db),
+                   "disk_phase_margin_deg": _rounded(m.disk_phase_margin_deg),
+                   "unstable_poles": m.unstable_poles, "ok": m.ok, "failures": list(m.failures),
+                   "gain_increase_margin_db": _rounded(m.gain_increase_margin_db),
+                   "disk_frequency_radps": _rounded(m.disk_frequency_radps),
+                   "disk_margin_required": _rounded(margins.REQUIRED_DISK_MARGIN),
+                   "closed_loop_stable": m.closed_loop_stable,
+                   "closed_loop_unstable_poles": m.closed_loop_unstable_poles,
+                   "stability_method": m.stability_method}
+            for name, m in loops.items()}
+
+
+def responses_record(responses, condition):
+    """{manoeuvre: {"open_loop"|"closed_loop": {surface: peaks}}} of one condition for results.json."""
+    rec = {}
+    for name, flown in responses.items():
+        if condition not in flown["conditions"]:
+            continue
+        k = flown["conditions"].index(condition)
+        entry = {}
+        for which in ("open_loop", "closed_loop"):
+            r = flown[which]
+            entry[which] = {s: {"peak_deg": _degrees(h.peak_rad[k]),
+                                "peak_rate_degps": None if h.rate_radps is None else _degrees(h.peak_rate_radps[k]),
+                                "position_limit_reached": bool(h.position_limit_reached[k]),
+                                "rate_limit_reached": bool(h.rate_limit_reached[k])}
+                            for s, h in r.surfaces.items()}
+        closed = flown["closed_loop"]
+        if name == "turn_entry" and "r" in closed.states and "K_r" in closed.signals:
+            r_end = float(closed.states["r"][k, -1])
+            measured = float(closed.signals["K_r"][k, -1])
+            finite = math.isfinite(r_end) and math.isfinite(measured)
+            entry["final_yaw_rate_radps"] = round(r_end, 8) if finite else None
+            # the share of the turn's yaw rate the damper still feeds back (1 without washout)
+            entry["yaw_rate_fed_back_fraction"] = round(measured / r_end, 6) if finite and r_end != 0.0 else None
+        rec[name] = entry
+    return rec
 
 
 def _pairs(values):
@@ -324,11 +376,9 @@ def solve_record(outcome):
             rec["robustness"] = _robustness_record(robust[check.name])
         margins = outcome.margins
         if margins is not None:
-            from fcs_design.qualities.margins import margins_record
 
             rec["margins"] = margins_record(margins[rec["name"]])
         if outcome.responses is not None:
-            from fcs_design.qualities.time_response import responses_record
 
             rec["responses"] = responses_record(outcome.responses, rec["name"])
         _add_loop_criteria(rec, outcome.loop_criteria)
@@ -402,7 +452,6 @@ def _robustness_record(r):
 
 def _plant_set_record(s):
     """One set of perturbed plants: fractions, the worst plant with its margins, the worst margins."""
-    from fcs_design.qualities.margins import margins_record
 
     w = s.worst
     return {"method": s.method, "plants": s.samples, "fraction_level1": _rounded(s.fraction_level1, 6),
@@ -464,8 +513,6 @@ def _solver_record(d):
 def check_record(outcome, gains_file):
     """The whole ``results.json`` of ``check``: the analysis plus the given gains' closed loops, margins, responses."""
     from fcs_design.io.loop_config import loop_record
-    from fcs_design.qualities.margins import margins_record
-    from fcs_design.qualities.time_response import responses_record
 
     record = analysis_record(outcome.analysis)
     checks = {c.name: c for c in outcome.checks}

@@ -75,7 +75,7 @@ from fcs_design.laws.registry import LAWS, LOOPS
 
 __all__ = ["MIN_FREQUENCY_RADPS", "REQUIRED_GAIN_MARGIN_DB", "REQUIRED_PHASE_MARGIN_DEG", "REQUIRED_DISK_MARGIN",
            "LoopMargins",
-           "loop_margins", "many_loop_margins", "condition_margins", "margins_record", "design_margins", "margins_met",
+           "loop_margins", "many_loop_margins", "condition_margins", "design_margins", "margins_met",
            "margin_diagnosis"]
 
 MIN_FREQUENCY_RADPS = 2.0 * math.pi * 0.06     # MIL-F-9490D: margins apply from 0.06 Hz up
@@ -766,26 +766,6 @@ def _num(x, digits=6):
     if x is None or not math.isfinite(x):
         return None
     return round(float(x), digits)
-
-
-def margins_record(margins):
-    """{loop: {...}} for results.json (None: an infinite margin, no crossover)."""
-    return {name: {"gain_margin_db": _num(m.gain_margin_db), "phase_margin_deg": _num(m.phase_margin_deg),
-                   "crossover_radps": _num(m.crossover_radps), "delay_margin_s": _num(m.delay_margin_s),
-                   "disk_margin": _num(m.disk_margin),
-                   "gain_margin_frequency_radps": _num(m.gain_margin_frequency_radps),
-                   "gain_reduction_margin_db": _num(m.gain_reduction_margin_db),
-                   "crossovers_radps": [_num(w) for w in m.crossovers_radps],
-                   "disk_gain_margin_db": _num(m.disk_gain_margin_db),
-                   "disk_phase_margin_deg": _num(m.disk_phase_margin_deg),
-                   "unstable_poles": m.unstable_poles, "ok": m.ok, "failures": list(m.failures),
-                   "gain_increase_margin_db": _num(m.gain_increase_margin_db),
-                   "disk_frequency_radps": _num(m.disk_frequency_radps),
-                   "disk_margin_required": _num(REQUIRED_DISK_MARGIN),
-                   "closed_loop_stable": m.closed_loop_stable,
-                   "closed_loop_unstable_poles": m.closed_loop_unstable_poles,
-                   "stability_method": m.stability_method}
-            for name, m in margins.items()}
 
 
 def design_margins(analysis, gains_by_condition, elements):

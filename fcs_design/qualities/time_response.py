@@ -46,7 +46,7 @@ import numpy as np
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["simulate_many", "Manoeuvre", "MANOEUVRES", "SurfaceHistory", "Response", "simulate", "condition_responses",
-           "responses_record", "saturation_lines", "HELD_FRACTION"]
+           "saturation_lines", "HELD_FRACTION"]
 
 # A closed-loop surface held on a limit for more than this share of a manoeuvre's samples (or
 # still on its position limit at the end) does not fly the manoeuvre: the loop is open there,
@@ -633,11 +633,6 @@ def _rows(r, rows):
                     {k: v[rows] for k, v in r.signals.items()}, surfaces)
 
 
-def _deg(x):
-    x = float(x)
-    return round(math.degrees(x), 6) if math.isfinite(x) else None    # a diverged response
-
-
 def saturation_lines(responses):
     """(condition, line) for every closed-loop surface a manoeuvre holds on a limit (see HELD_FRACTION)."""
     out = []
@@ -657,28 +652,3 @@ def saturation_lines(responses):
     return tuple(out)
 
 
-def responses_record(responses, condition):
-    """{manoeuvre: {"open_loop"|"closed_loop": {surface: peaks}}} of one condition for results.json."""
-    rec = {}
-    for name, flown in responses.items():
-        if condition not in flown["conditions"]:
-            continue
-        k = flown["conditions"].index(condition)
-        entry = {}
-        for which in ("open_loop", "closed_loop"):
-            r = flown[which]
-            entry[which] = {s: {"peak_deg": _deg(h.peak_rad[k]),
-                                "peak_rate_degps": None if h.rate_radps is None else _deg(h.peak_rate_radps[k]),
-                                "position_limit_reached": bool(h.position_limit_reached[k]),
-                                "rate_limit_reached": bool(h.rate_limit_reached[k])}
-                            for s, h in r.surfaces.items()}
-        closed = flown["closed_loop"]
-        if name == "turn_entry" and "r" in closed.states and "K_r" in closed.signals:
-            r_end = float(closed.states["r"][k, -1])
-            measured = float(closed.signals["K_r"][k, -1])
-            finite = math.isfinite(r_end) and math.isfinite(measured)
-            entry["final_yaw_rate_radps"] = round(r_end, 8) if finite else None
-            # the share of the turn's yaw rate the damper still feeds back (1 without washout)
-            entry["yaw_rate_fed_back_fraction"] = round(measured / r_end, 6) if finite and r_end != 0.0 else None
-        rec[name] = entry
-    return rec
