@@ -13,6 +13,8 @@ COMMANDS = (
      "grade a given gain set (solve's gains.json or hand-written) with modes, margins and responses"),
     ("python -m fcs_design.fly PROBLEM.yaml [--out DIR] [--no-study]",
      "fly the design in JSBSim (needs the jsbsim package) and compare the modes with the linear models"),
+    ("python -m fcs_design.compare PROBLEM.yaml [--designers NAME ...] [--out DIR]",
+     "design the same problem with several designers (pole_matching, lqr, eigenstructure, lqg_ltr) and compare"),
 )
 
 
@@ -25,6 +27,8 @@ def main(argv=None):
           "Commands (each takes --help and --version; installed, `fcs-design <command> ...` is the same):")
     for usage, what in COMMANDS:
         print(f"  {usage}\n      {what}")
+    print("\nExit codes: 0 success (solve, check, fly: Level 1 and ready); 1 not; 2 bad input; 3 outputs not written; "
+          "70 a bug in fcs-design (its traceback saved); 130 interrupted.")
     return 0 if not argv or argv in (["--help"], ["-h"]) else 2
 
 

@@ -28,7 +28,7 @@ def design_keys():
     return DESIGN_KEYS + tuple(d.name for d in designers())
 
 ROBUST_KEYS = ("perturbation", "derivatives", "vertices", "samples", "seed", "check_samples", "check_seed",
-               "margin")
+               "margin", "check_vertices")
 
 
 @dataclass(frozen=True)
@@ -42,8 +42,14 @@ class RobustConfig:
     derivatives : tuple of str
         Table columns perturbed.
     vertices : bool
-        Design against the box's 2^k vertices (when there are at most 64 of them)
-        instead of ``samples`` random plants.
+        Design against the box's 2^k vertices instead of ``samples`` random plants, for at
+        most :data:`fcs_design.plant.perturbation.MAX_DESIGN_VERTICES` (2^9 = 512) of them per
+        condition: every vertex plant is posed in the one NLP, so the cost grows with 2^k.
+        Measured on ``seed_fighter_robust.yaml``'s three conditions (load average 8 on two
+        cores): 2^6 = 64 vertices, IPOPT 4.0 s, the solve 16 s; 2^9 = 512 vertices, 36 945
+        variables and 84 654 constraints: the first attempt ends Infeasible_Problem_Detected
+        after 90 s (no design keeps the full margin at every vertex), the relaxed one solves
+        in 56 s, every vertex then Level 1; the solve 255 s and 350 MB, affordable once.
     samples, seed : int
         The design set: seeded Monte Carlo plants per condition.
     check_samples, check_seed : int
@@ -52,6 +58,9 @@ class RobustConfig:
         The design margin the perturbed plants keep inside the Level 1 bounds (None: the
         design's own ``margin``). A large design set may admit no design at the full
         margin on every plant; 0 asks Level 1 of them and the margin of the nominal ones.
+    check_vertices : bool
+        Also grade the gains on every vertex of the box (2^k plants per condition, the modes
+        and each vertex plant's own stability margins), beside the fresh samples.
     """
 
     perturbation: float = 0.20
@@ -62,12 +71,13 @@ class RobustConfig:
     check_samples: int = 200
     check_seed: int = 2
     margin: float | None = None
+    check_vertices: bool = True
 
     def design_spec(self):
-        from fcs_design.plant.perturbation import PerturbationSpec
+        from fcs_design.plant.perturbation import MAX_DESIGN_VERTICES, PerturbationSpec
 
-        return PerturbationSpec(self.derivatives, self.perturbation, 64 if self.vertices else 1, self.samples,
-                                self.seed)
+        return PerturbationSpec(self.derivatives, self.perturbation, MAX_DESIGN_VERTICES if self.vertices else 1,
+                                self.samples, self.seed)
 
     def check_spec(self):
         from fcs_design.plant.perturbation import PerturbationSpec
@@ -77,7 +87,7 @@ SIGN_RULES = ("damping", "free")
 SCHEDULES = ("per_condition", "fixed", "qbar")
 OBJECTIVES = ("min_effort", "max_margin")
 # How a per_condition schedule's gains are interpolated between its conditions (see
-# fcs_design.io.schedule): over q̄ alone, or over altitude and Mach (checked between points).
+# fcs_design.design.schedule): over q̄ alone, or over altitude and Mach (checked between points).
 INTERPOLATIONS = ("qbar", "altitude_mach")
 MAX_ADDED_POINTS = 100
 
@@ -127,7 +137,7 @@ class DesignConfig:
         Design against perturbed plants too (see :class:`RobustConfig`).
     interpolation : str
         ``qbar`` (a per_condition schedule is tabulated over q̄, the default) or
-        ``altitude_mach`` (over altitude and Mach, see :mod:`fcs_design.io.schedule`;
+        ``altitude_mach`` (over altitude and Mach, see :mod:`fcs_design.design.schedule`;
         then Level 1 is also checked between the design points).
     max_added_points : int
         With ``altitude_mach``: how many failing midpoints may be added as design
@@ -161,6 +171,7 @@ class DesignConfig:
     margins_designed: bool = True
     margin_frequencies: int = 40
     designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
+    designer_settings: dict = field(default_factory=dict)   # the designer's own section, as given
 
     def structure_key(self):
         """Every field, hashable: what keys a designer's cached problem built for this config."""
@@ -238,7 +249,8 @@ def parse_design(f):
                         limits=limits, smoothness=smoothness, weights=weights, max_iter=int(max_iter),
                         signs=signs, roll_time_constant_min_s=t_roll_min, robust=robust,
                         interpolation=interpolation, max_added_points=int(added),
-                        margins_designed=designed, margin_frequencies=frequencies, designer=designer)
+                        margins_designed=designed, margin_frequencies=frequencies, designer=designer,
+                        designer_settings=settings)
 
 
 def _parse_designer(f):
@@ -252,7 +264,9 @@ def _parse_designer(f):
     if own is not None:
         section = f.mapping(name, tuple(entry.settings))
         for key, (default, low, high) in entry.settings.items():
-            if section.has(key):
+            if section.has(key) and isinstance(default, float):   # a real-valued setting
+                settings[key] = float(section.number(key, low=low, high=high))
+            elif section.has(key):
                 settings[key] = int(section.integer(key, low=low, high=high))
     return name, settings
 
@@ -281,16 +295,22 @@ def _parse_robust(f):
     vertices = f.raw("vertices", default=False)
     if not isinstance(vertices, bool):
         raise f.error("vertices", "expected true or false")
-    if vertices and 2 ** len(derivatives) > 64:
-        raise f.error("vertices", f"2^{len(derivatives)} vertices is more than 64: perturb at most 6 derivatives "
-                                  "by vertices, or use samples")
+    from fcs_design.plant.perturbation import MAX_DESIGN_VERTICES
+
+    if vertices and 2 ** len(derivatives) > MAX_DESIGN_VERTICES:
+        limit = MAX_DESIGN_VERTICES.bit_length() - 1
+        raise f.error("vertices", f"2^{len(derivatives)} vertices is more than {MAX_DESIGN_VERTICES}: perturb at most "
+                                  f"{limit} derivatives by vertices, or use samples")
+    check_vertices = f.raw("check_vertices", default=True)
+    if not isinstance(check_vertices, bool):
+        raise f.error("check_vertices", "expected true or false")
     whole = dict(low=1, high=1000)
     return RobustConfig(
         perturbation=f.number("perturbation", default=default.perturbation, low=0.0, low_inclusive=False,
                               high=0.5),
         derivatives=tuple(derivatives), vertices=vertices,
-        samples=int(f.number("samples", default=default.samples, **whole)),
-        seed=int(f.number("seed", default=default.seed, low=0, high=2**32 - 1)),
-        check_samples=int(f.number("check_samples", default=default.check_samples, low=1, high=10000)),
-        check_seed=int(f.number("check_seed", default=default.check_seed, low=0, high=2**32 - 1)),
-        margin=f.number("margin", default=None, low=0.0, high=0.45))
+        samples=f.integer("samples", default=default.samples, **whole),      # 2.5 is refused, not truncated
+        seed=f.integer("seed", default=default.seed, low=0, high=2**32 - 1),
+        check_samples=f.integer("check_samples", default=default.check_samples, low=1, high=10000),
+        check_seed=f.integer("check_seed", default=default.check_seed, low=0, high=2**32 - 1),
+        margin=f.number("margin", default=None, low=0.0, high=0.45), check_vertices=check_vertices)

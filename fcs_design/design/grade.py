@@ -37,10 +37,16 @@ class CheckOutcome:
     responses: dict
     diagnosis: tuple
     loop_criteria: object = None   # design.loop_criteria.LoopCriteria
+    saturated: tuple = ()      # lines: a closed-loop surface a manoeuvre holds on a limit (time_response)
 
     @property
     def ready(self):
-        return self.all_level1 and self.margins_ok
+        return self.all_level1 and self.margins_ok and self.criteria_ok and not self.saturated
+
+    @property
+    def criteria_ok(self):
+        """Every gating loop criterion beyond the margins (roll performance) Level 1 everywhere."""
+        return self.loop_criteria is None or self.loop_criteria.criteria_ok
 
 
 def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
@@ -54,7 +60,7 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
     from fcs_design.design.verify import check_design
     from fcs_design.qualities.analysis import analyze_problem
     from fcs_design.qualities.margins import design_margins, margin_diagnosis
-    from fcs_design.qualities.time_response import condition_responses
+    from fcs_design.qualities.time_response import condition_responses, saturation_lines
 
     analysis = analysis or analyze_problem(problem)
     gains, dropped = {}, []
@@ -77,12 +83,17 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
     from fcs_design.design.loop_criteria import grade_loop_criteria
 
     margins = design_margins(analysis, gains, problem.loop)
-    criteria = grade_loop_criteria(problem, checks, margins)
+    criteria = grade_loop_criteria(problem, checks, margins, analysis)
     ok = criteria.margins_ok
     diagnosis = [line for c in checks for line in c.failures]
     if not ok:
         head = "the modes meet Level 1 but" if all_level1 else "besides the modes,"
-        diagnosis += [f"{head} the stability margins are not met (>= 6 dB and 45 deg, MIL-F-9490D):"]
+        diagnosis += [f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
+                      "MIL-F-9490D, and a disk margin >= 0.667):"]
         diagnosis += list(margin_diagnosis(margins))
+    if criteria.failures:
+        diagnosis += ["the pilot's criteria are not all Level 1:"] + list(criteria.failures)
+    responses = condition_responses(analysis, gains, problem.loop)
+    saturated = tuple(line for _, line in saturation_lines(responses))
     return CheckOutcome(problem, analysis, gains, tuple(dropped), checks, all_level1, margins, ok,
-                        condition_responses(analysis, gains, problem.loop), tuple(diagnosis), criteria)
+                        responses, tuple(diagnosis) + saturated, criteria, saturated)

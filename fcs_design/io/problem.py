@@ -24,7 +24,7 @@ gives one line naming the file, field and valid range.
 
 from __future__ import annotations
 
-import math
+import numbers
 import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -39,9 +39,11 @@ from fcs_design.plant.linear_model import LINEAR_MODELS, n_alpha_constant_speed
 from fcs_design.design.config import DesignConfig, design_keys, parse_design
 from fcs_design.laws.closed_loop import IDEAL, LoopElements
 from fcs_design.errors import InputError, excerpt
-from fcs_design.fields import Fields, load_yaml
+from fcs_design.fields import Fields, load_yaml, real_number
 from fcs_design.qualities.flying_qualities import (AIRCRAFT_CLASSES, CATEGORIES, FLIGHT_PHASES,
                                                    FlyingQualitiesSpec)
+
+from fcs_design.plant.conditions import ConditionSpec, FlightCondition, UserStateSpace, flight_condition
 
 __all__ = ["Problem", "ConditionSpec", "UserStateSpace", "FlightCondition", "load_problem"]
 
@@ -60,42 +62,6 @@ _AXES = ("longitudinal", "lateral")
 
 
 @dataclass(frozen=True)
-class FlightCondition:
-    """Trim flight condition: straight and level, α0 = θ0 = 0, at (altitude, Mach)."""
-
-    name: str
-    altitude_m: float
-    mach: float
-    airspeed_mps: float
-    density_kgpm3: float
-    dynamic_pressure_pa: float
-    temperature_K: float
-    pressure_Pa: float
-    speed_of_sound_mps: float
-    gravity_mps2: float
-
-
-@dataclass(frozen=True)
-class UserStateSpace:
-    """One axis of a model brought by the user, already in canonical form."""
-
-    axis: str
-    model: object              # fcs_design.plant.state_space_input.CanonicalModel
-    n_alpha_g_per_rad: float | None = None
-    n_alpha_basis: str | None = None   # "given", "constant_speed_zero" or None
-
-
-@dataclass(frozen=True)
-class ConditionSpec:
-    """One flight condition of a problem, as given."""
-
-    name: str
-    condition: FlightCondition
-    state_space: dict = field(default_factory=dict)   # axis -> UserStateSpace
-    field_path: str = ""
-
-
-@dataclass(frozen=True)
 class Problem:
     """A validated problem."""
 
@@ -109,33 +75,14 @@ class Problem:
     design: DesignConfig = field(default_factory=DesignConfig)
     loop: LoopElements = IDEAL     # actuators, filters, delay between the laws and the airframe
     linear_model: str = "standard"   # fcs_design.plant.linear_model.LINEAR_MODELS
-    source: object = None          # fcs_design.sim.jsbsim_problem.JSBSimImport for aircraft: {jsbsim: ...}
+    source: object = None          # fcs_design.sources.jsbsim_problem.JSBSimImport for aircraft: {jsbsim: ...}
 
     @property
     def folder(self):
         return Path(self.path).parent
 
 
-def flight_condition(name, altitude_m, mach, model):
-    """Trim condition at (altitude, Mach) in the given atmosphere model.
-
-    Examples
-    --------
-    >>> from fcs_design.plant.atmosphere import REPORT
-    >>> c = flight_condition("C1", 5000.0, 0.8, REPORT)
-    >>> round(c.airspeed_mps, 2), round(c.density_kgpm3, 2)
-    (256.4, 0.74)
-    """
-    state = model.state(altitude_m)
-    speed = mach * state.speed_of_sound_mps
-    return FlightCondition(
-        name=name, altitude_m=float(altitude_m), mach=float(mach), airspeed_mps=speed,
-        density_kgpm3=state.density_kgpm3, dynamic_pressure_pa=0.5 * state.density_kgpm3 * speed**2,
-        temperature_K=state.temperature_K, pressure_Pa=state.pressure_Pa,
-        speed_of_sound_mps=state.speed_of_sound_mps, gravity_mps2=state.gravity_mps2)
-
-
-def load_problem(path, base_dir=None):
+def load_problem(path, base_dir=None, bounds=None):
     """Load and validate a problem file (and the aircraft it names).
 
     Parameters
@@ -146,6 +93,9 @@ def load_problem(path, base_dir=None):
         For a mapping: the folder its relative paths (``aircraft``) start from
         (default: the current folder). Errors then name the mapping as
         ``<base_dir>/<problem>``.
+    bounds : fcs_design.io.bounds.Bounds, optional
+        Its ``max_conditions`` is checked before any condition is read (the rest of the
+        work is checked by :func:`fcs_design.io.bounds.check_work`).
 
     Returns
     -------
@@ -162,10 +112,14 @@ def load_problem(path, base_dir=None):
     >>> [c.name for c in p.conditions], p.flying_qualities.aircraft_class
     (['C1', 'C2', 'C3'], 'IV')
     """
+    _check_source(path, base_dir)
     if isinstance(path, Mapping):
         data, path = dict(path), Path(base_dir if base_dir is not None else ".") / "<problem>"
     else:
-        data = load_yaml(path)
+        from fcs_design.io.bounds import check_condition_count
+
+        # the conditions are counted from the parser's events, before the file's values are built
+        data = load_yaml(path, check_lengths=lambda n: check_condition_count(n.get("conditions", 0), path, bounds))
     top = Fields(data, path, "", ("name", "aircraft", "atmosphere", "extrapolation", "linear_model",
                                   "flying_qualities", "conditions", "design", "loop"))
     name = _problem_name(top, path)
@@ -189,6 +143,9 @@ def load_problem(path, base_dir=None):
     items = top.items("conditions")
     if not items:
         raise top.error("conditions", "expected at least one condition, got an empty list")
+    from fcs_design.io.bounds import check_condition_count
+
+    check_condition_count(len(items), path, bounds)       # before reading any of them
     for where, item in items:
         cond = Fields(item, path, where, ("name", "altitude_m", "mach", "state_space")
                       + (("properties",) if jsbsim is not None else ()))
@@ -209,7 +166,7 @@ def load_problem(path, base_dir=None):
             jsbsim_properties.append(cond.raw("properties", default={}))
     source = None
     if jsbsim is not None:
-        from fcs_design.sim.jsbsim_problem import import_problem_conditions
+        from fcs_design.sources.jsbsim_problem import import_problem_conditions
 
         conditions, source = import_problem_conditions(
             jsbsim, [(c.name, c.condition.altitude_m, c.condition.mach, c.field_path, props)
@@ -231,12 +188,27 @@ def load_problem(path, base_dir=None):
 
 
 def _jsbsim_aircraft(top):
-    """``aircraft: {jsbsim: ...}`` parsed (:mod:`fcs_design.sim.jsbsim_problem`), or None for a file."""
+    """``aircraft: {jsbsim: ...}`` parsed (:mod:`fcs_design.sources.jsbsim_problem`), or None for a file."""
     if not isinstance(top.raw("aircraft", default=None), Mapping):
         return None
-    from fcs_design.sim.jsbsim_problem import parse_aircraft
+    from fcs_design.sources.jsbsim_problem import parse_aircraft
 
     return parse_aircraft(top)
+
+
+def _check_source(path, base_dir):
+    """A problem comes from a path or a mapping; anything else is a TypeError saying so."""
+    import os
+
+    if not isinstance(path, (str, os.PathLike, Mapping)):
+        raise TypeError(f"load_problem: expected a problem file path (str or pathlib.Path) or a mapping, got "
+                        f"{type(path).__name__}")
+    if isinstance(path, str) and (not path or "\0" in path):
+        raise InputError("expected a problem file path, got an empty name or one with a NUL byte",
+                         file=excerpt(path))
+    if base_dir is not None and not isinstance(base_dir, (str, os.PathLike)):
+        raise TypeError(f"load_problem: expected base_dir to be a folder path (str or pathlib.Path), got "
+                        f"{type(base_dir).__name__}")
 
 
 def _user_state_space(cond, fc):
@@ -353,6 +325,8 @@ def _problem_name(top, path):
 def _matrix(f, key):
     """A 2-D matrix of real numbers (booleans refused), entries bounded by MATRIX_ENTRY_MAX."""
     value = f.raw(key)
+    if isinstance(value, np.ndarray) and value.ndim == 2:     # a problem built in code
+        value = value.tolist()
     rows = value if isinstance(value, list) else None
     if not rows or not all(isinstance(r, list) for r in rows) or len({len(r) for r in rows}) != 1 \
             or not rows[0] or len(rows) > 16 or len(rows[0]) > 16:
@@ -360,13 +334,10 @@ def _matrix(f, key):
                            f"{excerpt(value)}")
     for i, row in enumerate(rows):
         for j, x in enumerate(row):
-            if isinstance(x, bool) or not isinstance(x, (int, float)):
+            if isinstance(x, bool) or not isinstance(x, numbers.Real) or type(x).__name__ == "bool_":
                 raise f.error(key, f"expected numbers, got {excerpt(x)} at row {i + 1}, column {j + 1}")
-            try:
-                finite = math.isfinite(x) and abs(x) <= MATRIX_ENTRY_MAX
-            except OverflowError:
-                finite = False
-            if not finite:
+            number = real_number(x)
+            if number is None or abs(number) > MATRIX_ENTRY_MAX:
                 raise f.error(key, f"expected finite numbers of magnitude <= {MATRIX_ENTRY_MAX:g}, got "
                                    f"{excerpt(x)} at row {i + 1}, column {j + 1}")
-    return np.array(rows, dtype=float)
+    return np.array([[float(x) for x in row] for row in rows], dtype=float)

@@ -12,7 +12,7 @@ from fcs_design.laws.registry import LAWS, in_order
 from fcs_design.qualities.criteria import MODAL, registered_criterion
 from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3
 
-__all__ = ["condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
+__all__ = ["margins_record", "responses_record", "equivalents_record", "condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
            "to_json"]
 
 _MODE_ORDER = MODAL
@@ -23,6 +23,58 @@ def _rounded(x, digits=6):
         return None
     x = float(x)
     return None if not math.isfinite(x) else round(x, digits)
+
+
+def _degrees(x):
+    return _rounded(math.degrees(float(x)), 6)
+
+
+def margins_record(loops):
+    """{loop: {...}} for results.json (None: an infinite margin, no crossover)."""
+    from fcs_design.qualities import margins
+    return {name: {"gain_margin_db": _rounded(m.gain_margin_db), "phase_margin_deg": _rounded(m.phase_margin_deg),
+                   "crossover_radps": _rounded(m.crossover_radps), "delay_margin_s": _rounded(m.delay_margin_s),
+                   "disk_margin": _rounded(m.disk_margin),
+                   "gain_margin_frequency_radps": _rounded(m.gain_margin_frequency_radps),
+                   "gain_reduction_margin_db": _rounded(m.gain_reduction_margin_db),
+                   "crossovers_radps": [_rounded(w) for w in m.crossovers_radps],
+                   "disk_gain_margin_db": _rounded(m.disk_gain_margin_db),
+                   "disk_phase_margin_deg": _rounded(m.disk_phase_margin_deg),
+                   "unstable_poles": m.unstable_poles, "ok": m.ok, "failures": list(m.failures),
+                   "gain_increase_margin_db": _rounded(m.gain_increase_margin_db),
+                   "disk_frequency_radps": _rounded(m.disk_frequency_radps),
+                   "disk_margin_required": _rounded(margins.REQUIRED_DISK_MARGIN),
+                   "closed_loop_stable": m.closed_loop_stable,
+                   "closed_loop_unstable_poles": m.closed_loop_unstable_poles,
+                   "stability_method": m.stability_method}
+            for name, m in loops.items()}
+
+
+def responses_record(responses, condition):
+    """{manoeuvre: {"open_loop"|"closed_loop": {surface: peaks}}} of one condition for results.json."""
+    rec = {}
+    for name, flown in responses.items():
+        if condition not in flown["conditions"]:
+            continue
+        k = flown["conditions"].index(condition)
+        entry = {}
+        for which in ("open_loop", "closed_loop"):
+            r = flown[which]
+            entry[which] = {s: {"peak_deg": _degrees(h.peak_rad[k]),
+                                "peak_rate_degps": None if h.rate_radps is None else _degrees(h.peak_rate_radps[k]),
+                                "position_limit_reached": bool(h.position_limit_reached[k]),
+                                "rate_limit_reached": bool(h.rate_limit_reached[k])}
+                            for s, h in r.surfaces.items()}
+        closed = flown["closed_loop"]
+        if name == "turn_entry" and "r" in closed.states and "K_r" in closed.signals:
+            r_end = float(closed.states["r"][k, -1])
+            measured = float(closed.signals["K_r"][k, -1])
+            finite = math.isfinite(r_end) and math.isfinite(measured)
+            entry["final_yaw_rate_radps"] = round(r_end, 8) if finite else None
+            # the share of the turn's yaw rate the damper still feeds back (1 without washout)
+            entry["yaw_rate_fed_back_fraction"] = round(measured / r_end, 6) if finite and r_end != 0.0 else None
+        rec[name] = entry
+    return rec
 
 
 def _pairs(values):
@@ -194,9 +246,18 @@ def analysis_record(analysis):
     }
 
 
+# Up to this many conditions results.json is indented for people to read; above it, compact
+# (issue 24: at 1000 conditions indent=2 took 1.6 s to write against 0.33 s compact, and a
+# file of thousands of conditions is read by programs)
+INDENTED_MAX_CONDITIONS = 100
+
+
 def to_json(record):
+    """results.json's text: indented up to :data:`INDENTED_MAX_CONDITIONS` conditions, compact above."""
     import json
 
+    if len(record.get("conditions", ())) > INDENTED_MAX_CONDITIONS:
+        return json.dumps(record, separators=(",", ":"), allow_nan=False) + "\n"
     return json.dumps(record, indent=2, allow_nan=False) + "\n"
 
 
@@ -258,14 +319,37 @@ def _json_ready(d):
             for k, v in d.items()}
 
 
+def equivalents_record(equivalents):
+    """A condition's :class:`~fcs_design.qualities.equivalent_systems.ConditionEquivalents`, JSON-ready."""
+    import dataclasses
+
+    out = {}
+    for axis, e in equivalents.items():
+        fields = {}
+        for f in dataclasses.fields(e):
+            value = getattr(e, f.name)
+            if f.name == "muad":
+                value = value.summary()
+            elif f.name == "note" and value is None:
+                continue
+            fields[f.name] = value
+        out[axis] = _json_ready(fields)
+    return out
+
+
 def _add_loop_criteria(rec, loop_criteria):
     """A condition's equivalent systems and its margin / equivalent-system criteria (computed by the pipeline)."""
     if loop_criteria is None:
         return
     name = rec["name"]
     if name in loop_criteria.equivalents:
-        rec["equivalent_systems"] = _json_ready(loop_criteria.equivalents[name])
-    rec["criteria"] = {n: grade_record(n, g) for n, g in loop_criteria.grades.get(name, {}).items()}
+        rec["equivalent_systems"] = equivalents_record(loop_criteria.equivalents[name])
+    values = (loop_criteria.values or {}).get(name, {})
+    rec["criteria"] = {n: grade_record(n, g, values.get(n)) for n, g in loop_criteria.grades.get(name, {}).items()}
+    if loop_criteria.authority:
+        from fcs_design.qualities.authority import authority_record
+
+        rec["authority"] = authority_record(loop_criteria.authority, name)
 
 
 def _add_equivalents_fitted(record, loop_criteria):
@@ -292,11 +376,9 @@ def solve_record(outcome):
             rec["robustness"] = _robustness_record(robust[check.name])
         margins = outcome.margins
         if margins is not None:
-            from fcs_design.qualities.margins import margins_record
 
             rec["margins"] = margins_record(margins[rec["name"]])
         if outcome.responses is not None:
-            from fcs_design.qualities.time_response import responses_record
 
             rec["responses"] = responses_record(outcome.responses, rec["name"])
         _add_loop_criteria(rec, outcome.loop_criteria)
@@ -304,6 +386,7 @@ def solve_record(outcome):
     d, cfg, t = outcome.design, outcome.config, outcome.targets
     record["all_level1"] = outcome.all_level1
     record["margins_ok"] = outcome.margins_ok
+    record["criteria_ok"] = outcome.criteria_ok
     from fcs_design.io.loop_config import loop_record
 
     record["loop"] = loop_record(outcome.analysis.problem.loop)
@@ -352,13 +435,33 @@ def solve_record(outcome):
 
 
 def _robustness_record(r):
-    """Fresh perturbed plants (not the design set) graded with the design's gains."""
+    """Fresh perturbed plants (not the design set) graded with the design's gains: the samples
+    (the keys as before), and every vertex of the box with the worst vertex's margins."""
     w = r.worst
-    return {"perturbation": r.fraction, "method": r.method, "samples": r.samples, "seed": r.seed,
-            "fraction_level1": _rounded(r.fraction_level1, 6),
+    rec = {"perturbation": r.fraction, "method": r.method, "samples": r.samples, "seed": r.seed,
+           "fraction_level1": _rounded(r.fraction_level1, 6),
+           "worst": {"factors": {k: _rounded(v, 6) for k, v in w.factors.items()}, "level": w.level,
+                     "level1": w.level1, "requirement": w.requirement, "margin": _rounded(w.margin, 6),
+                     "failures": list(w.failures)}}
+    if r.sampled is not None:
+        rec["sampled"] = _plant_set_record(r.sampled)
+    if r.vertices is not None:
+        rec["vertices"] = _plant_set_record(r.vertices)
+    return rec
+
+
+def _plant_set_record(s):
+    """One set of perturbed plants: fractions, the worst plant with its margins, the worst margins."""
+
+    w = s.worst
+    return {"method": s.method, "plants": s.samples, "fraction_level1": _rounded(s.fraction_level1, 6),
+            "fraction_margins_ok": _rounded(s.fraction_margins_ok, 6), "fraction_all": _rounded(s.fraction_all, 6),
             "worst": {"factors": {k: _rounded(v, 6) for k, v in w.factors.items()}, "level": w.level,
-                      "level1": w.level1, "requirement": w.requirement, "margin": _rounded(w.margin, 6),
-                      "failures": list(w.failures)}}
+                      "level1": w.level1, "margins_ok": w.margins_ok, "requirement": w.requirement,
+                      "margin": _rounded(w.margin, 6), "failures": list(w.failures),
+                      "margins": None if w.margins is None else margins_record(w.margins)},
+            "worst_margins": {loop: {k: (_rounded(v, 6) if isinstance(v, float) else v) for k, v in m.items()}
+                              for loop, m in s.worst_margins.items()}}
 
 
 def _between_record(b, names):
@@ -382,7 +485,7 @@ def envelope_record(outcome):
     w = worst(outcome.between)
     return {
         "interpolation": "per design altitude linear in Mach between its own design points and held beyond "
-                         "them; linear in altitude between design altitudes and held beyond (fcs_design.io.schedule), "
+                         "them; linear in altitude between design altitudes and held beyond (fcs_design.design.schedule), "
                          "as the exported JSBSim tables compute",
         "checked": len(between),
         "not_level1": sum(not b["level1"] for b in between),
@@ -410,8 +513,6 @@ def _solver_record(d):
 def check_record(outcome, gains_file):
     """The whole ``results.json`` of ``check``: the analysis plus the given gains' closed loops, margins, responses."""
     from fcs_design.io.loop_config import loop_record
-    from fcs_design.qualities.margins import margins_record
-    from fcs_design.qualities.time_response import responses_record
 
     record = analysis_record(outcome.analysis)
     checks = {c.name: c for c in outcome.checks}
@@ -430,6 +531,7 @@ def check_record(outcome, gains_file):
     record["dropped_gains"] = [{"condition": c, "gain": g} for c, g in outcome.dropped]
     record["all_level1"] = outcome.all_level1
     record["margins_ok"] = outcome.margins_ok
+    record["criteria_ok"] = outcome.criteria_ok
     record["ready"] = outcome.ready
     record["diagnosis"] = list(outcome.diagnosis)
     return record

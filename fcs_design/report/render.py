@@ -240,7 +240,7 @@ def _source_lines(problem):
     """A JSBSim source's paragraph (trim, cross-check, augmentation), or nothing."""
     if getattr(problem, "source", None) is None:
         return []
-    from fcs_design.sim.jsbsim_problem import report_paragraph
+    from fcs_design.sources.jsbsim_problem import report_paragraph
 
     return [report_paragraph(problem.source), ""]
 
@@ -367,16 +367,24 @@ def equivalent_systems_markdown(record):
 
 def margins_markdown(record):
     """The loop-at-a-time margins of every condition as a Markdown table."""
-    rows = ["Each loop broken at its actuator input, the other loops closed; crossovers from 0.06 Hz up. "
-            "'-' is an infinite margin (no crossover). Required: gain margin >= 6 dB (and a gain-reduction "
-            "margin <= -6 dB where the loop is open-loop unstable), phase margin >= 45° (MIL-F-9490D).", "",
-            "| condition | loop | GM [dB] | at [rad/s] | GRM [dB] | PM [°] | crossover [rad/s] | delay margin [s] "
-            "| disk margin | met |", "|---|---|---|---|---|---|---|---|---|---|"]
+    rows = ["Each loop broken at its actuator input, the other loops closed; crossovers and the disk margin from "
+            "0.06 Hz up. The closed loop's stability is decided first (eigenvalues of the closed loop, or with a "
+            "delay the Nyquist count): an unstable closed loop is never met. GM and PM are python-control's "
+            "(the gain margin nearest 0 dB, negative when a crossover has |L| > 1; the phase margin smallest in "
+            "magnitude, signed: negative where the loop crosses |L| = 1 with phase lead). '-' is an infinite "
+            "margin (no crossover). Required: a stable closed loop, a gain-increase margin >= 6 dB (and a "
+            "gain-reduction margin <= -6 dB where a crossover has |L| > 1), |PM| >= 45° (MIL-F-9490D) and a disk "
+            "margin >= 0.667, the balanced disk of ±6 dB (no specification text for it was found).", "",
+            "| condition | loop | closed loop | GM [dB] | at [rad/s] | GRM [dB] | PM [°] | crossover [rad/s] "
+            "| delay margin [s] | disk margin | met |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in record["conditions"]:
         for loop, m in r.get("margins", {}).items():
             cells = [_fmt2(m[k]) for k in ("gain_margin_db", "gain_margin_frequency_radps", "gain_reduction_margin_db",
                                            "phase_margin_deg", "crossover_radps", "delay_margin_s", "disk_margin")]
-            rows.append(f"| {r['name']} | {loop} | " + " | ".join(cells) + f" | {'yes' if m['ok'] else '**no**'} |")
+            stable = m.get("closed_loop_stable", True)
+            state = "stable" if stable else f"**unstable ({m.get('closed_loop_unstable_poles')} RHP)**"
+            rows.append(f"| {r['name']} | {loop} | {state} | " + " | ".join(cells)
+                        + f" | {'yes' if m['ok'] else '**no**'} |")
     return "\n".join(rows)
 
 
@@ -430,6 +438,46 @@ def _fmt2(x):
     return "-" if x is None else f"{x:.3g}"
 
 
+def authority_markdown(record):
+    """The full-stick manoeuvres: times to bank, peaks and how long each surface sat on a limit."""
+    from fcs_design.qualities.authority import BANK_ANGLES_DEG
+
+    banks = [f"{b:g}" for b in BANK_ANGLES_DEG]
+    rows = ["Full stick / full pedal from trim (the surface's position limit, else 20°), flown with the "
+            "actuators' position and rate limits (RK4), open loop (same actuators, no feedback) beside closed "
+            "loop. Time on a limit: how long the surface sat on its position / rate limit.", "",
+            "| condition | manoeuvre | loop | command [°] | " + " | ".join(f"t(φ={b}°) [s]" for b in banks)
+            + " | surface | peak [°] | peak rate [°/s] | on position limit [s] | on rate limit [s] |",
+            "|---|---|---|---|" + "---|" * len(banks) + "---|---|---|---|---|"]
+    for r in record["conditions"]:
+        for name, flown in r.get("authority", {}).items():
+            for which in ("open_loop", "closed_loop"):
+                f = flown[which]
+                times = f.get("time_to_bank_s", {})
+                surface = flown["surface"]
+                m = f["surfaces"].get(surface, {})
+                rows.append(f"| {r['name']} | {name} | {which.split('_')[0]} | {_fmt2(flown['command_deg'])} | "
+                            + " | ".join(_fmt2(times.get(b)) for b in banks)
+                            + f" | {surface} | {_fmt2(m.get('peak_deg'))} | {_fmt2(m.get('peak_rate_degps'))} | "
+                              f"{_fmt2(m.get('time_on_position_limit_s'))} | {_fmt2(m.get('time_on_rate_limit_s'))} |")
+    return "\n".join(rows) if len(rows) > 4 else "No full-authority manoeuvre was flown."
+
+
+def criteria_values_markdown(record):
+    """The values the criteria for augmented aircraft read, per condition (bandwidth, dropback, ...)."""
+    rows = []
+    for r in record["conditions"]:
+        for n, g in r.get("criteria", {}).items():
+            extra = {k: v for k, v in g.items() if k not in ("title", "source", "designed", "level", "margin",
+                                                              "limiting", "checks", "note")}
+            if extra:
+                rows.append(f"| {r['name']} | {n} | " + ", ".join(f"{k} = {_fmt2(v)}" for k, v in extra.items())
+                            + f" | {g.get('note') or ''} |")
+    if not rows:
+        return ""
+    return "\n".join(["| condition | criterion | values | note |", "|---|---|---|---|"] + rows)
+
+
 def _solve_report(outcome, record):
     from fcs_design.plotting.design import design_figures
     from fcs_design.qualities.flying_qualities import level_bounds
@@ -442,6 +490,9 @@ def _solve_report(outcome, record):
     try:
         figures = _rendered(design_figures(record["conditions"], {lv: level_bounds(spec, lv) for lv in (1, 2, 3)},
                                            spec.category, tuple(d["gains"])))
+        from fcs_design.plotting.pilot import pilot_figures
+
+        figures += _rendered(pilot_figures(record["conditions"], spec))
         if envelope is not None:
             from fcs_design.plotting.envelope import envelope_figures
 
@@ -452,7 +503,9 @@ def _solve_report(outcome, record):
         raise
     statics = _finish_fixed(pending, outcome)
     verdict = ("**Every condition reaches Level 1** by the independent closed-loop eigenvalue check"
-               + (", with at least 6 dB and 45° of stability margin on every loop." if record["margins_ok"] else
+               + ((", with at least 6 dB and 45° of stability margin on every loop." if record.get("criteria_ok", True)
+                   else ", with the stability margins met, **but the pilot's criteria are not all Level 1**: "
+                        "not ready, see the diagnosis.") if record["margins_ok"] else
                   ", **but the stability margins are not met** (6 dB / 45°): not ready, see the diagnosis.")
                if record["all_level1"] else "**Level 1 is not reached** at every condition: see the diagnosis.")
     gains_rows = ["| condition | q̄ [Pa] | " + " | ".join(d["gains"]) + " |", "|---|---|" + "---|" * len(d["gains"])]
@@ -476,7 +529,8 @@ def _solve_report(outcome, record):
           "## Loop elements", "", loop_markdown(record.get("loop")), "",
           "## Stability margins", "", margins_markdown(record), "",
           "## Equivalent systems", "", equivalent_systems_markdown(record), "",
-          "## Criteria", "", criteria_markdown(record), "",
+          "## Criteria", "", criteria_markdown(record), "", criteria_values_markdown(record), "",
+          "## Authority: full-stick manoeuvres with the limits", "", authority_markdown(record), "",
           "## Time responses with surface limits", "", responses_markdown(record), ""]
     if envelope is not None:
         md += _envelope_markdown(envelope, d["gains"])
@@ -496,6 +550,7 @@ def _solve_report(outcome, record):
                 md.append(f"| {r['name']} | {100 * rr['fraction_level1']:.1f} % of {rr['samples']} | "
                           f"{w['level']}, {w['requirement']} ({w['margin']:+.3f}) |")
         md.append("")
+        md += _vertices_markdown(record)
     if d.get("certificate"):
         md += ["### Convex certificate (LMI, cvxpy + Clarabel)", "",
                "One full state feedback common to every vertex of the derivative box, placing all poles in "
@@ -533,7 +588,9 @@ def check_files(outcome, record, with_report=True):
     p = outcome.problem
     verdict = ("**Ready: Level 1 at every condition** by the independent closed-loop check, with at least "
                "6 dB and 45° on every loop." if record["ready"] else
-               "**Not ready**: " + ("the modes are Level 1 but the stability margins are not met."
+               "**Not ready**: " + (("the modes are Level 1 but the stability margins are not met."
+                                     if not record["margins_ok"] else "the modes are Level 1 and the margins "
+                                     "met, but the pilot's criteria are not all Level 1.")
                                     if record["all_level1"] else "Level 1 is not reached everywhere.")
                + " See the diagnosis.")
     names = sorted({g for r in record["conditions"] for g in r["gains"]}, key=list(_law_order()).index)
@@ -551,7 +608,8 @@ def check_files(outcome, record, with_report=True):
            "## Loop elements", "", loop_markdown(record.get("loop")), "",
            "## Stability margins", "", margins_markdown(record), "",
            "## Equivalent systems", "", equivalent_systems_markdown(record), "",
-           "## Criteria", "", criteria_markdown(record), "",
+           "## Criteria", "", criteria_markdown(record), "", criteria_values_markdown(record), "",
+           "## Authority: full-stick manoeuvres with the limits", "", authority_markdown(record), "",
            "## Time responses with surface limits", "", responses_markdown(record), ""]
     if record["diagnosis"]:
         md += ["## Diagnosis", ""] + [f"- {line}" for line in record["diagnosis"]] + [""]
@@ -591,3 +649,31 @@ def _envelope_markdown(envelope, gains):
                   + f" | {_level(b['open_loop_level'])} | {_level(b['closed_loop_level'])}"
                   + ("" if b["level1"] else " (not Level 1)") + f" | {b['margin']} |")
     return md + [""]
+
+
+def _vertices_markdown(record):
+    """Every vertex of the derivative box: the fractions, the worst vertex and its margins."""
+    rows = [(r["name"], r["robustness"]) for r in record["conditions"]
+            if r.get("robustness") and r["robustness"].get("vertices")]
+    if not rows:
+        return []
+    md = ["Every vertex of the box (2^k plants per condition), graded by the independent check and by each vertex "
+          "plant's own loop-at-a-time margins; beside them the fresh samples' margins:", "",
+          "| condition | vertices Level 1 | margins met | both | worst vertex: level, limiting requirement (margin) "
+          "| its smallest disk margin, \\|PM\\| [°] | samples: margins met |", "|---|---|---|---|---|---|---|"]
+    for name, rr in rows:
+        v, s = rr["vertices"], rr.get("sampled")
+        w = v["worst"]
+        loops = (w.get("margins") or {}).values()
+        disk = min((m["disk_margin"] for m in loops if m["disk_margin"] is not None), default=None)
+        pm = min((abs(m["phase_margin_deg"]) for m in loops if m["phase_margin_deg"] is not None), default=None)
+        sampled = "-" if s is None else f"{100 * s['fraction_margins_ok']:.1f} %"
+        md.append(f"| {name} | {100 * v['fraction_level1']:.1f} % of {v['plants']} | "
+                  f"{100 * v['fraction_margins_ok']:.1f} % | {100 * v['fraction_all']:.1f} % | "
+                  f"{w['level']}, {w['requirement']} ({w['margin']:+.3f}) | {_fmt2(disk)}, {_fmt2(pm)} | "
+                  f"{sampled} |")
+    md += ["", "Worst vertex, factors on the derivatives: " + "; ".join(
+        f"{name}: " + ", ".join(f"{k} {v:g}" for k, v in rr["vertices"]["worst"]["factors"].items())
+        for name, rr in rows) + ".", ""]
+    return md
+

@@ -5,7 +5,10 @@ A criterion is one module (or one class in a user's own code) declaring
 * ``name``, ``title`` and ``source`` (the specification's paragraph, table or figure);
 * ``axis`` (``longitudinal``, ``lateral`` or None for both) and ``needs``: the evidence it
   reads, from :data:`EVIDENCE` (``modes``: the identified modal set with n/α; ``margins``:
-  the loop-at-a-time stability margins; ``equivalent_systems``: the fitted LOES);
+  the loop-at-a-time stability margins; ``equivalent_systems``: the fitted LOES;
+  ``authority``: the full-stick manoeuvres flown with the actuators' limits,
+  :mod:`fcs_design.qualities.authority`; ``pilot_paths``: the closed loops from the
+  pilot's surface commands, :mod:`fcs_design.qualities.pilot_paths`);
 * ``evaluate(evidence, spec)`` → a :class:`~fcs_design.qualities.flying_qualities.ModeGrade`
   (Level 1–4, the signed margin to each Level 1 boundary, the checks), or None where it has
   nothing to grade at that condition (a coupled roll-spiral that did not form);
@@ -41,7 +44,7 @@ from fcs_design.errors import InputError
 __all__ = ["EVIDENCE", "Evidence", "Criterion", "DesignRequirement", "level1", "register_criterion", "unregister_criterion", "registered",
            "registered_criterion", "selected"]
 
-EVIDENCE = ("modes", "margins", "equivalent_systems")
+EVIDENCE = ("modes", "margins", "equivalent_systems", "authority", "pilot_paths")
 
 
 @dataclass(frozen=True)
@@ -58,8 +61,13 @@ class Evidence:
         The (closed-loop) state spaces whose modes these are.
     margins : dict or None
         loop -> :class:`fcs_design.qualities.margins.LoopMargins`.
-    equivalents : dict or None
-        The condition's equivalent systems (:func:`fcs_design.qualities.equivalent_systems.condition_equivalents`).
+    equivalents : fcs_design.qualities.equivalent_systems.ConditionEquivalents or None
+        The condition's graded equivalent systems.
+    authority : dict or None
+        The condition's full-stick manoeuvres, as results.json's ``authority`` record
+        (:func:`fcs_design.qualities.authority.authority_record`).
+    pilot_paths : dict or None
+        axis -> :class:`fcs_design.qualities.pilot_paths.PilotPath`, the closed loop per pilot input.
     """
 
     longitudinal_modes: object = None
@@ -68,13 +76,16 @@ class Evidence:
     longitudinal: object = None
     lateral: object = None
     margins: dict | None = None
-    equivalents: dict | None = None
+    equivalents: object = None
+    authority: dict | None = None
+    pilot_paths: dict | None = None
 
     def has(self, need):
         """Whether the evidence ``need`` (one of :data:`EVIDENCE`) was computed."""
         if need == "modes":
             return True
-        return getattr(self, {"margins": "margins", "equivalent_systems": "equivalents"}[need]) is not None
+        return getattr(self, {"margins": "margins", "equivalent_systems": "equivalents", "authority": "authority",
+                              "pilot_paths": "pilot_paths"}[need]) is not None
 
 
 @dataclass(frozen=True)
@@ -133,6 +144,11 @@ class Criterion:
         """Whether the criterion grades this class / category / flight phase at all."""
         return True
 
+    def gates(self, spec):
+        """Whether its Level decides the verdict for this spec (:attr:`gating`, unless the criterion
+        knows its bounds for the spec are unverified: then it is graded and reported, not gating)."""
+        return self.gating
+
     def evaluate(self, evidence, spec):           # pragma: no cover - the protocol
         raise NotImplementedError
 
@@ -143,6 +159,10 @@ class Criterion:
     def values(self, evidence, grade):
         """Extra values for results.json and the report: {name with unit: number}."""
         return {}
+
+    def graded_values(self, evidence, grade, spec):
+        """:meth:`values` for a criterion whose values depend on the spec too (default: :meth:`values`)."""
+        return self.values(evidence, grade)
 
     @property
     def designed(self):
