@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 RUNS = ROOT / "mutation-runs"
 COPIED = ("fcs_design", "tests", "problems", "data")
 COVERED = ("fcs_design/design", "fcs_design/qualities", "fcs_design/laws", "fcs_design/plant", "fcs_design/sim")
-COVERED_FILES = ("fcs_design/io/export.py", "fcs_design/io/schedule.py")
+COVERED_FILES = ("fcs_design/io/export.py", "fcs_design/design/schedule.py")
 
 
 def _pyproject():

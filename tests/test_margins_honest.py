@@ -17,7 +17,7 @@ import pytest
 
 from fcs_design.qualities.margins import MIN_FREQUENCY_RADPS, REQUIRED_DISK_MARGIN, loop_margins
 
-control = pytest.importorskip("control")
+import control  # noqa: E402  (a declared dependency: its absence fails the suite)
 
 FINE = np.logspace(-3.0, 3.5, 4000)
 

@@ -193,15 +193,15 @@ def test_an_equivalent_delay_of_level2_makes_the_roll_fit_level2(delayed_full, r
     from fcs_design.qualities.equivalent_systems import condition_equivalents
 
     modal, spec, level1 = delayed_full
-    roll = condition_equivalents(modal, spec, roll_form=roll_form)["roll"]
-    assert roll["form"] == roll_form
+    roll = condition_equivalents(modal, spec, roll_form=roll_form).roll
+    assert roll.form == roll_form
     assert modal.grade.roll_subsidence.level == 1
-    assert roll["roll_time_constant_s"] <= level1.roll_time_constant_max_s
-    assert 0.10 < roll["delay_s"] <= 0.20 and roll["delay_level"] == 2
+    assert roll.roll_time_constant_s <= level1.roll_time_constant_max_s
+    assert 0.10 < roll.delay_s <= 0.20 and roll.delay_level == 2
     if roll_form == "dutch_roll":
         assert modal.grade.dutch_roll.level == 1
-        assert roll["roll_level"] == 1 and roll["dutch_roll_level"] == 1
-    assert roll["level"] == 2 and roll["modal_level"] == 1 and not roll["levels_agree"]
+        assert roll.roll_level == 1 and roll.dutch_roll_level == 1
+    assert roll.level == 2 and roll.modal_level == 1 and not roll.levels_agree
 
 
 # -- the schedule and the envelope's neighbours --------------------------------------------
@@ -209,7 +209,7 @@ def test_an_equivalent_delay_of_level2_makes_the_roll_fit_level2(delayed_full, r
 def test_a_schedule_row_given_out_of_mach_order_interpolates_in_mach():
     """Points of one altitude given as Mach 0.9, 0.5, 0.7: the row is linear between Mach
     neighbours whatever order the points came in."""
-    from fcs_design.io.schedule import AltitudeMachSchedule
+    from fcs_design.design.schedule import AltitudeMachSchedule
 
     points = [(0.0, 0.9, {"K": 0.9}), (0.0, 0.5, {"K": 0.1}), (0.0, 0.7, {"K": 0.7}),
               (3000.0, 0.8, {"K": 2.0}), (3000.0, 0.6, {"K": 1.0})]

@@ -442,7 +442,7 @@ def test_numpy_runtime_warnings_are_not_printed(capsys):
 # --- fly writes nothing of a failed design; saturation in the verdict ------------------------------
 
 def test_fly_writes_nothing_of_a_design_that_is_not_level1(tmp_path, monkeypatch, capsys):
-    pytest.importorskip("jsbsim")
+    import jsbsim  # noqa: F401  (a test dependency: its absence fails the suite, never skips it)
     import fcs_design.design.run as run_module
 
     real = run_module.solve_problem

@@ -3,7 +3,7 @@
 
 import pytest
 
-from fcs_design.io.schedule import SAME_BREAKPOINT, AltitudeMachSchedule, group_rows
+from fcs_design.design.schedule import SAME_BREAKPOINT, AltitudeMachSchedule, group_rows
 
 
 def test_one_breakpoint_is_within_a_millionth_relative_or_absolute_near_zero():
