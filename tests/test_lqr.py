@@ -80,7 +80,11 @@ def test_the_full_state_loop_has_the_lqr_guaranteed_margins():
     margins = lqr.guaranteed_margins(a, b, -K, ("aileron", "rudder"))
     for m in margins.values():
         assert m["guaranteed"] and m["least_return_difference"] >= 1.0 - 1e-9
-        assert m["gain_margin_db"] is None and (m["phase_margin_deg"] is None or m["phase_margin_deg"] >= 60.0)
+        # the LQR's guarantees: no upward gain margin (infinite), a reduction to 1/2 (-6.02 dB) or
+        # beyond tolerated, at least 60 deg of phase
+        assert m["gain_increase_margin_db"] is None
+        assert m["gain_reduction_margin_db"] is None or m["gain_reduction_margin_db"] <= -6.02
+        assert m["phase_margin_deg"] is None or abs(m["phase_margin_deg"]) >= 60.0
     # a gain that is not an LQR's loses the guarantee: the check can fail. The double
     # integrator with u = -x1 - 0.2 x2: s² + 0.2 s + 1, a phase margin of about 11 deg
     a, b = np.array([[0.0, 1.0], [0.0, 0.0]]), np.array([[0.0], [1.0]])

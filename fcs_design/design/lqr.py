@@ -253,8 +253,8 @@ def guaranteed_margins(A, B, F, surfaces, tolerance=1e-6):
     """The full-state loop's margins at each surface, the others closed, against the LQR's guarantees.
 
     ``F`` is the feedback u = F x (F = −K). Returns {surface: {...}} with the margins
-    routine's gain margin (None: infinite), gain-reduction margin (only where the broken
-    loop is open-loop unstable), phase margin, the least |1 + L(jω)| on a grid
+    routine's gain margins (python-control's, the upward one: None is infinite, and the
+    reduction one), phase margin, the least |1 + L(jω)| on a grid
     (10⁻³ to 10^3.5 rad/s) and ``guaranteed``: infinite upward gain margin, a reduction
     to 1/2 or below tolerated, ≥ 60° of phase, |1 + L| ≥ 1.
     """
@@ -271,10 +271,14 @@ def guaranteed_margins(A, B, F, surfaces, tolerance=1e-6):
         L = np.array([(c @ np.linalg.solve(1j * x * np.eye(n) - others, b))[0, 0] for x in w])
         least = float(np.min(np.abs(1.0 + L)))
         pm = lm.phase_margin_deg
-        ok = (lm.gain_margin_db is None and (lm.gain_reduction_margin_db is None
-                                              or lm.gain_reduction_margin_db <= -20 * math.log10(2) + tolerance)
-              and (pm is None or pm >= 60.0 - tolerance) and least >= 1.0 - tolerance)
-        out[surface] = {"gain_margin_db": lm.gain_margin_db, "gain_reduction_margin_db": lm.gain_reduction_margin_db,
+        # the margins routine's fields (qualities.margins): the upward margin is gain_increase_margin_db,
+        # gain_margin_db python-control's (the crossover nearest 0 dB, which may be a reduction),
+        # the phase margin signed as python-control gives it
+        ok = (lm.gain_increase_margin_db is None and (lm.gain_reduction_margin_db is None
+                                                       or lm.gain_reduction_margin_db <= -20 * math.log10(2) + tolerance)
+              and (pm is None or abs(pm) >= 60.0 - tolerance) and least >= 1.0 - tolerance)
+        out[surface] = {"gain_margin_db": lm.gain_margin_db, "gain_increase_margin_db": lm.gain_increase_margin_db,
+                        "gain_reduction_margin_db": lm.gain_reduction_margin_db,
                         "phase_margin_deg": pm, "least_return_difference": least, "guaranteed": bool(ok)}
     return out
 
