@@ -249,6 +249,10 @@ def load_yaml(path, what="file", check_lengths=None):
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or _reader_problem(exc) or "invalid YAML"
+        if "maximum nesting depth" in str(problem):
+            # libyaml 0.2.5 and later (PyYAML 6.0.5's wheels) stop at 1000 levels while scanning,
+            # before the events reach the depth check above: the same refusal, said the same way
+            raise InputError(f"nested more than {MAX_YAML_DEPTH} levels deep{where}", file=path) from None
         raise InputError(f"YAML syntax error{where}: {excerpt(problem)}", file=path) from None
     except ValueError as exc:      # e.g. an integer of more than 4300 digits (Python's own limit)
         raise InputError(f"cannot read a value: {excerpt(str(exc))}", file=path) from None
