@@ -332,3 +332,23 @@ def test_seed_fighter_combat_says_its_roll_performance_at_c3_on_the_unverified_c
     assert registered_criterion("roll_performance").gates(fd.load_problem(data, base_dir=ROOT).flying_qualities)
     assert not registered_criterion("roll_performance").gates(fd.load_problem(ROOT / "problems" /
                                                                                "seed_fighter_combat.yaml").flying_qualities)
+
+
+def test_seed_fighter_combat_full_is_graded_on_every_criterion_and_says_what_it_misses():
+    """Flight Phase CO on the full loops (issue 19's problem): modes Level 1 with the CO Dutch-roll row,
+    margins met, roll performance Level 1 (C3 banks 90 deg in about 1.2 s), and every cockpit criterion
+    graded at every condition; those below Level 1 (pitch bandwidth, dropback) are unverified, so reported."""
+    import fcs_design as fd
+
+    design = fd.solve(fd.load_problem(ROOT / "problems" / "seed_fighter_combat_full.yaml"))
+    assert design.outcome.ready
+    record = design.record
+    for c in record["conditions"]:
+        assert c["closed_loop"]["dutch_roll"]["damping_ratio"] >= 0.4
+        assert c["criteria"]["roll_performance"]["level"] == 1
+        time_90 = c["authority"]["full_stick_roll"]["closed_loop"]["time_to_bank_s"]["90"]
+        assert time_90 < 1.3
+        assert {"pitch_bandwidth", "pitch_dropback", "roll_ratchet", "bank_oscillation"} <= set(c["criteria"])
+        for name, grade in c["criteria"].items():
+            if grade["level"] not in (None, 1):
+                assert not registered_criterion(name).gates(design.outcome.analysis.problem.flying_qualities)

@@ -1,0 +1,26 @@
+# The seed in air combat with real loops (issue 19): Class IV, Category A, Flight Phase CO
+# (seed_fighter_combat.yaml's Table VI row: zeta_d >= 0.4, zeta_d*omega_d >= 0.4,
+# omega_d >= 1.0 rad/s at Level 1) on the loops of seed_fighter_full.yaml: first-order
+# 20 rad/s actuators with their position and rate limits and a 1 s yaw-rate washout.
+# Every criterion is graded, the cockpit criteria included; the pilot command path that
+# would let the design keep full-stick roll performance is not built yet (issue 19).
+name: seed_fighter_combat_full
+aircraft: ../data/seed_fighter/aircraft.yaml
+atmosphere: report
+extrapolation: linear
+flying_qualities:
+  class: IV
+  category: A
+  flight_phase: CO
+conditions:
+  - {name: C1, altitude_m: 5000.0, mach: 0.8}
+  - {name: C2, altitude_m: 8000.0, mach: 0.8}
+  - {name: C3, altitude_m: 14000.0, mach: 1.4}
+loop:
+  actuators:
+    elevator: {bandwidth_radps: 20.0, position_limit_deg: 25.0, rate_limit_degps: 60.0}
+    aileron:  {bandwidth_radps: 20.0, position_limit_deg: 20.0, rate_limit_degps: 80.0}
+    rudder:   {bandwidth_radps: 20.0, position_limit_deg: 30.0, rate_limit_degps: 60.0}
+  washout: {yaw: {time_constant_s: 1.0}}
+  sensors: {q: {lag_s: 0.0}, p: {lag_s: 0.0}, r: {lag_s: 0.0}}
+  delay_s: 0.0
