@@ -26,7 +26,7 @@ from pathlib import Path
 
 from fcs_design.commands import cli
 
-__all__ = ["main"]
+__all__ = ["main", "mode_record"]
 
 
 def _loop_flown(problem, sas_xml, dt_s):
@@ -83,6 +83,13 @@ def _study_line(study):
             + ", ".join(f"{i} {r:g} Hz {100 * e:.3g} %" for (i, r), e in worst.items()))
 
 
+def mode_record(m):
+    """One fitted mode against its prediction, as fly.json holds it (generated and JSBSim aircraft alike)."""
+    return {"mode": m.mode, "loop": "closed" if m.sas else "open", "fitted": m.fitted, "predicted": m.predicted,
+            "relative_error": m.relative_error, "tolerance": m.tolerance, "within": m.within,
+            "fit_rms_residual": m.rms_residual, **({"note": m.note} if m.note else {})}
+
+
 def _record(problem, outcome, flights, study, dt_s, integrator, sas_xml=None):
     from fcs_design.sim import campaign
 
@@ -99,10 +106,7 @@ def _record(problem, outcome, flights, study, dt_s, integrator, sas_xml=None):
                 for sas, t in f.trims.items()},
             "trim_predicted": {"alpha_deg": 0.0, "elevator_deg": 0.0},
             "trim_ok": f.trim_ok,
-            "modes": [{"mode": m.mode, "loop": "closed" if m.sas else "open", "fitted": m.fitted,
-                       "predicted": m.predicted, "relative_error": m.relative_error, "tolerance": m.tolerance,
-                       "within": m.within, "fit_rms_residual": m.rms_residual,
-                       **({"note": m.note} if m.note else {})} for m in f.modes],
+            "modes": [mode_record(m) for m in f.modes],
         })
     return {
         "problem": problem.name,

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from fcs_design.commands.fly import mode_record
 from fcs_design.sim import campaign
 from fcs_design.sim.jsbsim_fly import ENGAGE_TOLERANCE_RAD, copy_files, fly_source, scratch_dir
 from fcs_design.sources import jsbsim_source as js
@@ -96,10 +97,7 @@ def _record(problem, outcome, flights, engage, dt_s, integrator):
             "linearisation_cross_check": item.linearisation.cross_check,
             "augmentation_found": [{"surface": p, "signal": s, "derivative": v}
                                    for p, s, v in item.linearisation.augmentation],
-            "modes": [{"mode": m.mode, "loop": "closed" if m.sas else "open", "fitted": m.fitted,
-                       "predicted": m.predicted, "relative_error": m.relative_error, "tolerance": m.tolerance,
-                       "within": m.within, "fit_rms_residual": m.rms_residual,
-                       **({"note": m.note} if m.note else {})} for m in f.modes],
+            "modes": [mode_record(m) for m in f.modes],
         })
     return {
         "problem": problem.name,
