@@ -34,7 +34,7 @@ from typing import ClassVar
 import numpy as np
 
 __all__ = ["LoopElement", "MeasurementElement", "CommandElement", "ELEMENT_KINDS", "register_element",
-           "unregister_element", "element_kind", "filter_kinds", "xml_number", "sub_element"]
+           "unregister_element", "element_kind", "filter_kinds", "xml_number", "sub_element", "jsbsim_filter"]
 
 # kind -> class: the one registry of element kinds (filled by register_element)
 ELEMENT_KINDS = {}
@@ -84,6 +84,18 @@ def sub_element(parent, tag, text=None, **attributes):
     if text is not None:
         element.text = text
     return element
+
+
+def jsbsim_filter(channel, tag, name, source, coefficients, output):
+    """A JSBSim filter component ``<tag>`` (``lag_filter``, ``washout_filter``, ``lead_lag_filter``,
+    ``second_order_filter``, ``integrator``) from ``source`` to ``output`` with its coefficients
+    ``c1``, ``c2``, ... in order; returns ``output``."""
+    c = sub_element(channel, tag, name=name)
+    sub_element(c, "input", source)
+    for k, value in enumerate(coefficients, start=1):
+        sub_element(c, f"c{k}", xml_number(value))
+    sub_element(c, "output", output)
+    return output
 
 
 class LoopElement:

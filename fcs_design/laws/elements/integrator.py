@@ -15,7 +15,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from fcs_design.laws.elements.base import MeasurementElement, register_element, sub_element, xml_number
+from fcs_design.laws.elements.base import MeasurementElement, jsbsim_filter, register_element
 
 __all__ = ["Integrator"]
 
@@ -36,12 +36,8 @@ class Integrator(MeasurementElement):
         return np.zeros((1, 1)), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1))
 
     def jsbsim(self, channel, source, axis, output=None):
-        c = sub_element(channel, "integrator", name=f"SAS {axis} {self.where} integrator")
-        sub_element(c, "input", source)
-        sub_element(c, "c1", xml_number(1.0))
-        output = output or f"fcs/sas/{self.tag}-integral"
-        sub_element(c, "output", output)
-        return output
+        return jsbsim_filter(channel, "integrator", f"SAS {axis} {self.where} integrator", source, (1.0,),
+                             output or f"fcs/sas/{self.tag}-integral")
 
     def describe(self):
         return f"{self.where} integrator 1/s"

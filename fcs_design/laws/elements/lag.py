@@ -13,7 +13,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from fcs_design.laws.elements.base import MeasurementElement, register_element, sub_element, xml_number
+from fcs_design.laws.elements.base import MeasurementElement, jsbsim_filter, register_element
 
 __all__ = ["SensorLag", "LAG_MAX_S"]
 
@@ -38,12 +38,8 @@ class SensorLag(MeasurementElement):
         return np.array([[-a]]), np.array([[a]]), np.array([[1.0]]), np.zeros((1, 1))
 
     def jsbsim(self, channel, source, axis, output=None):
-        c = sub_element(channel, "lag_filter", name=f"SAS {axis} {self.where} sensor")
-        sub_element(c, "input", source)
-        sub_element(c, "c1", xml_number(1.0 / self.lag_s))
-        output = output or f"fcs/sas/{self.tag}-sensed"
-        sub_element(c, "output", output)
-        return output
+        return jsbsim_filter(channel, "lag_filter", f"SAS {axis} {self.where} sensor", source,
+                             (1.0 / self.lag_s,), output or f"fcs/sas/{self.tag}-sensed")
 
     @classmethod
     def parse(cls, f, signal, law):

@@ -19,7 +19,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from fcs_design.laws.elements.base import MeasurementElement, register_element, sub_element, xml_number
+from fcs_design.laws.elements.base import MeasurementElement, jsbsim_filter, register_element
 
 __all__ = ["LeadLag", "LEAD_LAG_MAX_S"]
 
@@ -47,13 +47,8 @@ class LeadLag(MeasurementElement):
                 np.array([[a / b]]))
 
     def jsbsim(self, channel, source, axis, output=None):
-        c = sub_element(channel, "lead_lag_filter", name=f"SAS {axis} {self.where} lead-lag")
-        sub_element(c, "input", source)
-        for tag, value in zip(("c1", "c2", "c3", "c4"), (self.lead_s, 1.0, self.lag_s, 1.0)):
-            sub_element(c, tag, xml_number(value))
-        output = output or f"fcs/sas/{self.tag}-leadlag"
-        sub_element(c, "output", output)
-        return output
+        return jsbsim_filter(channel, "lead_lag_filter", f"SAS {axis} {self.where} lead-lag", source,
+                             (self.lead_s, 1.0, self.lag_s, 1.0), output or f"fcs/sas/{self.tag}-leadlag")
 
     @classmethod
     def parse(cls, f, signal, law):

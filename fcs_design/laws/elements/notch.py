@@ -22,7 +22,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from fcs_design.laws.elements.base import MeasurementElement, register_element, sub_element, xml_number
+from fcs_design.laws.elements.base import MeasurementElement, jsbsim_filter, register_element
 
 __all__ = ["Notch", "NOTCH_FREQUENCY_MAX_RADPS", "NOTCH_DEPTH_MAX_DB", "NOTCH_DAMPING_MAX"]
 
@@ -63,14 +63,9 @@ class Notch(MeasurementElement):
                 np.ones((1, 1)))
 
     def jsbsim(self, channel, source, axis, output=None):
-        c = sub_element(channel, "second_order_filter", name=f"SAS {axis} {self.where} notch")
-        sub_element(c, "input", source)
-        (n0, n1, n2), (d0, d1, d2) = self.coefficients()
-        for tag, value in zip(("c1", "c2", "c3", "c4", "c5", "c6"), (n0, n1, n2, d0, d1, d2)):
-            sub_element(c, tag, xml_number(value))
-        output = output or f"fcs/sas/{self.tag}-notched"
-        sub_element(c, "output", output)
-        return output
+        numerator, denominator = self.coefficients()
+        return jsbsim_filter(channel, "second_order_filter", f"SAS {axis} {self.where} notch", source,
+                             (*numerator, *denominator), output or f"fcs/sas/{self.tag}-notched")
 
     @classmethod
     def parse(cls, f, signal, law):

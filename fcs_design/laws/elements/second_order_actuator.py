@@ -18,7 +18,7 @@ from typing import ClassVar
 import numpy as np
 
 from fcs_design.laws.elements.actuator import BANDWIDTH_MAX_RADPS, ActuatorElement
-from fcs_design.laws.elements.base import register_element, sub_element, xml_number
+from fcs_design.laws.elements.base import jsbsim_filter, register_element
 
 __all__ = ["SecondOrderActuator", "DAMPING_MAX"]
 
@@ -69,9 +69,5 @@ class SecondOrderActuator(ActuatorElement):
 
 def second_order_component(channel, name, source, output, w, z):
     """A JSBSim ``<second_order_filter>`` w²/(s² + 2ζw s + w²) from ``source`` to ``output``; returns ``output``."""
-    f = sub_element(channel, "second_order_filter", name=name)
-    sub_element(f, "input", source)
-    for tag, value in zip(("c1", "c2", "c3", "c4", "c5", "c6"), (0.0, 0.0, w * w, 1.0, 2.0 * z * w, w * w)):
-        sub_element(f, tag, xml_number(value))
-    sub_element(f, "output", output)
-    return output
+    return jsbsim_filter(channel, "second_order_filter", name, source, (0.0, 0.0, w * w, 1.0, 2.0 * z * w, w * w),
+                         output)

@@ -15,7 +15,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from fcs_design.laws.elements.base import MeasurementElement, register_element, sub_element, xml_number
+from fcs_design.laws.elements.base import MeasurementElement, jsbsim_filter, register_element
 
 __all__ = ["Washout", "TIME_CONSTANT_MAX_S"]
 
@@ -44,12 +44,8 @@ class Washout(MeasurementElement):
         return (1.0 / self.time_constant_s,)
 
     def jsbsim(self, channel, source, axis, output=None):
-        c = sub_element(channel, "washout_filter", name=f"SAS {axis} {self.where} washout")
-        sub_element(c, "input", source)
-        sub_element(c, "c1", xml_number(1.0 / self.time_constant_s))
-        output = output or f"fcs/sas/{self.tag}-washed"
-        sub_element(c, "output", output)
-        return output
+        return jsbsim_filter(channel, "washout_filter", f"SAS {axis} {self.where} washout", source,
+                             (1.0 / self.time_constant_s,), output or f"fcs/sas/{self.tag}-washed")
 
     @classmethod
     def parse(cls, f, signal, law):
