@@ -70,9 +70,55 @@ SLOW_TESTS = {
     "fcs_design/api.py::fcs_design.api",
     "tests/test_physics_mutants.py::test_jsbsim_rolls_into_yaw_through_the_aircrafts_product_of_inertia",
     "tests/test_physics_mutants.py::test_jsbsim_speed_derivatives_are_per_unit_speed_change",
+    # each over about half a second of CPU (user + sys of the test, children included, by
+    # resource.getrusage around each test under `-n 2`, 2026-12-19): out of the fast subset
+    "tests/test_cli_bad_input.py::test_unstable_unidentified_condition_is_never_level1",
+    "tests/test_reliability.py::test_two_million_yaml_values_are_refused_fast_before_composing",
+    "tests/test_reliability.py::test_limits_too_small_to_move_the_surface_make_the_condition_not_ready",
+    "tests/test_reliability.py::test_a_subprocess_crash_free_bad_input_exit_code",
+    "tests/test_pilot_criteria.py::test_seed_fighter_combat_full_is_graded_on_every_criterion_and_says_what_it_misses",
+    "tests/test_equivalent_systems.py::test_condition_equivalents_grade_the_delay_a_modal_grade_cannot_see",
+    "tests/test_equivalent_systems.py::test_seed_full_roll_fits_with_the_dutch_roll_where_the_first_order_form_is_noticeable",
+    "tests/test_loop_elements.py::test_notch_lead_lag_and_second_order_actuator_are_designed_checked_exported_and_reported",
+    "tests/test_loop_elements.py::test_the_notch_changes_what_the_check_sees",
+    "tests/test_loop_elements.py::test_a_users_own_kind_registers_and_flows_to_closed_loop_check_and_gains_json",
+    "tests/test_margins_honest.py::test_margins_are_python_controls",
+    "tests/test_margins_honest.py::test_the_disk_margin_is_graded_over_the_band_only",
+    "tests/test_time_response_composed.py::test_the_standard_manoeuvres_of_the_full_loops_match_the_plain_rk4",
+    "tests/test_design.py::test_limits_making_level1_impossible_are_diagnosed",
+    "tests/test_design.py::test_check_catches_an_optimiser_claiming_success_wrongly",
+    "tests/test_check.py::test_lateral_only_problem_through_solve_and_check",
+    "tests/test_check.py::test_gains_designed_with_other_loop_elements_are_graded_on_the_problems",
+    "tests/test_jsbsim_source.py::test_a4_models_agree_with_an_independent_fglinearization",
+    "tests/test_jsbsim_source.py::test_import_writes_a_bring_your_own_problem_with_the_same_models",
+    "tests/test_jsbsim_source.py::test_engaging_an_alpha_law_in_trim_steps_no_surface",
+    "tests/test_margins.py::test_seed_full_results_carry_margins_per_loop",
+    "tests/test_margins.py::test_modes_met_but_margins_not_is_exit_1_with_the_diagnosis",
+    "tests/test_laws.py::test_five_state_design_matches_the_four_state_one",
+    "tests/test_laws.py::test_real_loop_design_is_level1_and_keeps_element_poles_fast",
+    "tests/test_physics_mutants.py::test_an_equivalent_delay_of_level2_makes_the_roll_fit_level2",
+    "tests/test_margin_constraints.py::test_the_seed_full_loops_keep_their_margins_designed",
+    "tests/test_margin_constraints.py::test_the_roll_factor_is_not_matched_to_the_washouts_root",
+    "tests/test_margin_constraints.py::test_the_roll_factor_stays_right_of_the_actuators_factors",
+    "tests/test_envelope.py::test_without_room_to_add_points_the_failure_is_reported_not_hidden",
+    "tests/test_envelope.py::test_smoothness_pulls_neighbours_together",
+    "tests/test_designer_settings.py::test_per_condition_limits_on_k_q_and_k_p_are_honoured",
+    "tests/test_designer_settings.py::test_every_limit_holds_under_the_qbar_schedule",
+    "tests/test_designer_settings.py::test_a_tiny_max_iter_is_reported_as_not_converged",
+    "tests/test_designer_settings.py::test_gains_limited_by_the_independent_check_match_own_eigenvalues",
+    "tests/test_design_rules.py::test_roll_time_constant_floor_is_kept",
+    "tests/test_design_rules.py::test_the_747_yaw_damper_whose_roll_target_the_rudder_cannot_reach_has_one_verdict",
+    "tests/test_criteria_registry.py::test_a_users_criterion_checked_only_fails_the_check_it_is_not_designed_for",
+    "tests/test_criteria_registry.py::test_a_requirement_the_designer_cannot_pose_is_said_not_dropped",
+    "tests/test_time_response.py::test_a_large_elevator_step_is_held_at_the_stop_and_the_rate_limit",
+    "tests/test_layers.py::test_every_unit_has_a_layer",
+    "tests/test_layers.py::test_no_import_goes_up_a_layer",
+    "tests/test_layers.py::test_no_cycle_between_packages",
 }
 # a test using one of these (module-scoped, each a whole solve with its report) is slow
-SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined"}
+SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined",
+                 "flown_a4",          # tests/test_jsbsim_source.py: the A-4 designed and flown in JSBSim
+                 "designed"}          # tests/test_robust_vertices.py: seed_fighter_full solved
 
 
 def _listed(item):
@@ -81,8 +127,27 @@ def _listed(item):
             or not SLOW_FIXTURES.isdisjoint(getattr(item, "fixturenames", ())))
 
 
+# -- the two xdist workers ------------------------------------------------------------------
+# pyproject's `--dist loadgroup`: each test file is one group (one worker runs it, so its
+# module-scoped solves are made once, as with loadfile), except that files sharing an
+# expensive result through tests/solved_runs.py are one group, so that the worker that
+# makes it once uses it for all of them.
+SHARED_GROUPS = {
+    # seed_fighter_full at C1 with its whole report (solved_runs.full_c1_report)
+    "tests/test_report_worker.py": "full_c1_report",
+    "tests/test_robust_design.py": "full_c1_report",
+}
+
+
+def _group(item):
+    path = item.nodeid.split("::", 1)[0]
+    return SHARED_GROUPS.get(path, path)
+
+
 def pytest_collection_modifyitems(config, items):
     slow = pytest.mark.slow
     for item in items:
         if _listed(item):
             item.add_marker(slow)
+        if not any(True for _ in item.iter_markers("xdist_group")):
+            item.add_marker(pytest.mark.xdist_group(_group(item)))

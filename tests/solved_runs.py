@@ -14,7 +14,7 @@ import yaml
 from fcs_design.commands import cli, solve
 from fcs_design.qualities.criteria import registered
 
-from conftest import SEED_AIRCRAFT
+from conftest import ROOT, SEED_AIRCRAFT
 
 CONDITIONS = [{"name": "C1", "altitude_m": 5000.0, "mach": 0.8},
               {"name": "C2", "altitude_m": 8000.0, "mach": 0.8},
@@ -65,3 +65,26 @@ def solved(tmp_path_factory, name):
 
 def read(folder, file):
     return json.loads((folder / file).read_text())
+
+
+_FULL_C1 = {}
+
+
+def full_c1_report():
+    """seed_fighter_full at C1 alone, solved in this process, its record and every file of
+    its whole report drawn here ({name: bytes}, the forked worker not used: one condition is
+    below render.PARALLEL_MIN_CONDITIONS): (outcome, record, files), made once per worker.
+    The files are the report's own; callers must not change them."""
+    if not _FULL_C1:
+        import dataclasses
+
+        import fcs_design as fd
+        from fcs_design.design.run import solve_problem
+        from fcs_design.io.results import solve_record
+        from fcs_design.report import render
+
+        problem = fd.load_problem(ROOT / "problems" / "seed_fighter_full.yaml")
+        outcome = solve_problem(dataclasses.replace(problem, conditions=problem.conditions[:1]))
+        record = solve_record(outcome)
+        _FULL_C1["run"] = (outcome, record, render.solve_files(outcome, record, with_report=True))
+    return _FULL_C1["run"]

@@ -162,7 +162,9 @@ def test_unstable_and_missing_levels():
 
 
 def test_captions_name_category():
-    figs = design_figures(seed_fighter_records(), BOUNDS, "C", ["K_q"])
+    # the captions are made with the figures, before any is rendered: none is drawn here
+    figs = plotting.design_figures(seed_fighter_records(), BOUNDS, "C", ["K_q"])
+    assert [name for name, _, _ in figs] == NAMES
     assert all("Category C" in caption for _, caption, _ in figs[:3])
 
 

@@ -17,7 +17,20 @@ import pytest
 
 from fcs_design.qualities.margins import MIN_FREQUENCY_RADPS, REQUIRED_DISK_MARGIN, loop_margins
 
-import control  # noqa: E402  (a declared dependency: its absence fails the suite)
+
+
+class _Control:
+    """python-control, imported at its first use (a declared dependency: its absence fails
+    these tests, never skips them). Importing it takes about 2 s of CPU, which each
+    pytest-xdist worker would pay while collecting this file, also the one not running it."""
+
+    def __getattr__(self, name):
+        import control
+
+        return getattr(control, name)
+
+
+control = _Control()
 
 FINE = np.logspace(-3.0, 3.5, 4000)
 

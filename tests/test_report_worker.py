@@ -1,14 +1,12 @@
 """The report's condition-independent figures drawn in a forked worker give the same files."""
 
-import dataclasses
 import multiprocessing
 
 import pytest
 
-import fcs_design as fd
-from fcs_design.design.run import solve_problem
-from fcs_design.io.results import solve_record
 from fcs_design.report import render
+
+from solved_runs import full_c1_report
 
 pytestmark = pytest.mark.skipif("fork" not in multiprocessing.get_all_start_methods(), reason="no fork here")
 
@@ -16,16 +14,18 @@ pytestmark = pytest.mark.skipif("fork" not in multiprocessing.get_all_start_meth
 @pytest.fixture(scope="module")
 def solved():
     """seed_fighter_full at C1 alone (the worker is forced on below its threshold, so one
-    condition shows it as well as a thousand), and its report drawn here, once."""
-    problem = fd.load_problem("problems/seed_fighter_full.yaml")
-    outcome = solve_problem(dataclasses.replace(problem, conditions=problem.conditions[:1]))
-    record = solve_record(outcome)
-    return outcome, record, _files(outcome, record)
+    condition shows it as well as a thousand), and its report drawn here, once
+    (tests/solved_runs.py: tests/test_robust_design.py reads the same report)."""
+    outcome, record, files = full_c1_report()
+    return outcome, record, _figures_and_text(files)
+
+
+def _figures_and_text(files):
+    return {name: data for name, data in files.items() if name.endswith(".png") or name.endswith(".md")}
 
 
 def _files(outcome, record):
-    return {name: data for name, data in render.solve_files(outcome, record, with_report=True).items()
-            if name.endswith(".png") or name.endswith(".md")}
+    return _figures_and_text(render.solve_files(outcome, record, with_report=True))
 
 
 def test_the_forked_worker_draws_the_same_figures_as_this_process(solved, monkeypatch):

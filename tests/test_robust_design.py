@@ -121,16 +121,14 @@ def test_the_shipped_robust_problem_is_the_full_loops_designed_robustly():
     assert robust.design.robust == RobustConfig(perturbation=0.2, samples=16, seed=1, check_samples=200, check_seed=2)
 
 
-def test_the_report_fits_equivalent_systems_of_the_real_loops(tmp_path):
+def test_the_report_fits_equivalent_systems_of_the_real_loops():
     import json
 
-    from fcs_design.io.results import solve_record
-    from fcs_design.report.render import solve_files
+    from solved_runs import full_c1_report
 
-    problem = fd.load_problem(SEED_PROBLEM.parent / "seed_fighter_full.yaml")
-    problem = dataclasses.replace(problem, conditions=problem.conditions[:1])
-    outcome = solve_problem(problem)
-    files = solve_files(outcome, solve_record(outcome), with_report=True)
+    # seed_fighter_full at C1, solved and its whole report drawn once (tests/solved_runs.py;
+    # tests/test_report_worker.py compares the same report drawn with a forked worker)
+    _, _, files = full_c1_report()
     [c1] = json.loads(files["results.json"])["conditions"]
     pitch = c1["equivalent_systems"]["pitch"]
     # a 20 rad/s actuator is about 1/20 s of equivalent delay: Level 1, and said so beside the modes
