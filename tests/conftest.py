@@ -139,6 +139,16 @@ SHARED_GROUPS = {
 }
 
 
+# The groups handed out first, the longest first (CPU measured per file on 2026-12-19), so
+# that the two workers share the rest and finish together instead of one waiting for the
+# other's last long file; every other file keeps its place after them.
+LONGEST_FIRST = ("tests/test_robust_vertices.py", "full_c1_report", "tests/test_design_figures.py",
+                 "tests/test_solve_cli.py", "tests/test_loop_config.py", "tests/test_fly.py",
+                 "tests/test_envelope.py", "tests/test_fly_full_loop.py", "tests/test_criteria_registry.py",
+                 "README.md", "tests/test_api.py", "tests/test_pilot_criteria.py", "tests/test_margins_honest.py",
+                 "tests/test_jsbsim_source.py")
+
+
 def _group(item):
     path = item.nodeid.split("::", 1)[0]
     return SHARED_GROUPS.get(path, path)
@@ -151,3 +161,6 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(slow)
         if not any(True for _ in item.iter_markers("xdist_group")):
             item.add_marker(pytest.mark.xdist_group(_group(item)))
+    if getattr(config.option, "numprocesses", None):
+        rank = {group: i for i, group in enumerate(LONGEST_FIRST)}
+        items.sort(key=lambda item: rank.get(_group(item), len(rank)))    # stable: files keep their order
