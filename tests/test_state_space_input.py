@@ -1,5 +1,7 @@
 """Tests for fcs_design.plant.state_space_input: user models to canonical states."""
 
+import math
+
 import numpy as np
 import pytest
 
@@ -159,3 +161,116 @@ def test_bad_input_raises_value_error(kwargs, message):
 def test_bad_lateral_states(states, message):
     with pytest.raises(ValueError, match=message):
         to_canonical("lateral", states, np.eye(len(states)), airspeed_mps=200.0)
+
+
+# Every refusal names its field, and its line is the whole message (written against the plant
+# mutation part's survivors: a field name or a message part changed was seen by no test).
+REFUSALS = [
+    (dict(axis="vertical"), "axis", "expected axis 'longitudinal' or 'lateral', got 'vertical'"),
+    (dict(states="u alpha q theta"), "states", "expected a sequence of 4 state names, got 'u alpha q theta'"),
+    (dict(states=("u", "alpha", "q", "pitch")), "states",
+     "expected longitudinal state names from ['alpha', 'q', 'theta', 'u', 'w'], got 'pitch'"),
+    (dict(states=("u", "alpha", "q", "q")), "states", "expected each state once, got q repeated"),
+    (dict(states=("u", "alpha", "w", "theta")), "states",
+     "expected exactly one of 'alpha' or 'w' (both give alpha), got both"),
+    (dict(states=("u", "alpha", "q")), "states",
+     "expected longitudinal states ('u', 'alpha', 'q', 'theta') (speed forms allowed), missing 'theta'; "
+     "got ('u', 'alpha', 'q')"),
+    (dict(states=("alpha", "q")), "states",
+     "expected longitudinal states ('u', 'alpha', 'q', 'theta') (speed forms allowed), missing 'u', 'theta'; "
+     "got ('alpha', 'q')"),
+    (dict(A=np.eye(3)), "A", "expected A of shape (4, 4) for the 4 states, got (3, 3)"),
+    (dict(A=np.eye(4) * 1j), "A", "expected real numbers in A, got complex"),
+    (dict(A=[["a"] * 4] * 4), "A", "expected numbers in A, got non-numeric entries"),
+    (dict(A=np.ones((4, 4, 1))), "A", "expected a matrix for A, got 3 dimensions"),
+    (dict(A=np.full((4, 4), np.inf)), "A", "expected finite numbers in A, got NaN or infinity"),
+    (dict(B=np.ones((3, 1))), "B", "expected B with 4 rows (one per state), got shape (3, 1)"),
+    (dict(B=np.array([[np.nan], [0], [0], [0]])), "B", "expected finite numbers in B, got NaN or infinity"),
+    (dict(B=np.ones((4, 2)), inputs=("elevator",)), "inputs", "expected 2 input names (one per column of B), got 1"),
+    (dict(B=np.ones((4, 2)), inputs=("elevator", 3)), "inputs", "expected input names as strings, got 3"),
+    (dict(B=np.ones((4, 2)), inputs=("elevator", "elevator")), "inputs",
+     "expected unique input names, got elevator repeated"),
+    (dict(inputs=("elevator",)), "inputs", "expected no input names without B, got ('elevator',)"),
+    (dict(speed_unit="mph"), "speed_unit", "expected speed_unit one of ['ft/s', 'km/h', 'kt', 'm/s'], got 'mph'"),
+    (dict(airspeed_mps="fast"), "airspeed_mps", "expected a number, got 'fast'"),
+    (dict(airspeed_mps=0.0), "airspeed_mps", "expected airspeed_mps > 0, got 0.0"),
+    (dict(airspeed_mps=1e-3), None, None),                                   # any positive airspeed
+    (dict(airspeed_mps=None), "airspeed_mps", "expected airspeed_mps (trim airspeed) to scale u, got None"),
+    (dict(axes="wind"), "axes", "expected axes one of ['stability', 'body'], got 'wind'"),
+    (dict(axes="body"), "trim_alpha_rad", "expected trim_alpha_rad (|alpha0| < 1 rad) with body axes, got None"),
+    (dict(axes="body", trim_alpha_rad=1.0), "trim_alpha_rad",
+     "expected trim_alpha_rad (|alpha0| < 1 rad) with body axes, got 1.0"),
+    (dict(axes="body", trim_alpha_rad=-1.0), "trim_alpha_rad",
+     "expected trim_alpha_rad (|alpha0| < 1 rad) with body axes, got -1.0"),
+    (dict(axes="body", trim_alpha_rad=float("nan")), "trim_alpha_rad",
+     "expected trim_alpha_rad (|alpha0| < 1 rad) with body axes, got nan"),
+    (dict(axes="body", trim_alpha_rad=0.999), None, None),
+]
+
+
+@pytest.mark.parametrize("kwargs, field, line", REFUSALS, ids=[str(i) for i in range(len(REFUSALS))])
+def test_every_refusal_names_its_field_in_one_line(kwargs, field, line):
+    arguments = dict(axis="longitudinal", states=GOOD_LONG, A=np.eye(4), B=None,
+                     inputs=None, airspeed_mps=200.0, speed_unit="m/s")
+    arguments.update(kwargs)
+    if field is None:
+        assert to_canonical(**arguments).states == GOOD_LONG
+        return
+    with pytest.raises(InputError) as info:
+        to_canonical(**arguments)
+    assert info.value.field == field and str(info.value) == f"{field}: {line}"
+
+
+def _rotation(c, s):
+    return np.array([[c, -s], [s, c]])
+
+
+@pytest.mark.parametrize("alpha0", [0.12, -0.3])
+def test_a_body_axis_lateral_model_is_rotated_into_stability_axes(alpha0):
+    """The seed's C1 lateral model in stability axes, written in body axes by the rotation of
+    the rates about y (p_b = p cos α0 - r sin α0, r_b = p sin α0 + r cos α0), comes back."""
+    from report_matrices import REPORT
+
+    A_s, B_s = (np.asarray(m, dtype=float) for m in (REPORT["C1"]["A_lat"], REPORT["C1"]["B_lat"]))
+    R = np.eye(4)
+    R[2:, 2:] = _rotation(math.cos(alpha0), math.sin(alpha0))          # x_body = R x_stability
+    A_b, B_b = R @ A_s @ R.T, R @ B_s
+    model = to_canonical("lateral", ("beta", "phi", "p", "r"), A_b, B_b, inputs=("aileron", "rudder"),
+                         axes="body", trim_alpha_rad=alpha0)
+    np.testing.assert_allclose(model.A, A_s, atol=1e-12)
+    np.testing.assert_allclose(model.B, B_s, atol=1e-12)
+    np.testing.assert_allclose(model.transform, R.T, atol=1e-15)
+    assert model.inputs == ("aileron", "rudder")
+    # the same model in stability axes is taken as it is
+    same = to_canonical("lateral", ("beta", "phi", "p", "r"), A_b, B_b, trim_alpha_rad=alpha0)
+    np.testing.assert_allclose(same.A, A_b, atol=0.0)
+
+
+@pytest.mark.parametrize("alpha0", [0.1, -0.2])
+def test_body_axis_speeds_are_rotated_into_the_speed_and_angle_of_attack(alpha0):
+    """Longitudinally the body speeds (u, w) are the stability ones (ΔV, U0 Δα) rotated by α0
+    (u = ΔV cos α0 - U0Δα sin α0, w = ΔV sin α0 + U0Δα cos α0); with α as a state, the body
+    u is ΔV cos α0 - U0 sin α0 Δα."""
+    from report_matrices import REPORT
+
+    U0 = 236.0
+    A_s, B_s = (np.asarray(m, dtype=float) for m in (REPORT["C1"]["A_long"], REPORT["C1"]["B_long"]))
+    c, s = math.cos(alpha0), math.sin(alpha0)
+    # canonical [ΔV/U0, α, q, θ] -> body [u, w, q, θ] in m/s
+    R = np.diag([U0, U0, 1.0, 1.0])
+    R[:2, :2] = U0 * _rotation(c, s)
+    A_b, B_b = R @ A_s @ np.linalg.inv(R), R @ B_s.reshape(4, -1)
+    model = to_canonical("longitudinal", ("u", "w", "q", "theta"), A_b, B_b, airspeed_mps=U0,
+                         axes="body", trim_alpha_rad=alpha0)
+    np.testing.assert_allclose(model.A, A_s, atol=1e-9)
+    np.testing.assert_allclose(model.B, B_s.reshape(4, -1), atol=1e-9)
+    np.testing.assert_allclose(model.transform, np.linalg.inv(R), atol=1e-12)
+    # body u with α itself a state: [u, α, q, θ] = Q [ΔV/U0, α, q, θ]
+    Q = np.eye(4)
+    Q[0, 0], Q[0, 1] = U0 * c, -U0 * s
+    A_a, B_a = Q @ A_s @ np.linalg.inv(Q), Q @ B_s.reshape(4, -1)
+    model = to_canonical("longitudinal", ("u", "alpha", "q", "theta"), A_a, B_a, airspeed_mps=U0,
+                         axes="body", trim_alpha_rad=alpha0)
+    np.testing.assert_allclose(model.A, A_s, atol=1e-9)
+    np.testing.assert_allclose(model.B, B_s.reshape(4, -1), atol=1e-9)
+    np.testing.assert_allclose(model.transform, np.linalg.inv(Q), atol=1e-12)
