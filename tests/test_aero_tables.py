@@ -1,6 +1,7 @@
 """Table loading, validation, interpolation and the three extrapolation policies."""
 
 import math
+from pathlib import Path
 
 import pytest
 
@@ -107,3 +108,80 @@ def test_a_tabulated_point_is_not_extrapolated_by_the_other_altitudes_grid(altit
         assert not lookup.extrapolation.extrapolated
     # between the altitudes the other grid is used, and reported
     assert load_table(LON, "longitudinal").lookup(altitude_m - 500.0, mach).extrapolation.extrapolated
+
+
+# Every refusal of a table file, its whole line: file, field (row, column) and what was
+# expected (written against the plant mutation part's survivors in load_table).
+_SEED_LONG = (Path(__file__).resolve().parents[1] / "data" / "seed_fighter" / "longitudinal.csv").read_text().splitlines()
+
+
+def _cells(line):
+    return line.split(",")
+
+
+def _table_refusal(tmp_path, lines):
+    path = tmp_path / "t.csv"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(InputError) as info:
+        load_table(path, "longitudinal")
+    return info.value.field, str(info.value).replace(str(path), "<file>")
+
+
+_HEADER, _ROWS = _SEED_LONG[0], _SEED_LONG[1:]
+_H0 = _cells(_ROWS[0])[0]
+_REQUIRED_LONG = "CL_alpha, Cm_CL, Cm_de, CL_de, Cm_q, Cm_alphadot, Cm_alpha, Cm0"
+TABLE_REFUSALS = [
+    ("duplicate column", [_HEADER + ",Cm_CL"] + [r + ",1" for r in _ROWS],
+     None, "duplicate column 'Cm_CL' in the header"),
+    ("missing column", [_HEADER.replace("CL_alpha,", "")] + [",".join(_cells(r)[:2] + _cells(r)[3:]) for r in _ROWS],
+     None, f"missing column 'CL_alpha'; a longitudinal table needs H_km, Mach, {_REQUIRED_LONG}"),
+    ("no header", [], None, f"missing column 'H_km'; a longitudinal table needs H_km, Mach, {_REQUIRED_LONG}"),
+    ("unknown column", [_HEADER + ",Cz_wat"] + [r + ",1" for r in _ROWS],
+     None, f"unknown column 'Cz_wat'; expected H_km, Mach and {_REQUIRED_LONG}, CL_q, CD_de, CL_u, CD_u, Cm_u"),
+    ("row length", [_HEADER, _ROWS[0], _ROWS[1] + ",3"] + _ROWS[2:], "row 3", "expected 10 values, got 11"),
+    ("not a number", [_HEADER, _ROWS[0], ",".join(_cells(_ROWS[1])[:4] + ["x"] + _cells(_ROWS[1])[5:])] + _ROWS[2:],
+     "row 3, column Cm_de", "expected a finite number, got 'x'"),
+    ("infinite", [_HEADER, _ROWS[0], ",".join(_cells(_ROWS[1])[:4] + ["inf"] + _cells(_ROWS[1])[5:])] + _ROWS[2:],
+     "row 3, column Cm_de", "expected a finite number, got 'inf'"),
+    ("one altitude", [_HEADER] + [r for r in _ROWS if _cells(r)[0] == _H0], "H_km", "expected at least 2 altitudes, got 1"),
+    ("one Mach", [_HEADER, _ROWS[0]] + [r for r in _ROWS if _cells(r)[0] != _H0],
+     "Mach", "expected at least 2 Mach points at H_km = 0, got 1"),
+    ("Mach order", [_HEADER, _ROWS[1], _ROWS[0]] + _ROWS[2:], "Mach",
+     "expected Mach strictly increasing within H_km = 0 (rows of one altitude together), "
+     "got [0.65, 0.6, 0.7, 0.75, ...] (a list of 7 items)"),
+    ("Mach repeated", [_HEADER, _ROWS[0], ",".join(["0.0", "0.6"] + _cells(_ROWS[1])[2:])] + _ROWS[2:], "Mach",
+     "expected Mach strictly increasing within H_km = 0 (rows of one altitude together), "
+     "got [0.6, 0.6, 0.7, 0.75, ...] (a list of 7 items)"),
+    ("Mach zero", [_HEADER, ",".join(["0.0", "0.0"] + _cells(_ROWS[0])[2:])] + _ROWS[1:], "Mach",
+     "expected Mach > 0, got 0"),
+]
+
+
+@pytest.mark.parametrize("case, lines, field, line", TABLE_REFUSALS, ids=[c[0] for c in TABLE_REFUSALS])
+def test_every_table_refusal_names_the_file_and_the_field(tmp_path, case, lines, field, line):
+    got_field, text = _table_refusal(tmp_path, lines)
+    assert got_field == field
+    assert text == (f"<file>: {field}: {line}" if field else f"<file>: {line}")
+
+
+def test_rows_of_one_altitude_apart_are_refused(tmp_path):
+    other = [r for r in _ROWS if _cells(r)[0] != _H0]
+    first = [r for r in _ROWS if _cells(r)[0] == _H0]
+    field, text = _table_refusal(tmp_path, [_HEADER, first[0]] + other[:1] + first[1:] + other[1:])
+    assert field == "Mach" and "rows of one altitude together" in text
+
+
+def test_per_degree_columns_are_converted_and_the_others_kept(tmp_path):
+    """angle_unit deg: the derivatives per degree (CL_alpha, Cm_de, ...) x 180/π, while Cm0,
+    Cm_CL, Cm_q and Cm_alphadot (per unit, per radian of the rate) are kept as written."""
+    import math
+
+    path = Path(__file__).resolve().parents[1] / "data" / "seed_fighter" / "longitudinal.csv"
+    deg, rad = load_table(path, "longitudinal", "deg"), load_table(path, "longitudinal", "rad")
+    written = dict(zip(_cells(_HEADER), map(float, _cells(_ROWS[0]))))
+    for name in ("CL_alpha", "Cm_de", "CL_de", "Cm_alpha"):
+        assert deg.data[name][0][0] == pytest.approx(written[name] * 180.0 / math.pi, rel=1e-12), name
+        assert rad.data[name][0][0] == written[name], name
+    for name in ("Cm0", "Cm_CL", "Cm_q", "Cm_alphadot"):
+        assert deg.data[name][0][0] == written[name] == rad.data[name][0][0], name
+    assert deg.path == str(path) and deg.kind == "longitudinal" and deg.altitudes_km[0] == float(_H0)
