@@ -149,3 +149,53 @@ def test_loop_elements_are_those_of_the_check(seed):
         assert r.worst.failures == nominal.failures and r.worst.level1 == nominal.level1
     # 3 rad/s surfaces spoil the ideal-loop design somewhere
     assert not all(r.worst.level1 for r in result)
+
+
+def test_each_bound_of_the_spec_is_where_it_says():
+    """0 <= fraction < 1, samples >= 1, max_vertices >= 1, at least one derivative, each once:
+    the bounds themselves accepted or refused, the line naming the values (written against
+    the plant mutation part's survivors in PerturbationSpec)."""
+    for fraction in (0.0, 0.999):
+        assert PerturbationSpec(fraction=fraction).fraction == fraction
+    for kwargs, line in ((dict(fraction=1.0), "expected 0 <= fraction < 1, got 1.0"),
+                         (dict(fraction=-0.1), "expected 0 <= fraction < 1, got -0.1"),
+                         (dict(samples=0), "expected samples >= 1 and max_vertices >= 1, got 0, 64"),
+                         (dict(max_vertices=0), "expected samples >= 1 and max_vertices >= 1, got 200, 0"),
+                         (dict(derivatives=()), "expected distinct derivative names, got ()")):
+        with pytest.raises(ValueError) as info:
+            PerturbationSpec(**kwargs)
+        assert str(info.value) == line
+    one = PerturbationSpec(("Cm_q",), 0.1, max_vertices=1, samples=1)
+    assert one.method == "monte_carlo" and perturbation_factors(one).shape == (1, 1)
+    assert PerturbationSpec(("Cm_q",), 0.1, max_vertices=2).method == "vertices"
+
+
+def test_unknown_columns_are_all_named_with_the_columns_there_are(seed):
+    problem, _ = seed
+    with pytest.raises(ValueError) as info:
+        perturbed_aircraft(problem.aircraft, {"Cm_q": 1.1, "Cx": 2.0, "Cy": 1.0})
+    columns = sorted({*problem.aircraft.longitudinal_table.data, *problem.aircraft.lateral_table.data})
+    assert str(info.value) == (f"cannot perturb Cx, Cy: not a column of the aircraft's tables "
+                               f"(columns: {', '.join(columns)})")
+
+
+def test_a_user_model_condition_is_refused_naming_file_and_condition():
+    b747 = load_problem("problems/b747_etkin.yaml")
+    with pytest.raises(InputError) as info:
+        perturbed_models(b747, b747.conditions[0], PerturbationSpec(("Cm_q",), max_vertices=2))
+    assert info.value.field == "conditions[0]" and str(info.value) == (
+        "problems/b747_etkin.yaml: conditions[0]: condition 'cruise' brings its own state_space model: its "
+        "derivatives cannot be perturbed (perturbation needs the aircraft's derivative tables)")
+
+
+def test_only_the_table_holding_a_perturbed_column_is_replaced(seed):
+    problem, _ = seed
+    ac = problem.aircraft
+    lon_only = perturbed_aircraft(ac, {"Cm_q": 1.2})
+    assert lon_only.lateral_table is ac.lateral_table and lon_only.longitudinal_table is not ac.longitudinal_table
+    assert np.allclose(lon_only.longitudinal_table.data["Cm_q"][0], 1.2 * np.asarray(ac.longitudinal_table.data["Cm_q"][0]))
+    assert lon_only.longitudinal_table.data["Cm_de"] is ac.longitudinal_table.data["Cm_de"]
+    both = perturbed_aircraft(ac, {"Cm_q": 0.9, "Cl_p": 1.1})
+    assert np.allclose(both.lateral_table.data["Cl_p"][1], 1.1 * np.asarray(ac.lateral_table.data["Cl_p"][1]))
+    fresh = load_problem(SEED_PROBLEM).aircraft.longitudinal_table.data["Cm_q"]       # the original untouched
+    assert all(np.array_equal(a, b) for a, b in zip(ac.longitudinal_table.data["Cm_q"], fresh))
