@@ -1,0 +1,110 @@
+"""The modal fit of a response window (fcs_design.sim.fit), on signals whose modes are known:
+what `fly` reads JSBSim's damping, frequency and time constants with. No flight here (the
+flights are in tests/test_fly.py); these run in the fast subset and in the `fit` mutation part."""
+
+import math
+
+import numpy as np
+import pytest
+
+from fcs_design.sim.fit import FittedOscillation, fit_modes
+
+
+def _two_modes(t):
+    return np.exp(-0.8 * t) * np.cos(3.1 * t) + 0.5 * np.exp(-4.0 * t) + 0.02 - 0.003 * t
+
+
+def test_a_window_starting_late_is_fitted_from_its_own_start():
+    """The window is shifted to t = 0: the same signal sampled at 10..15 s gives the same roots."""
+    t = np.linspace(0.0, 5.0, 2001)
+    early = fit_modes(t, _two_modes(t), [(-0.5, 2.8)], real=[-3.0], polynomial_degree=1)
+    late = fit_modes(t + 10.0, _two_modes(t), [(-0.5, 2.8)], real=[-3.0], polynomial_degree=1)
+    for fit in (early, late):
+        assert fit.success
+        assert fit.oscillatory[0].real_1ps == pytest.approx(-0.8, rel=1e-6)
+        assert fit.oscillatory[0].imag_radps == pytest.approx(3.1, rel=1e-6)
+        assert fit.real == pytest.approx((-4.0,), rel=1e-6)
+        assert fit.rms_residual < 1e-8
+
+
+def test_the_polynomial_takes_a_slow_drift_of_the_degree_asked():
+    t = np.linspace(0.0, 6.0, 1201)
+    quadratic = np.exp(-0.6 * t) * np.sin(2.0 * t) + 0.05 * t ** 2
+    fit = fit_modes(t, quadratic, [(-0.4, 1.8)], polynomial_degree=2)
+    assert (fit.oscillatory[0].real_1ps, fit.oscillatory[0].imag_radps) == pytest.approx((-0.6, 2.0), rel=1e-6)
+    assert fit.rms_residual < 1e-8
+    # a linear polynomial cannot hold t^2: the residual says so
+    assert fit_modes(t, quadratic, [(-0.4, 1.8)], polynomial_degree=1).rms_residual > 1e-4
+    # no polynomial at all (-1): a pure mode is fitted, a constant offset is not
+    pure = np.exp(-0.6 * t) * np.sin(2.0 * t)
+    alone = fit_modes(t, pure, [(-0.4, 1.8)], polynomial_degree=-1)
+    assert alone.oscillatory[0].damping_ratio == pytest.approx(0.6 / math.hypot(0.6, 2.0), rel=1e-6)
+    assert alone.rms_residual < 1e-8
+    assert fit_modes(t, pure + 0.3, [(-0.4, 1.8)], polynomial_degree=-1).rms_residual > 1e-3
+
+
+def test_the_residual_is_relative_to_the_signals_rms():
+    """A known misfit: a constant the fit has no term for (degree -1), the signal scaled by 1e6
+    and by 1e-6: the relative residual and the roots do not move."""
+    t = np.linspace(0.0, 4.0, 801)
+    y = np.exp(-1.0 * t) * np.cos(4.0 * t) + 0.1
+    fits = [fit_modes(t, k * y, [(-0.8, 3.5)], polynomial_degree=-1) for k in (1.0, 1e6, 1e-6)]
+    for fit in fits[1:]:
+        assert fit.rms_residual == pytest.approx(fits[0].rms_residual, rel=1e-6)
+        assert fit.oscillatory[0].real_1ps == pytest.approx(fits[0].oscillatory[0].real_1ps, rel=1e-6)
+    # the residual of the best fit without the constant, by hand: the same least squares on the
+    # fitted roots, relative to the RMS of y
+    s, w = fits[0].oscillatory[0].real_1ps, fits[0].oscillatory[0].imag_radps
+    basis = np.column_stack([np.exp(s * t) * np.cos(w * t), np.exp(s * t) * np.sin(w * t)])
+    coef, *_ = np.linalg.lstsq(basis, y, rcond=None)
+    by_hand = np.sqrt(np.mean((basis @ coef - y) ** 2)) / np.sqrt(np.mean(y ** 2))
+    assert fits[0].rms_residual == pytest.approx(by_hand, rel=1e-6) and fits[0].rms_residual > 1e-3
+    # an all-zero signal is fitted without dividing by zero
+    zero = fit_modes(t, np.zeros_like(t), [(-0.8, 3.5)], polynomial_degree=0)
+    assert zero.rms_residual == 0.0
+
+
+def test_two_pairs_and_two_real_roots_each_found():
+    t = np.linspace(0.0, 8.0, 3201)
+    y = (np.exp(-0.3 * t) * np.cos(1.2 * t) + 0.7 * np.exp(-2.0 * t) * np.sin(6.0 * t)
+         + 0.4 * np.exp(-1.5 * t) - 0.2 * np.exp(-5.0 * t))
+    fit = fit_modes(t, y, [(-0.25, 1.1), (-1.8, 5.8)], real=[-1.4, -4.6], polynomial_degree=-1)
+    got = sorted((p.real_1ps, p.imag_radps) for p in fit.oscillatory)
+    assert got[0] == pytest.approx((-2.0, 6.0), rel=1e-6) and got[1] == pytest.approx((-0.3, 1.2), rel=1e-6)
+    assert sorted(fit.real) == pytest.approx([-5.0, -1.5], rel=1e-6)
+    assert all(isinstance(p, FittedOscillation) for p in fit.oscillatory)
+    assert all(isinstance(v, float) for v in fit.real) and isinstance(fit.rms_residual, float)
+
+
+def test_decaying_roots_stay_decaying_from_a_start_on_the_bound():
+    """A growing signal fitted with its pair and its real root held decaying (σ ≤ 0, λ ≤ 0), both
+    started at 0: they end on the bound, not growing; left free they grow as the signal does."""
+    t = np.linspace(0.0, 3.0, 601)
+    y = np.exp(0.4 * t) * np.cos(2.0 * t) + np.exp(0.3 * t)
+    held = fit_modes(t, y, [(0.0, 2.0)], real=[0.0], polynomial_degree=-1,
+                     decaying_oscillatory=[0], decaying_real=[0])
+    assert held.oscillatory[0].real_1ps <= 0.0 and held.real[0] <= 0.0
+    assert held.rms_residual > 1e-3
+    free = fit_modes(t, y, [(0.1, 2.0)], real=[0.1], polynomial_degree=-1)
+    assert free.oscillatory[0].real_1ps == pytest.approx(0.4, rel=1e-6) and free.real[0] == pytest.approx(0.3, rel=1e-6)
+    # only the indices named are held: the second pair, the second root
+    two = fit_modes(t, y + np.exp(-1.0 * t) * np.sin(5.0 * t) + np.exp(-2.0 * t), [(0.1, 2.0), (-0.5, 4.5)],
+                    real=[0.1, -1.0], polynomial_degree=-1, decaying_oscillatory=[1], decaying_real=[1])
+    assert two.oscillatory[0].real_1ps == pytest.approx(0.4, rel=1e-5)
+    assert two.oscillatory[1].real_1ps == pytest.approx(-1.0, rel=1e-5)
+    assert sorted(two.real) == pytest.approx([-2.0, 0.3], rel=1e-5)
+
+
+def test_a_pair_stays_a_pair():
+    """ω is kept above 1e-3 rad/s: a pair guessed at ω = 0 on a non-oscillating signal cannot
+    fold into two real roots or a negative frequency."""
+    t = np.linspace(0.0, 4.0, 801)
+    fit = fit_modes(t, np.exp(-1.0 * t), [(-1.0, 0.5)], polynomial_degree=-1)
+    assert fit.oscillatory[0].imag_radps >= 1e-3
+
+
+def test_damping_and_frequency_of_a_fitted_pair():
+    pair = FittedOscillation(-0.6, 0.8)
+    assert pair.natural_frequency_radps == pytest.approx(1.0, rel=1e-15)
+    assert pair.damping_ratio == pytest.approx(0.6, rel=1e-15)
+    assert FittedOscillation(0.3, 0.4).damping_ratio == pytest.approx(-0.6, rel=1e-15)
