@@ -185,3 +185,80 @@ def test_per_degree_columns_are_converted_and_the_others_kept(tmp_path):
     for name in ("Cm0", "Cm_CL", "Cm_q", "Cm_alphadot"):
         assert deg.data[name][0][0] == written[name] == rad.data[name][0][0], name
     assert deg.path == str(path) and deg.kind == "longitudinal" and deg.altitudes_km[0] == float(_H0)
+
+
+# A two-altitude, two-Mach table whose values are known everywhere (bilinear), for the
+# lookup's extrapolation record, clamping and sign changes (plant part survivors).
+_LONG_COLUMNS = ("CL_alpha", "Cm_CL", "Cm_de", "CL_de", "Cm_q", "Cm_alphadot", "Cm_alpha", "Cm0")
+
+
+def _small_table(tmp_path, cm0):
+    """H_km 0 and 10, Mach 0.6 and 1.0; every column 1 (per unit, not scaled: angle_unit rad)
+    except Cm0, given per (H, Mach) corner."""
+    lines = ["H_km,Mach," + ",".join(_LONG_COLUMNS)]
+    for h in (0.0, 10.0):
+        for m in (0.6, 1.0):
+            lines.append(f"{h},{m}," + ",".join("1" if c != "Cm0" else repr(cm0[(h, m)]) for c in _LONG_COLUMNS))
+    path = tmp_path / "small.csv"
+    path.write_text("\n".join(lines) + "\n")
+    return load_table(path, "longitudinal", "rad")
+
+
+def test_inside_the_table_nothing_is_beyond(tmp_path):
+    table = _small_table(tmp_path, {(0.0, 0.6): 0.1, (0.0, 1.0): 0.2, (10.0, 0.6): 0.3, (10.0, 1.0): 0.4})
+    e = table.lookup(5000.0, 0.8).extrapolation
+    assert (e.mach_beyond, e.altitude_beyond_km, e.extrapolated, e.policy) == (0.0, 0.0, False, "linear")
+    assert table.lookup(5000.0, 0.8).values["Cm0"] == pytest.approx(0.25, rel=1e-12)
+    # below the lowest Mach and above the highest altitude: how far, each
+    e = table.lookup(12500.0, 0.5).extrapolation
+    assert e.mach_beyond == pytest.approx(0.1, abs=1e-12) and e.altitude_beyond_km == 2.5
+    assert e.describe() == "longitudinal table extrapolated (linear) 0.100 Mach and 2.50 km beyond its data"
+    e = table.lookup(12500.0, 0.8).extrapolation
+    assert e.mach_beyond == 0.0 and e.describe() == "longitudinal table extrapolated (linear) 2.50 km beyond its data"
+    e = table.lookup(5000.0, 1.3).extrapolation
+    assert e.describe() == "longitudinal table extrapolated (linear) 0.300 Mach beyond its data"
+
+
+def test_clamp_holds_the_edge_values_and_linear_extends_the_slope(tmp_path):
+    table = _small_table(tmp_path, {(0.0, 0.6): 0.1, (0.0, 1.0): 0.2, (10.0, 0.6): 0.3, (10.0, 1.0): 0.4})
+    # Cm0 = 0.1 + 0.25 (M - 0.6) + 0.02 H_km, bilinear (here linear in each)
+    for h_m, mach in ((15000.0, 0.8), (5000.0, 1.4), (15000.0, 1.4), (0.0, 0.3)):
+        h_km = h_m / 1000.0
+        linear = table.lookup(h_m, mach).values["Cm0"]
+        assert linear == pytest.approx(0.1 + 0.25 * (mach - 0.6) + 0.02 * h_km, rel=1e-12)
+        clamped = table.lookup(h_m, mach, "clamp").values["Cm0"]
+        hc, mc = min(max(h_km, 0.0), 10.0), min(max(mach, 0.6), 1.0)
+        assert clamped == pytest.approx(0.1 + 0.25 * (mc - 0.6) + 0.02 * hc, rel=1e-12)
+        assert table.lookup(h_m, mach, "clamp").extrapolation.policy == "clamp"
+
+
+def test_a_sign_change_is_against_the_nearest_tabulated_point(tmp_path):
+    """A value extrapolated to a sign its nearest tabulated point does not have is named; the
+    nearest point is the nearest altitude, then the nearest Mach of that altitude."""
+    # Cm0 +0.4 at 0 km, -0.2 at 10 km: at 13 km -0.38, negative as 10 km is (0 km is not nearest)
+    by_altitude = _small_table(tmp_path, {(0.0, 0.6): 0.4, (0.0, 1.0): 0.4, (10.0, 0.6): -0.2, (10.0, 1.0): -0.2})
+    high = by_altitude.lookup(13000.0, 0.8)
+    assert high.values["Cm0"] == pytest.approx(-0.38, rel=1e-12) and high.extrapolation.sign_changes == ()
+    # at 10 km +0.3 at Mach 0.6, -0.1 at Mach 1.0: at Mach 1.5 -0.6, negative as Mach 1.0 is
+    by_mach = _small_table(tmp_path, {(0.0, 0.6): 0.3, (0.0, 1.0): -0.1, (10.0, 0.6): 0.3, (10.0, 1.0): -0.1})
+    fast = by_mach.lookup(10000.0, 1.5)
+    assert fast.values["Cm0"] == pytest.approx(-0.6, rel=1e-12) and fast.extrapolation.sign_changes == ()
+    # +0.3 at Mach 0.6, +0.02 at Mach 1.0: at Mach 1.5 -0.33 against +0.02: named
+    turned = _small_table(tmp_path, {(0.0, 0.6): 0.3, (0.0, 1.0): 0.02, (10.0, 0.6): 0.3, (10.0, 1.0): 0.02})
+    e = turned.lookup(10000.0, 1.5).extrapolation
+    assert turned.lookup(10000.0, 1.5).values["Cm0"] == pytest.approx(-0.33, rel=1e-12)
+    assert e.sign_changes == ("Cm0",)
+    assert e.describe() == ("longitudinal table extrapolated (linear) 0.500 Mach beyond its data; "
+                            "sign differs from nearest tabulated value for Cm0")
+
+
+def test_a_tabulated_zero_has_no_sign_to_change(tmp_path):
+    table = _small_table(tmp_path, {(0.0, 0.6): 0.3, (0.0, 1.0): 0.0, (10.0, 0.6): 0.3, (10.0, 1.0): 0.0})
+    beyond = table.lookup(5000.0, 1.4)
+    assert beyond.values["Cm0"] < 0 and beyond.extrapolation.sign_changes == ()
+
+
+def test_an_altitude_beyond_is_kept_to_its_decimals(tmp_path):
+    table = _small_table(tmp_path, {(0.0, 0.6): 0.1, (0.0, 1.0): 0.2, (10.0, 0.6): 0.3, (10.0, 1.0): 0.4})
+    e = table.lookup(14750.0, 0.8).extrapolation
+    assert e.altitude_beyond_km == 4.75 and isinstance(e.altitude_beyond_km, float)

@@ -224,3 +224,28 @@ def test_results_are_frozen():
         s.density_kgpm3 = 1.0
     with pytest.raises(dataclasses.FrozenInstanceError):
         US1976.gamma = 1.3
+
+
+def test_the_reports_tropopause_is_at_11_km_exactly():
+    """The report's formulas: the troposphere's below 11 000 m, the isothermal layer's from
+    11 000 m on (T = 216.65 K, p = 22 631 Pa at its base, exactly as the report writes them)."""
+    from fcs_design.plant.atmosphere import REPORT
+
+    base = REPORT.state(11000.0)
+    assert (base.altitude_m, base.temperature_K, base.pressure_Pa) == (11000.0, 216.65, 22631.0)
+    assert REPORT.state(11000.5).temperature_K == 216.65
+    assert REPORT.state(10999.5).temperature_K == pytest.approx(288.15 - 0.0065 * 10999.5, rel=1e-15)
+
+
+def test_a_flight_condition_carries_its_atmosphere_state():
+    from fcs_design.plant.atmosphere import REPORT
+    from fcs_design.plant.conditions import flight_condition
+
+    state = REPORT.state(5000.0)
+    c = flight_condition("C1", 5000.0, 0.8, REPORT)
+    assert (c.name, c.altitude_m, c.mach) == ("C1", 5000.0, 0.8)
+    assert (c.temperature_K, c.pressure_Pa, c.density_kgpm3, c.speed_of_sound_mps, c.gravity_mps2) == (
+        state.temperature_K, state.pressure_Pa, state.density_kgpm3, state.speed_of_sound_mps, state.gravity_mps2)
+    assert c.airspeed_mps == 0.8 * state.speed_of_sound_mps
+    assert c.dynamic_pressure_pa == pytest.approx(0.5 * state.density_kgpm3 * c.airspeed_mps ** 2, rel=1e-15)
+    assert state.altitude_m == 5000.0

@@ -199,3 +199,18 @@ def test_only_the_table_holding_a_perturbed_column_is_replaced(seed):
     assert np.allclose(both.lateral_table.data["Cl_p"][1], 1.1 * np.asarray(ac.lateral_table.data["Cl_p"][1]))
     fresh = load_problem(SEED_PROBLEM).aircraft.longitudinal_table.data["Cm_q"]       # the original untouched
     assert all(np.array_equal(a, b) for a, b in zip(ac.longitudinal_table.data["Cm_q"], fresh))
+
+
+def test_monte_carlo_factors_are_one_plus_the_seeded_uniform_draws():
+    """Reproducible from the spec alone: 1 + U(-fraction, fraction) from numpy's default_rng(seed)."""
+    spec = PerturbationSpec(("Cm_q", "Cl_p", "Cn_r"), 0.2, max_vertices=4, samples=7, seed=5)
+    expected = 1.0 + np.random.default_rng(5).uniform(-0.2, 0.2, size=(7, 3))
+    np.testing.assert_array_equal(perturbation_factors(spec), expected)
+
+
+def test_an_aircraft_with_a_user_model_condition_cannot_be_perturbed_there(seed):
+    problem, _ = seed
+    b747 = load_problem("problems/b747_etkin.yaml")
+    mixed = dataclasses.replace(problem.conditions[0], state_space=b747.conditions[0].state_space)
+    with pytest.raises(InputError, match="brings its own state_space model"):
+        perturbed_models(problem, mixed, PerturbationSpec(("Cm_q",), max_vertices=2))
