@@ -161,6 +161,6 @@ def pytest_collection_modifyitems(config, items):
             item.add_marker(slow)
         if not any(True for _ in item.iter_markers("xdist_group")):
             item.add_marker(pytest.mark.xdist_group(_group(item)))
-    if getattr(config.option, "numprocesses", None):
+    if hasattr(config, "workerinput"):          # on a pytest-xdist worker (`-n 0` keeps the file order)
         rank = {group: i for i, group in enumerate(LONGEST_FIRST)}
         items.sort(key=lambda item: rank.get(_group(item), len(rank)))    # stable: files keep their order

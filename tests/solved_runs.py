@@ -1,7 +1,14 @@
-"""Real ``python -m fcs_design.solve`` runs into a temporary folder, shared by test modules.
+"""Expensive results shared by test modules, made once per pytest-xdist worker and cached here.
 
-Each run is one in-process call of the command's ``main`` on a problem file written
-next to its output, solved once per test session and cached here.
+* :func:`solved` (``tmp_path_factory``, a name of :data:`RUNS`): the output folder of a real
+  ``python -m fcs_design.solve --no-report`` run, one in-process call of the command's
+  ``main`` on a problem file written next to its output.
+* :func:`full_c1_report`: seed_fighter_full at C1 solved, its record and every file of its
+  whole report (about 5 s of CPU to draw).
+
+A test file using one of them should be in the group of the files already using it
+(tests/conftest.py's ``SHARED_GROUPS``), so that both run on the worker that made it; a new
+result worth sharing goes here, not in a second module-scoped copy.
 """
 
 from __future__ import annotations

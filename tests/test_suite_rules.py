@@ -29,3 +29,14 @@ def test_every_test_listed_slow_still_exists():
             assert re.search(rf"^def {re.escape(name)}\(", (ROOT / path).read_text(), re.M), test
         elif path.startswith("fcs_design/"):                  # a doctest: module.function
             assert f"def {name.rsplit('.', 1)[-1]}(" in (ROOT / path).read_text() or name.count(".") == 1, test
+
+
+def test_every_file_named_for_the_xdist_workers_still_exists():
+    """conftest's SHARED_GROUPS and LONGEST_FIRST name files: a rename must not quietly split a
+    shared result across the two workers or hand a long file out last."""
+    from conftest import LONGEST_FIRST, ROOT, SHARED_GROUPS
+
+    for path in SHARED_GROUPS:
+        assert (ROOT / path).is_file(), path
+    for group in LONGEST_FIRST:
+        assert group in SHARED_GROUPS.values() or (ROOT / group).is_file(), group
