@@ -100,3 +100,21 @@ def test_a_lost_lift_slope_is_refused_naming_the_tables_range(seed):
     assert str(info.value) == ("problems/seed_fighter.yaml: conditions[0].mach: at 5000 m, Mach 0.8 the "
                                "longitudinal table gives CL_alpha = -2.973 /rad, expected > 0; the table covers "
                                "Mach 0.6-1.712 and altitude 0-10 km (extrapolation: linear)")
+
+
+def test_a_small_positive_lift_slope_is_modelled_whatever_its_n_alpha(seed):
+    """CL_alpha > 0 is all the check asks: a tenth of the seed's slope is modelled with a small
+    n/alpha (0.60 g/rad at 0.08), a hundredth with none (the q/δe zero not positive: CAP not
+    graded), and 0 itself is refused."""
+    small = build_models(perturbed_problem(seed, {"CL_alpha": 0.08}), seed.conditions[0])[0]
+    assert 0.0 < small.n_alpha_g_per_rad < 1.0
+    assert build_models(perturbed_problem(seed, {"CL_alpha": 0.01}), seed.conditions[0])[0].n_alpha_g_per_rad is None
+    with pytest.raises(InputError, match="gives CL_alpha = 0 /rad, expected > 0"):
+        build_models(perturbed_problem(seed, {"CL_alpha": 0.0}), seed.conditions[0])
+
+
+def test_table_models_carry_the_literal_approximations_of_both_axes(seed):
+    _, _, approx, _, _ = build_models(seed, seed.conditions[0])
+    for name in ("short_period_frequency_radps", "short_period_damping_ratio", "roll_time_constant_s",
+                 "dutch_roll_frequency_radps", "dutch_roll_damping_ratio"):
+        assert getattr(approx, name) is not None and getattr(approx, name) > 0, name

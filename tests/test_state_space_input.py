@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from fcs_design.errors import InputError
-from fcs_design.plant.state_space_input import SPEED_UNITS, CanonicalModel, to_canonical
+from fcs_design.plant.state_space_input import SPEED_UNITS, CanonicalModel, body_to_stability, to_canonical
 
 from report_matrices import SEED_C1_LAT, SEED_C1_LONG
 
@@ -196,6 +196,13 @@ REFUSALS = [
     (dict(airspeed_mps=0.0), "airspeed_mps", "expected airspeed_mps > 0, got 0.0"),
     (dict(airspeed_mps=1e-3), None, None),                                   # any positive airspeed
     (dict(airspeed_mps=None), "airspeed_mps", "expected airspeed_mps (trim airspeed) to scale u, got None"),
+    (dict(airspeed_mps=None, states=("u", "w", "q", "theta")), "airspeed_mps",
+     "expected airspeed_mps (trim airspeed) to scale u, w, got None"),
+    (dict(states=("q", "q", "theta", "theta")), "states", "expected each state once, got q, theta repeated"),
+    (dict(states=("u", "q", "theta")), "states",
+     "expected longitudinal states ('u', 'alpha', 'q', 'theta') (speed forms allowed), missing 'alpha' or 'w'; "
+     "got ('u', 'q', 'theta')"),
+    (dict(B=np.ones((4, 4)), inputs=("a", "a", "b", "b")), "inputs", "expected unique input names, got a, b repeated"),
     (dict(axes="wind"), "axes", "expected axes one of ['stability', 'body'], got 'wind'"),
     (dict(axes="body"), "trim_alpha_rad", "expected trim_alpha_rad (|alpha0| < 1 rad) with body axes, got None"),
     (dict(axes="body", trim_alpha_rad=1.0), "trim_alpha_rad",
@@ -240,7 +247,7 @@ def test_a_body_axis_lateral_model_is_rotated_into_stability_axes(alpha0):
     np.testing.assert_allclose(model.A, A_s, atol=1e-12)
     np.testing.assert_allclose(model.B, B_s, atol=1e-12)
     np.testing.assert_allclose(model.transform, R.T, atol=1e-15)
-    assert model.inputs == ("aileron", "rudder")
+    assert model.inputs == ("aileron", "rudder") and model.axis == "lateral"
     # the same model in stability axes is taken as it is
     same = to_canonical("lateral", ("beta", "phi", "p", "r"), A_b, B_b, trim_alpha_rad=alpha0)
     np.testing.assert_allclose(same.A, A_b, atol=0.0)
@@ -274,3 +281,19 @@ def test_body_axis_speeds_are_rotated_into_the_speed_and_angle_of_attack(alpha0)
     np.testing.assert_allclose(model.A, A_s, atol=1e-9)
     np.testing.assert_allclose(model.B, B_s.reshape(4, -1), atol=1e-9)
     np.testing.assert_allclose(model.transform, np.linalg.inv(Q), atol=1e-12)
+
+
+def test_one_input_name_may_be_a_string():
+    model = to_canonical("lateral", ("beta", "phi", "p", "r"), np.eye(4), np.ones(4), inputs="rudder")
+    assert model.inputs == ("rudder",) and model.B.shape == (4, 1)
+
+
+def test_body_to_stability_rotates_body_speeds_by_default():
+    """Longitudinally the default is a body w speed: (u, w)/U0 rotated by α0 into (ΔV/U0, Δα)."""
+    c, s = math.cos(0.2), math.sin(0.2)
+    expected = np.eye(4)
+    expected[:2, :2] = [[c, s], [-s, c]]
+    np.testing.assert_allclose(body_to_stability("longitudinal", 0.2), expected, atol=1e-15)
+    alpha_state = np.eye(4)
+    alpha_state[0, :2] = [1.0 / c, s / c]
+    np.testing.assert_allclose(body_to_stability("longitudinal", 0.2, w_speed=False), alpha_state, atol=1e-15)
