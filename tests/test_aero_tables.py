@@ -192,13 +192,14 @@ def test_per_degree_columns_are_converted_and_the_others_kept(tmp_path):
 _LONG_COLUMNS = ("CL_alpha", "Cm_CL", "Cm_de", "CL_de", "Cm_q", "Cm_alphadot", "Cm_alpha", "Cm0")
 
 
-def _small_table(tmp_path, cm0):
+def _small_table(tmp_path, cm0, cm_q=None):
     """H_km 0 and 10, Mach 0.6 and 1.0; every column 1 (per unit, not scaled: angle_unit rad)
-    except Cm0, given per (H, Mach) corner."""
+    except Cm0 (and Cm_q when given), given per (H, Mach) corner."""
+    given = {"Cm0": cm0, "Cm_q": cm_q}
     lines = ["H_km,Mach," + ",".join(_LONG_COLUMNS)]
     for h in (0.0, 10.0):
         for m in (0.6, 1.0):
-            lines.append(f"{h},{m}," + ",".join("1" if c != "Cm0" else repr(cm0[(h, m)]) for c in _LONG_COLUMNS))
+            lines.append(f"{h},{m}," + ",".join(repr(given[c][(h, m)]) if given.get(c) else "1" for c in _LONG_COLUMNS))
     path = tmp_path / "small.csv"
     path.write_text("\n".join(lines) + "\n")
     return load_table(path, "longitudinal", "rad")
@@ -262,3 +263,32 @@ def test_an_altitude_beyond_is_kept_to_its_decimals(tmp_path):
     table = _small_table(tmp_path, {(0.0, 0.6): 0.1, (0.0, 1.0): 0.2, (10.0, 0.6): 0.3, (10.0, 1.0): 0.4})
     e = table.lookup(14750.0, 0.8).extrapolation
     assert e.altitude_beyond_km == 4.75 and isinstance(e.altitude_beyond_km, float)
+
+
+def test_every_sign_change_is_named(tmp_path):
+    corners = {(0.0, 0.6): 0.3, (0.0, 1.0): 0.02, (10.0, 0.6): 0.3, (10.0, 1.0): 0.02}
+    table = _small_table(tmp_path, corners, cm_q=corners)
+    e = table.lookup(10000.0, 1.5).extrapolation
+    assert e.sign_changes == ("Cm_q", "Cm0") or e.sign_changes == ("Cm0", "Cm_q")
+    assert e.describe().endswith("sign differs from nearest tabulated value for " + ", ".join(e.sign_changes))
+
+
+def test_an_empty_table_file_names_the_columns_it_needs(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_bytes(b"")
+    with pytest.raises(InputError) as info:
+        load_table(path, "longitudinal")
+    assert str(info.value) == f"{path}: missing column 'H_km'; a longitudinal table needs H_km, Mach, {_REQUIRED_LONG}"
+
+
+def test_a_long_column_name_is_cut_to_40_characters(tmp_path):
+    from fcs_design.errors import excerpt
+
+    name = "C" + "x" * 59
+    assert excerpt(name, 40) != excerpt(name, 41) and excerpt(name, 40) != excerpt(name)
+    for header, line in ((_HEADER + "," + name + "," + name, f"duplicate column {excerpt(name, 40)} in the header"),
+                         (_HEADER + "," + name, f"unknown column {excerpt(name, 40)}; expected H_km, Mach and "
+                                                f"{_REQUIRED_LONG}, CL_q, CD_de, CL_u, CD_u, Cm_u")):
+        extra = header.count(",") - _HEADER.count(",")
+        field, text = _table_refusal(tmp_path, [header] + [r + ",1" * extra for r in _ROWS])
+        assert text == f"<file>: {line}"

@@ -127,3 +127,20 @@ def test_radian_tables_are_not_converted(tmp_path):
     a = deg.longitudinal_table.lookup(h, m, "linear").values["Cm_alpha"]
     b = rad.longitudinal_table.lookup(h, m, "linear").values["Cm_alpha"]
     assert b == pytest.approx(a * 3.141592653589793 / 180.0, rel=1e-12)     # per degree read as per radian
+
+
+def test_an_unreadable_aircraft_file_is_named_as_the_aircraft_file(tmp_path):
+    for path, line in ((tmp_path / "none.yaml", "cannot read aircraft file: No such file or directory"),
+                       (tmp_path, "cannot read aircraft file: expected a regular file, got a folder")):
+        with pytest.raises(InputError) as info:
+            load_aircraft(path)
+        assert str(info.value) == f"{path}: {line}"
+
+
+def test_a_singular_inertia_is_refused_on_its_bound(tmp_path):
+    """Ixz^2 = Ix Iz exactly (10^4 each): not positive definite, refused; just under, accepted."""
+    line = refusal(tmp_path, lambda d: d["mass"].update(Ix_kgm2=1e4, Iz_kgm2=1e4, Ixz_kgm2=1e4))
+    assert line == ("<file>: mass.Ixz_kgm2: expected Ixz^2 < Ix Iz = 1e+08 (a positive-definite inertia), "
+                    "got Ixz = 10000")
+    ok = load_aircraft(write(tmp_path, lambda d: d["mass"].update(Ix_kgm2=1e4, Iz_kgm2=1e4, Ixz_kgm2=9999.0)))
+    assert ok.Ixz_kgm2 == 9999.0
