@@ -108,3 +108,20 @@ def test_damping_and_frequency_of_a_fitted_pair():
     assert pair.natural_frequency_radps == pytest.approx(1.0, rel=1e-15)
     assert pair.damping_ratio == pytest.approx(0.6, rel=1e-15)
     assert FittedOscillation(0.3, 0.4).damping_ratio == pytest.approx(-0.6, rel=1e-15)
+
+
+def test_the_polynomial_is_linear_unless_asked():
+    t = np.linspace(0.0, 6.0, 1201)
+    pure = np.exp(-0.6 * t) * np.sin(2.0 * t)
+    assert fit_modes(t, pure + 0.05 - 0.01 * t, [(-0.4, 1.8)]).rms_residual < 1e-8       # a line: absorbed
+    assert fit_modes(t, pure + 0.05 * t ** 2, [(-0.4, 1.8)]).rms_residual > 1e-4          # a parabola: not
+
+
+def test_a_start_beyond_a_decaying_bound_is_moved_inside_it():
+    """A pair held decaying but guessed growing (σ = +0.1) starts just inside its bound and
+    finds the decaying root."""
+    t = np.linspace(0.0, 4.0, 801)
+    y = np.exp(-0.5 * t) * np.cos(3.0 * t)
+    fit = fit_modes(t, y, [(0.1, 2.8)], real=[0.2], polynomial_degree=-1, decaying_oscillatory=[0], decaying_real=[0])
+    assert fit.success and fit.oscillatory[0].real_1ps == pytest.approx(-0.5, rel=1e-6)
+    assert fit.real[0] <= 0.0
