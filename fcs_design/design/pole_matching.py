@@ -595,30 +595,40 @@ class _Structure:
         if layout.n_extra <= 0:
             return None, []
         quads, poly, washouts = [], [], []
+        # Each element factor is scaled by its own open-loop size rho (a parameter set per
+        # plant): s + rho w_hat, s^2 + rho a_hat s + rho^2 b_hat, so every variable and every
+        # constraint below is of order one at every condition whatever the element's speed
+        # (a 20 rad/s actuator's b is 400; unscaled, IPOPT spent most of its iterations on
+        # those rows: 109 iterations at 96 conditions of a 25 x 40 grid, bench_grids.py).
         for _ in range(layout.washouts):
-            w = opti.variable(1, n)                              # s + w, the washout's root
+            w_hat, rho = opti.variable(1, n), opti.parameter(1, n)
+            w = rho * w_hat                                      # s + w, the washout's root
             decay = opti.parameter(1, n)                         # slowest decay allowed [1/s]
-            opti.subject_to(w - decay >= 0)
+            opti.subject_to(w_hat - decay / rho >= 0)
             opti.subject_to(self._roll - ROLL_OVER_WASHOUT * w >= 0)
-            washouts.append((w, decay))
+            washouts.append((w_hat, decay, rho))
             poly = _polymul(poly, [w]) if poly else [w]
         rest = layout.n_extra - layout.washouts
         for _ in range(rest // 2):
-            a, b = opti.variable(1, n), opti.variable(1, n)     # s² + a s + b
+            a_hat, b_hat, rho = opti.variable(1, n), opti.variable(1, n), opti.parameter(1, n)
+            a, b = rho * a_hat, rho**2 * b_hat                  # s² + a s + b
             decay = opti.parameter(1, n)
+            sigma = decay / rho
             # both roots left of −σ (the factor shifted by σ is Hurwitz) and inside
             # the damping cone: a² ≥ 4ζ²b holds for every real pair and for damped pairs
-            opti.subject_to(a - 2 * decay >= 0)
-            opti.subject_to(b - a * decay + decay**2 >= 0)
-            opti.subject_to(a**2 - 4 * EXTRA_POLE_DAMPING_MIN**2 * b >= 0)
-            quads.append((a, b, decay))
+            # (each divided by rho or rho²)
+            opti.subject_to(a_hat - 2 * sigma >= 0)
+            opti.subject_to(b_hat - a_hat * sigma + sigma**2 >= 0)
+            opti.subject_to(a_hat**2 - 4 * EXTRA_POLE_DAMPING_MIN**2 * b_hat >= 0)
+            quads.append((a_hat, b_hat, decay, rho))
             poly = _polymul(poly, [a, b]) if poly else [a, b]
         linear = None
         if rest % 2:
-            c = opti.variable(1, n)                             # s + c
+            c_hat, rho = opti.variable(1, n), opti.parameter(1, n)
+            c = rho * c_hat                                     # s + c
             decay = opti.parameter(1, n)
-            opti.subject_to(c - decay >= 0)
-            linear = (c, decay)
+            opti.subject_to(c_hat - decay / rho >= 0)
+            linear = (c_hat, decay, rho)
             poly = _polymul(poly, [c]) if poly else [c]
         roll_cap = None
         if layout.axis == "lateral" and rest > 0:       # fast factors (actuators, Padé, lags)
@@ -714,8 +724,10 @@ class _Structure:
         if extra is not None:
             poles = ap.element_poles()
             rates = np.array([_washout_rate(loop) for loop in ap.loops])
-            for w, decay in extra["washouts"]:
-                opti.set_initial(w, rates.reshape(1, n))
+            for w_hat, decay, rho in extra["washouts"]:
+                size = _factor_size(rates)
+                opti.set_value(rho, size.reshape(1, n))
+                opti.set_initial(w_hat, (rates / size).reshape(1, n))
                 opti.set_value(decay, EXTRA_POLE_DECAY_FRACTION * rates.reshape(1, n))
             if extra["washouts"]:
                 # the washout poles have their factors: the others share the rest
@@ -724,13 +736,18 @@ class _Structure:
             quads, linear, quad_rates, linear_rate = _extra_guess(poles, layout.n_extra - layout.washouts)
             factor_rates = [quad_rates[:, q] for q in range(quad_rates.shape[1])] + ([linear_rate] if linear is not None else [])
             lines, cap = _separation(factor_rates, open_guess[:, 2] if axis == "lateral" else None)
-            for q, (a, b, decay) in enumerate(extra["quads"]):
-                opti.set_initial(a, quads[:, q, 0].reshape(1, n))
-                opti.set_initial(b, quads[:, q, 1].reshape(1, n))
+            for q, (a_hat, b_hat, decay, rho) in enumerate(extra["quads"]):
+                size = _factor_size(np.sqrt(np.abs(quads[:, q, 1])))       # sqrt(b0): the pair's |root|
+                opti.set_value(rho, size.reshape(1, n))
+                opti.set_initial(a_hat, (quads[:, q, 0] / size).reshape(1, n))
+                opti.set_initial(b_hat, (quads[:, q, 1] / size**2).reshape(1, n))
                 opti.set_value(decay, lines[q].reshape(1, n))
             if linear is not None:
-                opti.set_initial(extra["linear"][0], linear.reshape(1, n))
-                opti.set_value(extra["linear"][1], lines[-1].reshape(1, n))
+                c_hat, decay, rho = extra["linear"]
+                size = _factor_size(np.abs(linear))
+                opti.set_value(rho, size.reshape(1, n))
+                opti.set_initial(c_hat, (linear / size).reshape(1, n))
+                opti.set_value(decay, lines[-1].reshape(1, n))
             if extra["roll_cap"] is not None:
                 opti.set_value(extra["roll_cap"], cap.reshape(1, n))
                 # the roll factor starts right of the element factors' lines
@@ -854,6 +871,12 @@ def _separation(rates, open_roll):
 def _sample_scales(config, gains):
     """Gain values of each law's size, at which the multi-affine polynomials are sampled."""
     return {g: max(abs(v) for v in config.limit(g)) * 0.25 or 1.0 for g in gains}
+
+
+def _factor_size(rates):
+    """An element factor's scale rho [1/s] from its open-loop root sizes, floored away from zero."""
+    rates = np.asarray(rates, dtype=float)
+    return np.where(np.isfinite(rates) & (rates > 1e-6), rates, 1.0)
 
 
 def _washout_rate(loop):
