@@ -165,6 +165,9 @@ class AltitudeMachSchedule:
 # Two q̄ (or altitudes, Mach numbers) closer than this, relative, are one
 # breakpoint: JSBSim tables need strictly increasing breakpoints.
 _SAME_BREAKPOINT = 1e-6
+# q̄ closer than this, relative, cannot be two breakpoints of a table over q̄ (a few
+# units of round-off of the pascal -> psf conversion, the rest written in full by repr).
+_DISTINCT_QBAR = 1e-12
 # Gains at one breakpoint, or a condition's gains against the law's
 # coefficients, agree when within this: far above round-off, far below any
 # difference that matters to a damper.
@@ -350,7 +353,17 @@ def _tables(schedule, names):
     if schedule.interpolation == "altitude_mach":
         return _altitude_mach_table(schedule, names, "")
     qbar = [float(c.dynamic_pressure_pa) for c in conditions]
-    groups = _group(qbar)
+    groups = []
+    for members in _group(qbar):
+        if len(members) > 1 and _conflict(conditions, members, names):
+            # different gains at q̄ that only the merge tolerance made one: kept apart where
+            # the table can tell them apart (the breakpoints are written at full precision).
+            # Without this, two of ~1000 scattered conditions closer than 1e-6 in q̄ sent
+            # the whole schedule to an N x N altitude x Mach table (12 s at 1000 conditions,
+            # 167 s at 2000: issue 24).
+            groups.extend([members[i] for i in part] for part in _group([qbar[i] for i in members], _DISTINCT_QBAR))
+        else:
+            groups.append(members)
     conflicts = [pair for pair in (_conflict(conditions, m, names) for m in groups) if pair]
     if not conflicts:
         # a merged breakpoint takes the q̄ and gains of its first condition in problem order
