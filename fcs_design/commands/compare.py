@@ -68,6 +68,12 @@ def _peak_feedback(responses, gains):
     peaks = {}
     for flown in (responses or {}).values():
         closed = flown["closed_loop"]
+        if closed.summary is not None:
+            # every condition's peak per surface, made as its block was flown (the histories are not kept)
+            for surface, per_row in closed.summary["feedback_peak_rad"].items():
+                if per_row.size and np.all(np.isfinite(per_row)):
+                    peaks[surface] = max(peaks.get(surface, 0.0), float(np.degrees(np.max(per_row))))
+            continue
         by_surface = {}
         for g, y in closed.signals.items():
             k = np.array([gains[c].get(g, 0.0) for c in flown["conditions"]])

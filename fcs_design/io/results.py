@@ -50,13 +50,22 @@ def margins_record(loops):
             for name, m in loops.items()}
 
 
+def row_of(flown, condition):
+    """The row of ``condition`` in a manoeuvre's responses, or None (a name -> row map where there is one:
+    looking each condition up in the list made the records quadratic in the conditions)."""
+    rows = flown.get("row")
+    if rows is not None:
+        return rows.get(condition)
+    return flown["conditions"].index(condition) if condition in flown["conditions"] else None
+
+
 def responses_record(responses, condition):
     """{manoeuvre: {"open_loop"|"closed_loop": {surface: peaks}}} of one condition for results.json."""
     rec = {}
     for name, flown in responses.items():
-        if condition not in flown["conditions"]:
+        k = row_of(flown, condition)
+        if k is None:
             continue
-        k = flown["conditions"].index(condition)
         entry = {}
         for which in ("open_loop", "closed_loop"):
             r = flown[which]
@@ -67,8 +76,8 @@ def responses_record(responses, condition):
                             for s, h in r.surfaces.items()}
         closed = flown["closed_loop"]
         if name == "turn_entry" and "r" in closed.states and "K_r" in closed.signals:
-            r_end = float(closed.states["r"][k, -1])
-            measured = float(closed.signals["K_r"][k, -1])
+            r_end = float(closed.final_state("r")[k])
+            measured = float(closed.final_signal("K_r")[k])
             finite = math.isfinite(r_end) and math.isfinite(measured)
             entry["final_yaw_rate_radps"] = round(r_end, 8) if finite else None
             # the share of the turn's yaw rate the damper still feeds back (1 without washout)

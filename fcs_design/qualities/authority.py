@@ -93,7 +93,9 @@ def condition_authority(analysis, gains_by_condition, elements, manoeuvres=AUTHO
     """Every authority manoeuvre flown open and closed loop: as :func:`~fcs_design.qualities.time_response.condition_responses`."""
     from fcs_design.qualities.time_response import condition_responses
 
-    return condition_responses(analysis, gains_by_condition, elements, manoeuvres_for(elements, manoeuvres), method)
+    # each condition's record is made as its block is flown: only the first few histories are kept
+    return condition_responses(analysis, gains_by_condition, elements, manoeuvres_for(elements, manoeuvres), method,
+                               per_row=_flown_record)
 
 
 def time_to_bank_s(time_s, phi_rad, bank_deg):
@@ -134,7 +136,7 @@ def _surface_record(t, h, k):
             "time_on_rate_limit_s": _round(time_on_limit_s(t, rate, h.rate_limit_radps))}
 
 
-def _flown_record(flown, k, surface):
+def _flown_record(flown, k):
     t = flown.time_s
     rec = {"surfaces": {s: _surface_record(t, h, k) for s, h in flown.surfaces.items()}}
     states = flown.states
@@ -151,15 +153,18 @@ def _flown_record(flown, k, surface):
 
 def authority_record(authority, condition):
     """{manoeuvre: {command_deg, open_loop, closed_loop}} of one condition for results.json."""
+    from fcs_design.io.results import row_of
+
     rec = {}
     for name, flown in (authority or {}).items():
-        if condition not in flown["conditions"]:
+        k = row_of(flown, condition)
+        if k is None:
             continue
-        k = flown["conditions"].index(condition)
         closed = flown["closed_loop"]
         m = closed.manoeuvre
+        made = flown.get("records")
         rec[name] = {"surface": m.surface, "command_deg": _round(math.degrees(m.amplitude_rad)),
                      "duration_s": m.end_s,
-                     "open_loop": _flown_record(flown["open_loop"], k, m.surface),
-                     "closed_loop": _flown_record(closed, k, m.surface)}
+                     "open_loop": made["open_loop"][k] if made else _flown_record(flown["open_loop"], k),
+                     "closed_loop": made["closed_loop"][k] if made else _flown_record(closed, k)}
     return rec

@@ -46,7 +46,7 @@ import numpy as np
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["simulate_many", "Manoeuvre", "MANOEUVRES", "SurfaceHistory", "Response", "simulate", "condition_responses",
-           "saturation_lines", "HELD_FRACTION"]
+           "saturation_lines", "HELD_FRACTION", "KEPT_HISTORIES", "BLOCK_CONDITIONS"]
 
 # A closed-loop surface held on a limit for more than this share of a manoeuvre's samples (or
 # still on its position limit at the end) does not fly the manoeuvre: the loop is open there,
@@ -105,32 +105,46 @@ class SurfaceHistory:
     rate_radps: np.ndarray
     position_limit_rad: float | None
     rate_limit_radps: float | None
+    # every row's peaks and shares on the limits (:func:`_surface_summary`) when the histories
+    # above hold only some of the rows (:func:`condition_responses` keeps the first few)
+    summary: dict = None
+
+    @property
+    def rows(self):
+        """How many conditions were flown (the histories may hold fewer: see ``summary``)."""
+        return self.deflection_rad.shape[0] if self.summary is None else self.summary["peak_rad"].shape[0]
 
     # cached: results.json reads one condition's entry at a time, and recomputing the
     # peaks of every condition for each one made writing 1000 conditions take a minute
     @cached_property
     def peak_rad(self):
+        if self.summary is not None:
+            return self.summary["peak_rad"]
         return np.max(np.abs(self.deflection_rad), axis=1)
 
     @cached_property
     def peak_rate_radps(self):
         """None without an actuator: an ideal surface follows a step at an unbounded rate."""
+        if self.summary is not None:
+            return self.summary["peak_rate_radps"]
         return None if self.rate_radps is None else np.max(np.abs(self.rate_radps), axis=1)
 
     @cached_property
     def position_limit_reached(self):
         if self.position_limit_rad is None:
-            return np.zeros(self.deflection_rad.shape[0], dtype=bool)
+            return np.zeros(self.rows, dtype=bool)
         return self.peak_rad >= self.position_limit_rad * (1.0 - 1e-9)
 
     @cached_property
     def rate_limit_reached(self):
         if self.rate_limit_radps is None or self.rate_radps is None:
-            return np.zeros(self.deflection_rad.shape[0], dtype=bool)
+            return np.zeros(self.rows, dtype=bool)
         return self.peak_rate_radps >= self.rate_limit_radps * (1.0 - 1e-6)
 
     def held(self):
         """(share of samples on the position limit, on the rate limit, on the position limit at the end) per row."""
+        if self.summary is not None:
+            return self.summary["held"]
         rows = self.deflection_rad.shape[0]
         on_pos = on_rate = np.zeros(self.deflection_rad.shape, dtype=bool)
         with np.errstate(invalid="ignore"):         # a diverged response's NaN is on no limit
@@ -145,7 +159,7 @@ class SurfaceHistory:
     @property
     def beyond_limits(self):
         """Any sample past a limit (round-off aside): the saturation failed."""
-        over = np.zeros(self.deflection_rad.shape[0], dtype=bool)
+        over = np.zeros(self.rows, dtype=bool)
         if self.position_limit_rad is not None:
             over |= self.peak_rad > self.position_limit_rad * (1.0 + 1e-9)
         if self.rate_limit_radps is not None and self.rate_radps is not None:
@@ -166,6 +180,17 @@ class Response:
     states: dict
     signals: dict
     surfaces: dict
+    # every row's final states and signals and the laws' peak command per surface
+    # (:func:`_response_summary`) when ``states`` and ``signals`` hold only some rows
+    summary: dict = None
+
+    def final_state(self, name):
+        """(rows,) each condition's last sample of airframe state ``name``."""
+        return self.summary["final_states"][name] if self.summary is not None else self.states[name][:, -1]
+
+    def final_signal(self, gain):
+        """(rows,) each condition's last sample of the signal law ``gain`` measures."""
+        return self.summary["final_signals"][gain] if self.summary is not None else self.signals[gain][:, -1]
 
 
 def _actuator_slots(loop, elements):
@@ -294,10 +319,7 @@ def _setup(loops, gains, manoeuvres, elements, dt_s):
     """(the RK4 step of every row, sample times, steps per manoeuvre, actuator slots)."""
     first, n, M = loops[0], len(loops), len(manoeuvres)
     A1 = np.stack([loop.matrix(g) for loop, g in zip(loops, gains)])
-    # the step follows the fastest root of any loop flown (a high gain on an ideal surface
-    # makes the closed loop itself fast), never below _DT_MIN_S: work stays bounded
-    fastest = max(float(np.max(np.abs(np.linalg.eigvals(A1)))), 1e-9)
-    dt = dt_s or max(_DT_MIN_S, min(_DT_MAX_S, _STEP_TIMES_POLE / fastest))
+    dt = dt_s or _step_s(A1)
     steps = [int(math.ceil(m.end_s / dt)) for m in manoeuvres]
     n_steps = max(steps)
     t = np.arange(n_steps + 1) * dt
@@ -306,6 +328,14 @@ def _setup(loops, gains, manoeuvres, elements, dt_s):
     b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops]) for m in manoeuvres])
     rk4 = _RK4(np.tile(A1, (M, 1, 1)), b, _Commands(manoeuvres, t, dt, n), dt, limits)
     return rk4, t, steps, slots
+
+
+def _step_s(A1):
+    """The RK4 step [s] for loops of closed-loop matrices A1 (rows, n, n)."""
+    # the step follows the fastest root of any loop flown (a high gain on an ideal surface
+    # makes the closed loop itself fast), never below _DT_MIN_S: work stays bounded
+    fastest = max(float(np.max(np.abs(np.linalg.eigvals(A1)))), 1e-9)
+    return max(_DT_MIN_S, min(_DT_MAX_S, _STEP_TIMES_POLE / fastest))
 
 
 _BLOCK_STEPS = 8      # steps composed at once: fewer numpy calls per step, and the same for any number of rows
@@ -585,15 +615,31 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots):
     return Response(manoeuvre, t, states, signals, surfaces)
 
 
-def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOEUVRES, method="composed"):
+# condition_responses keeps the whole histories of this many conditions (the report plots
+# as many: fcs_design.plotting.responses.MAX_CONDITIONS_PLOTTED) and flies the conditions
+# this many at a time, keeping of the others only their summaries: 10^4 full-loop
+# conditions kept every sample and ran out of memory at 3 GiB (issue 24)
+KEPT_HISTORIES = 8
+BLOCK_CONDITIONS = 256
+
+
+def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOEUVRES, method="composed",
+                        histories=KEPT_HISTORIES, per_row=None):
     """Every manoeuvre, open and closed loop, over the conditions that model its axis.
 
-    ``method`` is :func:`simulate_many`'s.
+    ``method`` is :func:`simulate_many`'s. The conditions are flown
+    :data:`BLOCK_CONDITIONS` at a time (the same step for all, so the same numbers as
+    flying them together); each response keeps the whole histories of its first
+    ``histories`` conditions (None: all) and, for every condition, the summaries the
+    results read (:attr:`SurfaceHistory.summary`, :attr:`Response.summary`).
+    ``per_row(response, k)``, if given, is called for every row k of every block's
+    responses and its values kept, in condition order, in ``"records"``.
 
     Returns
     -------
     dict
-        manoeuvre name -> {"conditions": names, "open_loop": Response, "closed_loop": Response}
+        manoeuvre name -> {"conditions": names, "open_loop": Response, "closed_loop": Response,
+        "row": {name: index}, and "records": {"open_loop": [...], "closed_loop": [...]} with ``per_row``}
     """
     from fcs_design.laws.closed_loop import build
 
@@ -618,10 +664,31 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
             continue      # differently built models: not flown together (not expected)
         gains = [gains_by_condition[c.name] for c in conditions]
         n = len(loops)
-        responses = simulate_many(loops + loops, [{} for _ in loops] + gains, flown, elements, method=method)
-        for m, both in zip(flown, responses):
-            out[m.name] = {"conditions": tuple(c.name for c in conditions),
-                           "open_loop": _rows(both, slice(0, n)), "closed_loop": _rows(both, slice(n, 2 * n))}
+        keep = n if histories is None else min(int(histories), n)
+        # the step of all the loops flown together, whichever block a loop is flown in
+        dt = _step_s(np.stack([loop.matrix(g) for loop, g in zip(loops + loops, [{} for _ in loops] + gains)]))
+        parts = {m.name: {"open_loop": [], "closed_loop": []} for m in flown}
+        records = {m.name: {"open_loop": [], "closed_loop": []} for m in flown}
+        for lo in range(0, n, BLOCK_CONDITIONS):
+            hi = min(n, lo + BLOCK_CONDITIONS)
+            block, nb = loops[lo:hi], hi - lo
+            responses = simulate_many(block + block, [{} for _ in block] + gains[lo:hi], flown, elements, dt_s=dt,
+                                      method=method)
+            for m, both in zip(flown, responses):
+                for which, rows in (("open_loop", slice(0, nb)), ("closed_loop", slice(nb, 2 * nb))):
+                    r = _rows(both, rows)
+                    parts[m.name][which].append(_kept(r, max(0, min(nb, keep - lo)), gains[lo:hi]
+                                                      if which == "closed_loop" else [{} for _ in block]))
+                    if per_row is not None:
+                        records[m.name][which].extend(per_row(r, k) for k in range(nb))
+            del responses, both, r        # the block's histories go before the next block is flown
+        names_of = tuple(c.name for c in conditions)
+        for m in flown:
+            out[m.name] = {"conditions": names_of, "row": {c: k for k, c in enumerate(names_of)},
+                           "open_loop": _joined(parts[m.name]["open_loop"]),
+                           "closed_loop": _joined(parts[m.name]["closed_loop"])}
+            if per_row is not None:
+                out[m.name]["records"] = records[m.name]
     return {m.name: out[m.name] for m in manoeuvres if m.name in out}
 
 
@@ -631,6 +698,70 @@ def _rows(r, rows):
                                   h.position_limit_rad, h.rate_limit_radps) for s, h in r.surfaces.items()}
     return Response(r.manoeuvre, r.time_s, {k: v[rows] for k, v in r.states.items()},
                     {k: v[rows] for k, v in r.signals.items()}, surfaces)
+
+
+def _surface_summary(h):
+    """Every row's peaks and shares of the samples on the limits (what :class:`SurfaceHistory` reads)."""
+    return {"peak_rad": h.peak_rad, "peak_rate_radps": h.peak_rate_radps, "held": h.held()}
+
+
+def _kept(r, keep, gains):
+    """(copies of the first ``keep`` rows' histories, or None; every row's summaries) of a block's response."""
+    feedback = {}
+    for g, y in r.signals.items():
+        k = np.array([gg.get(g, 0.0) for gg in gains])
+        feedback.setdefault(LAWS[g].surface, []).append(k[:, None] * np.asarray(y, dtype=float))
+    with np.errstate(invalid="ignore"):
+        # each row's peak of the laws' own command Σ K y per surface (NaN where it diverged)
+        peaks = {surface: np.max(np.abs(np.sum(u, axis=0)), axis=1) for surface, u in feedback.items()}
+    summary = {"final_states": {k: np.array(v[:, -1]) for k, v in r.states.items()},
+               "final_signals": {k: np.array(v[:, -1]) for k, v in r.signals.items()},
+               "feedback_peak_rad": peaks}
+    surfaces = {s: _surface_summary(h) for s, h in r.surfaces.items()}
+    kept = _rows(r, slice(0, keep)) if keep else None
+    if kept is not None:          # copies: the block's arrays are freed once it is summarised
+        kept = Response(kept.manoeuvre, kept.time_s, {k: np.array(v) for k, v in kept.states.items()},
+                        {k: np.array(v) for k, v in kept.signals.items()},
+                        {s: SurfaceHistory(s, np.array(h.deflection_rad), None if h.rate_radps is None
+                                           else np.array(h.rate_radps), h.position_limit_rad, h.rate_limit_radps)
+                         for s, h in kept.surfaces.items()})
+    return r.manoeuvre, r.time_s, kept, summary, surfaces, {s: (h.position_limit_rad, h.rate_limit_radps, h.rate_radps is None)
+                                                             for s, h in r.surfaces.items()}
+
+
+def _joined(parts):
+    """One Response from the blocks' kept histories and summaries, rows in order."""
+    manoeuvre, time_s = parts[0][0], parts[0][1]
+    kept = [p[2] for p in parts if p[2] is not None]
+    limits = parts[0][5]
+
+    def cat(arrays):
+        return np.concatenate(arrays) if arrays else None
+
+    def join(key, inner=None):
+        keys = parts[0][3][key]
+        return {k: cat([p[3][key][k] for p in parts]) for k in keys}
+
+    summary = {"final_states": join("final_states"), "final_signals": join("final_signals"),
+               "feedback_peak_rad": join("feedback_peak_rad")}
+    n_samples = len(time_s)
+    surfaces = {}
+    for s, (position, rate, ideal) in limits.items():
+        got = [p[4][s] for p in parts]
+        held = tuple(cat([g["held"][i] for g in got]) for i in range(3))
+        peak_rate = None if ideal else cat([g["peak_rate_radps"] for g in got])
+        deflection = (cat([k.surfaces[s].deflection_rad for k in kept]) if kept
+                      else np.zeros((0, n_samples)))
+        rates = None if ideal else (cat([k.surfaces[s].rate_radps for k in kept]) if kept
+                                    else np.zeros((0, n_samples)))
+        surfaces[s] = SurfaceHistory(s, deflection, rates, position, rate,
+                                     {"peak_rad": cat([g["peak_rad"] for g in got]), "peak_rate_radps": peak_rate,
+                                      "held": held})
+    states = {k: (cat([r.states[k] for r in kept]) if kept else np.zeros((0, n_samples)))
+              for k in summary["final_states"]}
+    signals = {k: (cat([r.signals[k] for r in kept]) if kept else np.zeros((0, n_samples)))
+               for k in summary["final_signals"]}
+    return Response(manoeuvre, time_s, states, signals, surfaces, summary)
 
 
 def saturation_lines(responses):
