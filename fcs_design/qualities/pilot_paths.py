@@ -58,7 +58,9 @@ class PilotPath:
         """output/surface at ``omega_radps`` (complex array), output a state of the loop."""
         c = np.zeros(len(self.states))
         c[self.states.index(output)] = 1.0
-        return frequency_response(self.A, self.inputs[surface], c, 0.0, omega_radps)
+        # one eigen-decomposition per path, whichever output and surface (16 responses a condition)
+        return _frequency_response(self.memo(("eig",), lambda: _eig(self.A)), self.A, self.inputs[surface], c, 0.0,
+                                   omega_radps)
 
     def memo(self, key, compute):
         """``compute()`` once per path and key."""
@@ -112,9 +114,19 @@ def _to_states(modal, V):
 def frequency_response(A, b, c, d, omega_radps):
     """c (jωI − A)⁻¹ b + d over ``omega_radps``: by the eigen-decomposition (O(n) per frequency),
     by a solve per frequency where the eigenvectors are ill-conditioned."""
-    w = np.asarray(omega_radps, dtype=float)
+    return _frequency_response(_eig(A), A, b, c, d, omega_radps)
+
+
+def _eig(A):
+    """(eigenvalues, eigenvectors, whether the eigenvectors are well conditioned) of A."""
     lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < 1e8:
+    return lam, V, bool(np.linalg.cond(V) < 1e8)
+
+
+def _frequency_response(eig, A, b, c, d, omega_radps):
+    w = np.asarray(omega_radps, dtype=float)
+    lam, V, well = eig
+    if well:
         z = np.linalg.solve(V, np.asarray(b, dtype=complex))
         r = (np.asarray(c, dtype=complex) @ V) * z
         # an elementwise sum, not a complex matrix product (which the BLAS here takes 100x longer over)
