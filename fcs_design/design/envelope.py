@@ -70,6 +70,26 @@ def _nearest(row, m, mach):
     return min(row, key=lambda j: (abs(float(mach[j]) - m), float(mach[j])))
 
 
+def _nearest_in(row, mach):
+    """``m -> _nearest(row, m, mach)`` by bisection (``row`` sorted by Mach): a row of N points
+    searched for each of the next row's N made two long rows quadratic."""
+    import bisect
+
+    machs = [float(mach[j]) for j in row]
+
+    def nearest(m):
+        p = bisect.bisect_left(machs, m)
+        best = None
+        if p > 0:
+            left = bisect.bisect_left(machs, machs[p - 1])       # the first of equal Mach numbers, as min() takes
+            best = left
+        if p < len(machs) and (best is None or (abs(machs[p] - m), machs[p]) < (abs(machs[best] - m), machs[best])):
+            best = p
+        return row[best]
+
+    return nearest
+
+
 def neighbour_pairs(altitude_m, mach):
     """Index pairs (i < j) of neighbouring design points (see the module), sorted."""
     rows = _sorted_rows(altitude_m, mach)
@@ -78,8 +98,9 @@ def neighbour_pairs(altitude_m, mach):
         pairs.update(zip(row[:-1], row[1:]))
     for lower, upper in zip(rows[:-1], rows[1:]):
         for a, b in ((lower, upper), (upper, lower)):
+            nearest = _nearest_in(b, mach)
             for i in a:
-                pairs.add((i, _nearest(b, float(mach[i]), mach)))
+                pairs.add((i, nearest(float(mach[i]))))
     return tuple(sorted({(min(i, j), max(i, j)) for i, j in pairs if i != j}))
 
 
