@@ -215,6 +215,21 @@ def test_equal_qbar_with_different_gains_off_a_grid_is_scheduled_on_altitude_and
         assert list(values[1]) == [s.conditions[1].gains[gain], clash.gains[gain], clash.gains[gain]]
 
 
+def test_nearly_equal_qbar_with_different_gains_keeps_two_qbar_breakpoints():
+    # issue 24: two of ~1000 scattered conditions 1e-7 apart in q̄ sent the whole schedule to an
+    # N x N altitude x Mach table; q̄ a table can tell apart keep their own breakpoints
+    s = seed_schedule()
+    near = ScheduledCondition("C4", 8000.0, 0.986, s.conditions[0].dynamic_pressure_pa * (1 + 1e-7),
+                              {g: 1.2 * v for g, v in s.conditions[0].gains.items()})
+    s2 = GainSchedule(s.problem, s.schedule, s.gain_names, s.conditions + (near,), {}, s.qbar_ref_pa)
+    text = jsbsim_system(s2)
+    assert "share one dynamic pressure" not in text
+    for component, gain in components(ET.fromstring(text)):
+        names, breakpoints, _, values = table_of(component)
+        assert names == ["aero/qbar-psf"] and len(breakpoints) == 4 and np.all(np.diff(breakpoints) > 0)
+        assert {s.conditions[0].gains[gain], near.gains[gain]} <= set(np.asarray(values).ravel().tolist())
+
+
 def test_one_point_with_two_different_gain_sets_is_refused():
     s = seed_schedule()
     twin = ScheduledCondition("C1bis", 5000.0, 0.8, s.conditions[0].dynamic_pressure_pa,

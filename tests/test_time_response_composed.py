@@ -267,3 +267,56 @@ def test_the_watched_bounds_keep_every_stage_of_a_step_clear_of_the_limits(seed)
             assert i not in watched
         else:
             assert watched[i] == pytest.approx(expected * (1.0 - _SLACK), rel=1e-15)
+
+
+# --- issue 24: flown in blocks of conditions, summaries for all, histories for the first few
+
+def test_blocks_and_summaries_give_the_numbers_of_one_flight(seed, monkeypatch):
+    """Flown a condition at a time (the step of all), the kept histories are the whole flight's
+    exactly, and every condition's summaries (peaks, shares on the limits, final values, the
+    laws' peak command) are those of its whole history."""
+    import fcs_design.qualities.time_response as tr
+
+    problem, analysis = seed
+    gains = gains_of(analysis)
+    whole = condition_responses(analysis, gains, problem.loop, histories=None)
+    monkeypatch.setattr(tr, "BLOCK_CONDITIONS", 1)
+    blocked = condition_responses(analysis, gains, problem.loop, histories=2)
+    assert list(blocked) == list(whole)
+    for name, flown in whole.items():
+        assert blocked[name]["row"] == {c: k for k, c in enumerate(flown["conditions"])}
+        for which in ("open_loop", "closed_loop"):
+            a, b = flown[which], blocked[name][which]
+            assert np.array_equal(a.time_s, b.time_s)
+            for s in a.states:
+                assert np.array_equal(a.states[s][:2], b.states[s]) and b.states[s].shape[0] == 2
+                assert np.array_equal(a.states[s][:, -1], b.final_state(s))
+            for g in a.signals:
+                assert np.array_equal(a.signals[g][:, -1], b.final_signal(g))
+            for s, h in a.surfaces.items():
+                k = b.surfaces[s]
+                assert np.array_equal(h.deflection_rad[:2], k.deflection_rad) and k.rows == h.rows
+                assert np.array_equal(h.peak_rad, k.peak_rad)
+                assert (h.peak_rate_radps is None) == (k.peak_rate_radps is None)
+                if h.peak_rate_radps is not None:
+                    assert np.array_equal(h.peak_rate_radps, k.peak_rate_radps)
+                for x, y in zip(h.held(), k.held()):
+                    assert np.array_equal(x, y)
+                assert np.array_equal(h.position_limit_reached, k.position_limit_reached)
+                assert np.array_equal(h.rate_limit_reached, k.rate_limit_reached)
+            if which == "closed_loop":
+                for surface, peak in b.summary["feedback_peak_rad"].items():
+                    u = sum(np.array([gains[c].get(g, 0.0) for c in flown["conditions"]])[:, None] * a.signals[g]
+                            for g in a.signals if tr.LAWS[g].surface == surface)
+                    assert np.array_equal(np.max(np.abs(u), axis=1), peak)
+
+
+def test_per_row_records_are_made_for_every_condition_in_order(seed, monkeypatch):
+    import fcs_design.qualities.time_response as tr
+
+    problem, analysis = seed
+    monkeypatch.setattr(tr, "BLOCK_CONDITIONS", 2)
+    flown = condition_responses(analysis, gains_of(analysis), problem.loop, MANOEUVRES[:1], histories=0,
+                                per_row=lambda r, k: float(r.states["q"][k, -1]))["pitch_step"]
+    assert flown["closed_loop"].states["q"].shape[0] == 0
+    assert flown["records"]["closed_loop"] == [float(v) for v in flown["closed_loop"].final_state("q")]
