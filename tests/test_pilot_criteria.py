@@ -323,6 +323,14 @@ def test_seed_fighter_combat_says_its_roll_performance_at_c3_on_the_unverified_c
     record = json.loads((tmp_path / "o" / "results.json").read_text())
     assert record["all_level1"] and record["margins_ok"] and record["criteria_ok"]
     assert record["conditions"][2]["criteria"]["roll_performance"]["level"] == 2
+    # check says the same line about the same gains (it used to grade it silently)
+    from fcs_design.commands import check
+
+    with pytest.raises(SystemExit) as info:
+        cli.run(check.main, [str(ROOT / "problems" / "seed_fighter_combat.yaml"), str(tmp_path / "o" / "gains.json"),
+                             "--out", str(tmp_path / "c"), "--no-report"])
+    assert info.value.code == 0
+    assert [l for l in capsys.readouterr().err.splitlines() if "Roll performance" in l] == lines
     # the same aircraft graded as Class II-L (a verified row: 45 deg in 1.4 s) is gated
     data = yaml.safe_load((ROOT / "problems" / "seed_fighter_combat.yaml").read_text())
     data["aircraft"] = str((ROOT / "problems" / data["aircraft"]).resolve())

@@ -50,6 +50,7 @@ def main(argv=None):
         print("note: the gains file was designed with other loop elements than this problem's; they are "
               "graded on the problem's (its loop section)", file=sys.stderr)
     cli.print_warnings([f"{g} dropped at {c}: no model of its axis" for c, g in outcome.dropped], "note: ")
+    cli.print_warnings(outcome.loop_criteria.unverified, "warning: ")   # as solve says them
     write_all(folder, files)
     return cli.print_verdict(outcome, files, folder)
 
