@@ -138,3 +138,24 @@ def test_results_json_is_indented_for_people_and_compact_for_programs():
     big = {"conditions": [{"name": f"C{i}", "level": 1} for i in range(INDENTED_MAX_CONDITIONS + 1)]}
     assert "\n  " in to_json(small) and "\n" not in to_json(big).rstrip("\n")
     assert _json.loads(to_json(big)) == big and _json.loads(to_json(small)) == small
+
+
+def test_a_problem_selecting_no_modal_criterion_is_designed_and_still_refuses_an_unstable_loop(tmp_path):
+    """Margins only: the designer has no modal requirement to pose (it crashed on an empty target
+    vector), the condition's level is what the grades cannot see (it was None, so never Level 1),
+    and a destabilising gain is still refused by the unstable root it leaves."""
+    from fcs_design.design.grade import check_gains
+
+    problem = fd.load_problem({"name": "x", "aircraft": "data/seed_fighter/aircraft.yaml",
+                               "flying_qualities": {"class": "IV", "category": "A",
+                                                    "criteria": ["stability_margins"]},
+                               "conditions": [{"name": "C1", "altitude_m": 5000.0, "mach": 0.8}]}, base_dir=ROOT)
+    design = fd.solve(problem)
+    assert design.outcome.ready and design.outcome.checks[0].closed_loop.grade.level == 1
+    assert "short_period" not in design.outcome.checks[0].closed_loop.grade
+    fd.write_outputs(design, tmp_path / "o", with_report=False)
+    assert json.loads((tmp_path / "o" / "results.json").read_text())["all_level1"]
+    # K_q of the wrong sign: the short period diverges
+    bad = check_gains(problem, {"C1": {"K_q": -2.0, "K_p": 0.0, "K_r": 0.0}})
+    assert not bad.checks[0].level1 and bad.checks[0].closed_loop.grade.level > 1
+    assert any("root growing faster" in f for f in bad.checks[0].failures)

@@ -753,8 +753,9 @@ class _Structure:
 
             perturbed = design_targets(targets.level1, self.config.robust.margin, targets.roll_time_constant_min_s)
             target[:, self.n_nominal:] = np.array([r.target(perturbed) for r in chosen], dtype=float).reshape(-1, 1)
-        opti.set_value(self.p_target, target)
-        opti.set_value(self.p_norm, [r.normaliser(targets) for r in chosen])
+        if chosen:     # a problem may select no modal criterion: then only the effort (and disks) remain
+            opti.set_value(self.p_target, target)
+            opti.set_value(self.p_norm, [r.normaliser(targets) for r in chosen])
         for axis in self.axes:
             self._set_axis(plants, targets, axis)
         if hasattr(self, "p_phi_beta"):

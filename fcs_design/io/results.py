@@ -141,7 +141,8 @@ def modal_record(modal, approximations=None):
         phi_beta = dr.phi_beta_ratio
         if dr.natural_frequency_radps is not None:
             omega2_phi_beta = dr.natural_frequency_radps ** 2 * phi_beta
-    zeta_omega_check = next((c for c in g.dutch_roll.checks if c.parameter == "zeta_omega"), None)
+    zeta_omega_check = next((c for c in (g.dutch_roll.checks if g.dutch_roll else ()) if c.parameter == "zeta_omega"),
+                            None)    # None where the Dutch-roll criterion is not selected
     spiral = lat.spiral if lat else None
     a = approximations
     rec = {

@@ -168,7 +168,10 @@ def grade_condition(longitudinal, lateral, n_alpha_g_per_rad, spec, models=(None
     gating = [registered_criterion(n).gates(spec) for n in grades]
     levels = [g.level for g, gate in zip(grades.values(), gating) if gate and g.level is not None]
     floor = _unassessed_level(longitudinal, lateral, spec)
-    return ConditionGrade(grades, max(levels + [floor]) if levels else None)
+    # No gating modal criterion selected (a problem grading margins or roll performance only): the
+    # level is what the grades cannot see (unstable roots), never None for want of a mode to grade.
+    # Where a gating criterion is selected but none could be graded (modes not identified), None.
+    return ConditionGrade(grades, max(levels + [floor]) if levels or not any(gating) else None)
 
 
 def grade_evidence(evidence, spec, need):
