@@ -165,7 +165,7 @@ def test_fly_full_loop_on_one_condition(tmp_path, capsys):
     assert "loaded" in out.stdout and "already defined" not in out.stdout + out.stderr
 
 
-def test_an_actuator_the_export_does_not_hold_is_the_aircrafts_own(solved):
+def test_an_actuator_the_export_does_not_hold_is_the_aircrafts_own(solved, tmp_path):
     """No SAS file (or no gain on that axis): the aircraft's surfaces take the loop's actuators themselves."""
     import dataclasses
 
@@ -183,8 +183,25 @@ def test_an_actuator_the_export_does_not_hold_is_the_aircrafts_own(solved):
     # a second-order rudder actuator: a second_order_filter before the limits
     loop = dataclasses.replace(problem.loop, actuators=(Actuator("rudder", natural_frequency_radps=40.0,
                                                                 damping_ratio=0.7),))
-    root = ET.fromstring(aircraft_files(dataclasses.replace(problem, loop=loop))["seed_fighter/seed_fighter.xml"])
+    second_order = dataclasses.replace(problem, loop=loop)
+    files = aircraft_files(second_order)
+    root = ET.fromstring(files["seed_fighter/seed_fighter.xml"])
     [second] = list(root.iter("second_order_filter"))
     assert [float(second.findtext(f"c{i}")) for i in range(1, 7)] == pytest.approx([0, 0, 1600, 1, 56, 1600])
     rudder = next(a for a in root.iter("actuator") if a.findtext("output") == "fcs/rudder-pos-rad")
-    assert rudder.find("lag") is None and rudder.findtext("input") == second.findtext("output")
+    # the filter is bypassed while JSBSim trims (its steady gain is 1), then feeds the actuator
+    bypass = next(s for s in root.iter("switch") if s.findtext("output") == rudder.findtext("input"))
+    assert bypass.find("default").get("value") == second.findtext("input")
+    assert bypass.find("test").get("value") == second.findtext("output")
+    assert bypass.findtext("test").strip() == "fcs/sas/trimming EQ 0"
+    assert [p.get("value") for p in root.iter("property") if p.text == "fcs/sas/trimming"] == ["0"]
+    assert rudder.find("lag") is None
+    # without the bypass JSBSim's full trim failed at C2 and C3 (the trim's rudder gradients saw the
+    # filter's lag), and fly ended in a traceback
+    write_all(tmp_path / "set", {f"aircraft/{k}": v for k, v in files.items()})
+    flown, condition = flown_conditions(second_order)[1], second_order.conditions[1].condition
+    fdm = flight.open_fdm(tmp_path / "set" / "aircraft", second_order.aircraft.name, campaign.DEFAULT_DT_S,
+                          campaign.DEFAULT_INTEGRATOR)
+    flight.set_condition(fdm, flown, condition, False)
+    trimmed = flight.trim(fdm)
+    assert abs(trimmed.alpha_rad) < campaign.TRIM_TOLERANCE_RAD and fdm["fcs/sas/trimming"] == 0.0

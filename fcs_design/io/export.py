@@ -454,6 +454,10 @@ def _actuator(system, channel, axis, surface, elements):
         engage = ET.Element("property", value="1")
         engage.text = ENGAGE_PROPERTY
         system.insert(len(system.findall("property")), engage)
+    if actuator is not None and actuator.kind == "second_order_actuator":
+        from fcs_design.laws.elements.second_order_actuator import declare_trimming
+
+        declare_trimming(system)
     switch = _sub(channel, "pure_gain", name=f"SAS {axis} {surface} engage")
     _sub(switch, "input", JSBSIM_OUTPUTS[surface])
     _sub(switch, "gain", ENGAGE_PROPERTY)

@@ -454,6 +454,10 @@ def _flight_control(root, surfaces, sas_outputs):
         _sub(fc, "property", TEST_INPUT[s.name], value="0")
         if _SAS[s.name] not in sas_outputs:
             _sub(fc, "property", _SAS[s.name], value="0")
+    if any(s.natural_frequency_radps is not None and s.name not in exported for s in surfaces):
+        from fcs_design.laws.elements.second_order_actuator import declare_trimming
+
+        declare_trimming(fc)       # the aircraft's own second-order actuator is bypassed while trimming
     if exported:
         ch = _sub(fc, "channel", name="SAS engage")
         g = _sub(ch, "pure_gain", name="SAS engage switch")

@@ -192,10 +192,18 @@ def trim(fdm):
     RuntimeError
         When JSBSim's trim does not converge.
     """
+    from fcs_design.laws.elements.second_order_actuator import TRIMMING_PROPERTY
+
+    bypass = fdm.get_property_manager().hasNode(TRIMMING_PROPERTY)    # second-order filters to pass through
+    if bypass:
+        fdm[TRIMMING_PROPERTY] = 1.0
     try:
         fdm.do_trim(1)
     except Exception as exc:   # JSBSim raises its own TrimFailureException
         raise RuntimeError(f"JSBSim trim failed: {exc}") from None
+    finally:
+        if bypass:
+            fdm[TRIMMING_PROPERTY] = 0.0
     return Trim(
         alpha_rad=fdm["aero/alpha-rad"], elevator_rad=fdm[SURFACE_POSITION["elevator"]],
         aileron_rad=fdm[SURFACE_POSITION["aileron"]], rudder_rad=fdm[SURFACE_POSITION["rudder"]],
