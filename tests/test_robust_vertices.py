@@ -120,3 +120,52 @@ def test_the_robust_seed_at_its_512_vertices_is_worse_than_its_samples():
                        elements=problem.loop, vertices=True)
     assert time.perf_counter() - t < 120.0          # 3 x 513 plants: seconds on an idle machine
     assert [x.vertices.fraction_level1 for x in again] == [r[x.name].vertices.fraction_level1 for x in again]
+
+
+def test_roll_performance_is_flown_on_every_vertex(designed, monkeypatch):
+    """MIL-F-8785C 3.3.4 on the box: the full-stick roll flown on each vertex plant with the limits.
+
+    Batched, it times each plant as the condition's own authority manoeuvre times the nominal
+    plant; the slowest vertex has the least aileron power and the most roll damping; on an
+    unverified row (Class IV) it is reported, not counted; on a verified row a plant that
+    misses it is not counted and its line joins the worst plant's failures."""
+    import dataclasses
+
+    from fcs_design.qualities.analysis import analyze_problem
+    from fcs_design.qualities.authority import condition_authority, full_stick_roll_on_plants, time_to_bank_s
+    from fcs_design.qualities.criteria import roll_performance
+
+    problem, gains = designed
+    derivatives = ("Cl_p", "Cl_da")
+    spec = PerturbationSpec(derivatives, 0.2, max_vertices=1, samples=3, seed=1)
+    nominal = build_models(problem, problem.conditions[2])[1]
+    _, (t_nominal,) = full_stick_roll_on_plants([nominal], gains["C3"], problem.loop, 90.0)
+    flown = condition_authority(analyze_problem(problem), gains, problem.loop)["full_stick_roll"]
+    closed, k = flown["closed_loop"], flown["conditions"].index("C3")
+    assert t_nominal == pytest.approx(time_to_bank_s(closed.time_s, closed.states["phi"][k], 90.0), rel=1e-12)
+    r = robustness(problem, gains, spec, conditions=["C3"], elements=problem.loop, vertices=True)[0]
+    roll = r.vertices.roll_performance
+    assert roll["bank_deg"] == 90.0 and not roll["gating"] and "unverified" in roll["note"]
+    assert roll["worst"]["factors"] == {"Cl_p": 1.2, "Cl_da": 0.8}       # more damping, less power
+    assert roll["worst"]["time_s"] > t_nominal
+    assert _robustness_record(r)["vertices"]["roll_performance"]["worst"]["time_s"] == \
+        pytest.approx(roll["worst"]["time_s"], abs=1e-6)
+    from fcs_design.report.render import _vertices_markdown
+
+    [line] = [l for l in _vertices_markdown({"conditions": [{"name": "C3", "robustness": _robustness_record(r)}]})
+              if l.startswith("Full-stick roll")]
+    assert f"the slowest in {roll['worst']['time_s']:.3f} s" in line and "not counted: unverified row" in line
+    # not gating: the fractions are those of the same plants without the criterion
+    from fcs_design.qualities.criteria import registered
+
+    names = [c.name for c in registered() if c.name != "roll_performance"]
+    without = dataclasses.replace(problem, flying_qualities=dataclasses.replace(problem.flying_qualities,
+                                                                                criteria=tuple(names)))
+    w = robustness(without, gains, spec, conditions=["C3"], elements=problem.loop, vertices=True)[0].vertices
+    assert w.roll_performance is None and w.fraction_all == r.vertices.fraction_all
+    # a verified row asking for 90 deg in the nominal plant's own time: the slower vertices miss it
+    monkeypatch.setitem(roll_performance.ROLL_PERFORMANCE, ("IV", "A"), (90.0, (t_nominal, 5.0, 6.0), True))
+    g = robustness(problem, gains, spec, conditions=["C3"], elements=problem.loop, vertices=True)[0].vertices
+    assert g.roll_performance["gating"] and 0.0 < g.roll_performance["fraction_level1"] < 1.0
+    assert g.fraction_all <= g.roll_performance["fraction_level1"] < r.vertices.fraction_all + 1e-12
+    assert any("roll performance" in f and "with full stick" in f for f in g.worst.failures)

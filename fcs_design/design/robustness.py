@@ -12,8 +12,8 @@ condition, on
 each plant by the independent check (the closed loop's modes re-identified and graded,
 :func:`fcs_design.design.verify`) and by the loop-at-a-time stability margins of its own
 closed loops (:func:`fcs_design.qualities.margins.many_loop_margins`); further per-plant
-criteria (roll performance, once the cockpit criteria exist) join through
-:data:`PLANT_EVALUATORS`. It reports the fraction Level 1 with margins met and the worst
+criteria join through :data:`PLANT_EVALUATORS`; the full-stick roll of MIL-F-8785C 3.3.4
+(roll performance) is flown on every plant of a set as one batch (:func:`_roll_performance`). It reports the fraction Level 1 with margins met and the worst
 plant of each set, with its margins.
 
 Batched: a condition's plants are closed, eigen-decomposed and followed along their root
@@ -95,6 +95,10 @@ class PlantSet:
         Over the set, per loop, the smallest disk margin, the smallest |phase margin| [deg],
         the smallest gain-increase margin [dB] (None: none had a crossover) and the number of
         plants whose closed loop is unstable.
+    roll_performance : dict or None
+        The full-stick roll (MIL-F-8785C 3.3.4) flown on every plant of the set with the
+        actuators' limits (:func:`_roll_performance`); None where the criterion is not
+        selected, has no table for the class, or the lateral axis is not modelled.
     """
 
     method: str
@@ -104,6 +108,7 @@ class PlantSet:
     fraction_all: float
     worst: WorstPlant
     worst_margins: dict
+    roll_performance: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -240,8 +245,9 @@ def _grade_set(method, derivatives, factors, plants, cspec, gains, spec, element
     checks = check_plants(cspec.name, plants, gains, spec, elements)
     margins = _plant_margins(plants, gains, elements)
     extra = [[fn(lon, lat, gains, elements, spec) for fn in PLANT_EVALUATORS.values()] for lon, lat in plants]
+    roll, roll_met, roll_lines = _roll_performance(plants, gains, spec, elements, derivatives, factors, cspec.name)
     ok_margins = [all(m.ok for m in loops.values()) for loops in margins]
-    ok_extra = [all(met for met, _, _ in e) for e in extra]
+    ok_extra = [all(met for met, _, _ in e) and ok for e, ok in zip(extra, roll_met)]
     ok_all = [c.level1 and a and b for c, a, b in zip(checks, ok_margins, ok_extra)]
 
     def severity(i):
@@ -251,14 +257,53 @@ def _grade_set(method, derivatives, factors, plants, cspec, gains, spec, element
     check = checks[i]
     requirement, margin = _limiting(check)
     failures = tuple(check.failures) + tuple(f"{cspec.name}: {line}" for m in margins[i].values() for line in m.failures) \
-        + tuple(f"{cspec.name}: {line}" for met, _, line in extra[i] if not met and line)
+        + tuple(f"{cspec.name}: {line}" for met, _, line in extra[i] if not met and line) + roll_lines[i]
     worst = WorstPlant(factors=dict(zip(derivatives, map(float, factors[i]))), level=check.closed_loop.grade.level,
                        level1=check.level1, requirement=requirement, margin=margin, failures=failures,
                        margins=margins[i], margins_ok=ok_margins[i])
     n = len(checks)
     return PlantSet(method=method, samples=n, fraction_level1=sum(c.level1 for c in checks) / n,
                     fraction_margins_ok=sum(ok_margins) / n, fraction_all=sum(ok_all) / n, worst=worst,
-                    worst_margins=_worst_margins(margins))
+                    worst_margins=_worst_margins(margins), roll_performance=roll)
+
+
+def _roll_performance(plants, gains, spec, elements, derivatives, factors, name):
+    """The full-stick roll of MIL-F-8785C 3.3.4 on every plant, as one batch.
+
+    Returns (summary dict or None, per plant whether it meets Level 1 where the criterion gates
+    (True where it does not gate: an unverified row is reported, not counted), per plant its
+    failure lines). The summary gives the bank angle and Level 1 time of the row applied, the
+    fraction of plants within it, and the slowest plant (its time, Level and factors).
+    """
+    from fcs_design.qualities.authority import full_stick_roll_on_plants
+    from fcs_design.qualities.criteria import registered_criterion, selected
+    from fcs_design.qualities.criteria.roll_performance import grade_roll_performance, roll_requirement
+
+    n = len(plants)
+    unchanged = (None, [True] * n, [()] * n)
+    if "roll_performance" not in {c.name for c in selected(spec, "authority")}:
+        return unchanged
+    requirement = roll_requirement(spec)
+    laterals = [lat for _, lat in plants]
+    if requirement is None or any(lat is None or "phi" not in lat.states or "aileron" not in lat.inputs
+                                  for lat in laterals):
+        return unchanged
+    bank, times, note = requirement
+    roll, flown = full_stick_roll_on_plants(laterals, gains, elements, bank)
+    command_deg = round(math.degrees(roll.amplitude_rad), 6)
+    grades = [grade_roll_performance({"surface": roll.surface, "command_deg": command_deg, "duration_s": roll.end_s,
+                                      "closed_loop": {"time_to_bank_s": {f"{bank:g}": t}}}, spec) for t in flown]
+    gating = registered_criterion("roll_performance").gates(spec)
+    level1 = [g.level == 1 for g in grades]
+    i = max(range(n), key=lambda k: math.inf if flown[k] is None else flown[k])
+    summary = {"bank_deg": bank, "level1_time_s": times[0], "gating": gating, "note": note,
+               "command_deg": command_deg, "fraction_level1": sum(level1) / n,
+               "worst": {"time_s": flown[i], "level": grades[i].level,
+                         "factors": dict(zip(derivatives, map(float, factors[i])))}}
+    lines = [() if ok or not gating else
+             (f"{name}: roll performance {'not reached' if t is None else f'{t:.3f} s'} to {bank:g} deg with full "
+              f"stick (Level 1 needs {times[0]:g} s)",) for ok, t in zip(level1, flown)]
+    return summary, (level1 if gating else [True] * n), lines
 
 
 def _models(problem, cspec, derivatives, factors):

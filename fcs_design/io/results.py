@@ -462,7 +462,15 @@ def _plant_set_record(s):
                       "margin": _rounded(w.margin, 6), "failures": list(w.failures),
                       "margins": None if w.margins is None else margins_record(w.margins)},
             "worst_margins": {loop: {k: (_rounded(v, 6) if isinstance(v, float) else v) for k, v in m.items()}
-                              for loop, m in s.worst_margins.items()}}
+                              for loop, m in s.worst_margins.items()},
+            "roll_performance": None if s.roll_performance is None else _roll_set_record(s.roll_performance)}
+
+
+def _roll_set_record(r):
+    w = r["worst"]
+    return {**{k: v for k, v in r.items() if k != "worst"}, "fraction_level1": _rounded(r["fraction_level1"], 6),
+            "worst": {"time_s": _rounded(w["time_s"], 6), "level": w["level"],
+                      "factors": {k: _rounded(v, 6) for k, v in w["factors"].items()}}}
 
 
 def _between_record(b, names):

@@ -675,5 +675,13 @@ def _vertices_markdown(record):
     md += ["", "Worst vertex, factors on the derivatives: " + "; ".join(
         f"{name}: " + ", ".join(f"{k} {v:g}" for k, v in rr["vertices"]["worst"]["factors"].items())
         for name, rr in rows) + ".", ""]
+    rolls = [(name, rr["vertices"].get("roll_performance")) for name, rr in rows]
+    if any(roll for _, roll in rolls):
+        md += ["Full-stick roll (MIL-F-8785C 3.3.4, the actuators' limits) flown on every vertex: " + "; ".join(
+            f"{name}: {100 * roll['fraction_level1']:.1f} % bank {roll['bank_deg']:g} deg within "
+            f"{roll['level1_time_s']:g} s, the slowest "
+            + ("never" if roll["worst"]["time_s"] is None else f"in {roll['worst']['time_s']:.3f} s")
+            + f" (Level {roll['worst']['level']})" + ("" if roll["gating"] else ", reported, not counted: unverified row")
+            for name, roll in rolls if roll) + ".", ""]
     return md
 
