@@ -215,19 +215,23 @@ def test_equal_qbar_with_different_gains_off_a_grid_is_scheduled_on_altitude_and
         assert list(values[1]) == [s.conditions[1].gains[gain], clash.gains[gain], clash.gains[gain]]
 
 
-def test_nearly_equal_qbar_with_different_gains_keeps_two_qbar_breakpoints():
+def test_scattered_conditions_nearly_sharing_a_qbar_keep_their_own_qbar_breakpoints():
     # issue 24: two of ~1000 scattered conditions 1e-7 apart in q̄ sent the whole schedule to an
-    # N x N altitude x Mach table; q̄ a table can tell apart keep their own breakpoints
+    # N x N altitude x Mach table; scattered, they keep their own q̄ breakpoints (a few
+    # conditions sharing a q̄ still go to altitude x Mach: the tests above)
     s = seed_schedule()
-    near = ScheduledCondition("C4", 8000.0, 0.986, s.conditions[0].dynamic_pressure_pa * (1 + 1e-7),
-                              {g: 1.2 * v for g, v in s.conditions[0].gains.items()})
-    s2 = GainSchedule(s.problem, s.schedule, s.gain_names, s.conditions + (near,), {}, s.qbar_ref_pa)
+    gains = s.conditions[0].gains
+    scattered = [ScheduledCondition(f"S{i}", 1000.0 + 50.0 * i, 0.6 + 0.003 * i, 10000.0 + 100.0 * i,
+                                    {g: v * (1.0 + 0.01 * i) for g, v in gains.items()}) for i in range(99)]
+    scattered.append(ScheduledCondition("S99", 6000.0, 0.75, scattered[0].dynamic_pressure_pa * (1 + 1e-7),
+                                        {g: 1.5 * v for g, v in gains.items()}))
+    s2 = GainSchedule(s.problem, s.schedule, s.gain_names, tuple(scattered), {}, s.qbar_ref_pa)
     text = jsbsim_system(s2)
-    assert "share one dynamic pressure" not in text
+    assert "share one dynamic pressure" not in text and "S0 and S99 (and any others so close)" in text
     for component, gain in components(ET.fromstring(text)):
         names, breakpoints, _, values = table_of(component)
-        assert names == ["aero/qbar-psf"] and len(breakpoints) == 4 and np.all(np.diff(breakpoints) > 0)
-        assert {s.conditions[0].gains[gain], near.gains[gain]} <= set(np.asarray(values).ravel().tolist())
+        assert names == ["aero/qbar-psf"] and len(breakpoints) == 100 and np.all(np.diff(breakpoints) > 0)
+        assert list(values[:2]) == [scattered[0].gains[gain], scattered[99].gains[gain]]
 
 
 def test_one_point_with_two_different_gain_sets_is_refused():

@@ -168,6 +168,11 @@ _SAME_BREAKPOINT = 1e-6
 # q̄ closer than this, relative, cannot be two breakpoints of a table over q̄ (a few
 # units of round-off of the pascal -> psf conversion, the rest written in full by repr).
 _DISTINCT_QBAR = 1e-12
+# Conditions sharing a q̄ with different gains are scheduled on altitude x Mach while that
+# table has at most this many cells per condition (a full grid has one, ragged rows a few),
+# or at most _MAX_CELLS_ANYWAY; beyond, they keep their own q̄ breakpoints (see _tables)
+_MAX_CELLS_PER_CONDITION = 16
+_MAX_CELLS_ANYWAY = 4096
 # Gains at one breakpoint, or a condition's gains against the law's
 # coefficients, agree when within this: far above round-off, far below any
 # difference that matters to a damper.
@@ -346,6 +351,7 @@ class _Table:
     labels: tuple          # condition names at each breakpoint, for the comments
     shared: str = ""       # why altitude x Mach when not asked: the conditions that share a q̄
     schedule: object = None  # the AltitudeMachSchedule it computes
+    split: str = ""        # q̄ table: conditions within the merge tolerance kept as two breakpoints
 
 
 def _tables(schedule, names):
@@ -353,26 +359,35 @@ def _tables(schedule, names):
     if schedule.interpolation == "altitude_mach":
         return _altitude_mach_table(schedule, names, "")
     qbar = [float(c.dynamic_pressure_pa) for c in conditions]
-    groups = []
-    for members in _group(qbar):
-        if len(members) > 1 and _conflict(conditions, members, names):
-            # different gains at q̄ that only the merge tolerance made one: kept apart where
-            # the table can tell them apart (the breakpoints are written at full precision).
-            # Without this, two of ~1000 scattered conditions closer than 1e-6 in q̄ sent
-            # the whole schedule to an N x N altitude x Mach table (12 s at 1000 conditions,
-            # 167 s at 2000: issue 24).
-            groups.extend([members[i] for i in part] for part in _group([qbar[i] for i in members], _DISTINCT_QBAR))
-        else:
-            groups.append(members)
+    groups = _group(qbar)
     conflicts = [pair for pair in (_conflict(conditions, m, names) for m in groups) if pair]
+    split = ""
+    if conflicts and _altitude_mach_cells(conditions) > max(_MAX_CELLS_PER_CONDITION * len(conditions),
+                                                           _MAX_CELLS_ANYWAY):
+        # scattered conditions (each at its own altitude and Mach) would need an N x N altitude
+        # x Mach table (two of ~1000 Halton points closer than 1e-6 in q̄ made it: 12 s at
+        # 1000 conditions, 167 s at 2000, issue 24): the conditions that only the merge
+        # tolerance made one keep their own q̄ breakpoints where a table can tell them apart
+        # (written at full precision), and the file says so
+        groups = [[members[i] for i in part] for members in groups
+                  for part in (_group([qbar[i] for i in members], _DISTINCT_QBAR)
+                               if _conflict(conditions, members, names) else [range(len(members))])]
+        a, b = conflicts[0]
+        split, conflicts = f"{a.name} and {b.name}", [p for p in (_conflict(conditions, m, names) for m in groups) if p]
     if not conflicts:
         # a merged breakpoint takes the q̄ and gains of its first condition in problem order
         firsts = [min(m) for m in groups]
         return _Table(kind="qbar", rows=tuple(qbar[i] for i in firsts), columns=(),
                       values={g: tuple(float(conditions[i].gains[g]) for i in firsts) for g in names},
-                      labels=tuple("+".join(conditions[i].name for i in sorted(m)) for m in groups))
+                      labels=tuple("+".join(conditions[i].name for i in sorted(m)) for m in groups), split=split)
     a, b = conflicts[0]
     return _altitude_mach_table(schedule, names, f"{a.name} and {b.name}")
+
+
+def _altitude_mach_cells(conditions):
+    """Cells of the altitude x Mach table of these conditions: design altitudes x distinct Mach numbers."""
+    return (len(group_rows([float(c.altitude_m) for c in conditions]))
+            * len(_group([float(c.mach) for c in conditions])))
 
 
 def _altitude_mach_table(schedule, names, shared):

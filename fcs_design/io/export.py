@@ -571,6 +571,10 @@ def jsbsim_system(schedule):
                          "per condition, interpolated linearly. JSBSim clamps tables at their ends: below "
                          "the first or above the last breakpoint the end gain is held, never "
                          "extrapolated.")
+        if table.split:
+            _comment(system, f"Conditions {table.split} (and any others so close) are within 1e-6 in dynamic "
+                             "pressure with different gains: each keeps its own breakpoint, as an altitude x Mach "
+                             "table of these scattered conditions would need a row and a column per condition.")
         _comment(system, "Breakpoints, by condition: " + "; ".join(
             f"{label} {q:.6g} Pa = {_psf(q):.6g} psf" for label, q in zip(table.labels, table.rows)))
     elif kind == "qbar":
