@@ -142,6 +142,9 @@ class DesignResult:
         For a relaxed solve: the normalised violation of each requirement not met.
     report : dict
         Solver-specific fields (status, iterations, problem size, ...), JSON-ready.
+    compensators : tuple
+        Dynamic compensators the design adds to the problem's loop (see
+        :mod:`fcs_design.laws.elements.state_space`); empty for gain designers.
     """
 
     designer: str
@@ -157,6 +160,9 @@ class DesignResult:
     solve_time_s: float
     violations: tuple = ()
     report: dict = field(default_factory=dict)
+    # dynamic compensators (laws.elements.state_space.StateSpace, one per axis, scheduled over the
+    # conditions) the design adds to the loop: the LQG/LTR designer's; the check closes them too
+    compensators: tuple = ()
 
 
 class Designer(Protocol):

@@ -138,3 +138,4 @@ def _settings(module, name):
 # The textbook's methods (chapters 3 and 5): per condition only, nothing they cannot pose
 register_designer(DesignerEntry("lqr", _lazy("fcs_design.design.lqr", "LQR"), frozenset(), "LQR with Bryson's weights, the laws' gain by output-feedback LQR (Levine-Athans)", _settings("fcs_design.design.lqr", "LQR_SETTINGS")))
 register_designer(DesignerEntry("eigenstructure", _lazy("fcs_design.design.eigenstructure", "Eigenstructure"), frozenset(), "output-feedback eigenstructure assignment (Andry, Shapiro & Chung 1983) on the laws declared", {}))
+register_designer(DesignerEntry("lqg_ltr", _lazy("fcs_design.design.lqg_ltr", "LQGLTR"), frozenset(), "LQG/LTR: a Kalman-filter compensator on the laws' measured signals, the LQR loop recovered at the plant input (a dynamic compensator per condition)", _settings("fcs_design.design.lqg_ltr", "LQG_SETTINGS")))

@@ -18,17 +18,29 @@ open loop ẋ = A x + B u of :mod:`fcs_design.laws.closed_loop`:
   which tends to the LQR loop K (sI − A)⁻¹ B as q → ∞ where C (sI − A)⁻¹ B is minimum
   phase with as many outputs as inputs (Doyle & Stein).
 
-The compensator is not a static gain: it cannot go through ``solve`` (whose independent
-check and exports are of the laws' gains). The loop-element protocol's state-space
-element is not on main yet (a separate session builds the elements), so this module
-builds its own closed loop (:func:`closed_loop`) and grades it with the same criteria as
-the independent check (:func:`grade`: the same mode identification along the root locus
-from the open loop, the same verdict). Not done here: its JSBSim export.
+As a ``solve`` designer (:class:`LQGLTR`, ``design.designer: lqg_ltr``) the compensator
+of each condition and axis is the loop-element protocol's dynamic compensator
+(:class:`~fcs_design.laws.elements.state_space.StateSpace`, scheduled over the
+conditions): the laws' static gains are zero, the compensator reads their measured
+signals and adds its command to their surfaces; the independent check, the margins
+(the recovered loop broken at each surface), the responses and the exports close it.
+What is exported is realisable: the Kalman filter of a loop-transfer recovery has poles
+far beyond any simulation's frame rate (10⁶ rad/s on the seed at q = 100), so the
+compensator's modes faster than ``max_pole_radps`` (default 100 rad/s, a tenth of the
+1 kHz at which ``fly`` flies JSBSim) are residualised (their states held at their quasi-
+steady value: a feedthrough D instead, the DC gain kept; :func:`residualise`). The
+reduced compensator is the one checked and exported; the full-order one's LTR
+convergence is tested separately (:func:`loop_at_input`). Without the pilot's command
+(``u_pilot``) told to the observer: the exported element reads only the measured signals.
+
+:func:`design_problem` and :func:`check_compensators` build the full-order compensator's
+closed loop themselves (the separation principle's check, the recovery study).
 """
 
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,7 +50,7 @@ from fcs_design.laws.registry import LAWS, LOOPS
 
 __all__ = ["MEASUREMENT_NOISE", "NOMINAL_PROCESS_NOISE", "Compensator", "kalman_gain", "design_compensator",
            "loop_at_input", "lqr_loop", "closed_loop", "recovered_margins", "grade", "check_compensators",
-           "design_problem", "robustness"]
+           "design_problem", "robustness", "residualise", "LQG_SETTINGS", "LQGLTR"]
 
 MEASUREMENT_NOISE = np.radians(0.1)     # σ of every measured signal [rad or rad/s]
 NOMINAL_PROCESS_NOISE = 1e-8            # W₀ = this × I: keeps the filter Riccati equation well posed at q = 0
@@ -75,13 +87,13 @@ def measurements(loop):
     return np.array([loop.signal[g] for g in loop.gains], dtype=float), tuple(loop.gains)
 
 
-def design_compensator(loop, recovery, settings=None, surface_limits_rad=None):
+def design_compensator(loop, recovery, settings=None, surface_limits_rad=None, noise=MEASUREMENT_NOISE):
     """The LQG/LTR compensator of one condition's loop of one axis, recovery gain q."""
     A, B, Q, R, _, _, _, _ = lqr.axis_problem(loop, settings or {}, surface_limits_rad or {})
-    return compensator(A, B, *measurements(loop), Q, R, recovery, loop.input_matrix())
+    return compensator(A, B, *measurements(loop), Q, R, recovery, loop.input_matrix(), noise)
 
 
-def compensator(A, B, C, measured, Q, R, recovery, pilot=None):
+def compensator(A, B, C, measured, Q, R, recovery, pilot=None, noise=MEASUREMENT_NOISE):
     """The compensator of ẋ = A x + B u (u: the surfaces the laws drive), y = C x.
 
     ``pilot`` (default B): the columns of every surface the pilot commands; the observer
@@ -90,7 +102,7 @@ def compensator(A, B, C, measured, Q, R, recovery, pilot=None):
     K, _ = lqr.full_state_lqr(A, B, Q, R)
     n = A.shape[0]
     W = NOMINAL_PROCESS_NOISE * np.eye(n) + recovery ** 2 * B @ B.T
-    V = MEASUREMENT_NOISE ** 2 * np.eye(C.shape[0])
+    V = noise ** 2 * np.eye(C.shape[0])
     L = kalman_gain(A, C, W, V)
     pilot = B if pilot is None else pilot
     return Compensator(A - B @ K - L @ C, L, -K, np.array(pilot, dtype=float), K, L, tuple(measured),
@@ -239,3 +251,100 @@ def robustness(problem, designed, spec):
         worst = next((c for c in checks if not c.level1), None)
         out[cspec.name] = (sum(c.level1 for c in checks) / len(checks), () if worst is None else worst.failures)
     return out
+
+
+# design.lqg_ltr: {...}: the LQR's weights (Bryson's maxima, control weight), the recovery
+# gain q, the measurement noise σ and the fastest compensator pole kept
+LQG_SETTINGS = {**{k: v for k, v in lqr.LQR_SETTINGS.items() if k != "max_iter"},
+                "recovery": (100.0, 0.0, 1e8),
+                "measurement_noise_deg": (float(np.degrees(MEASUREMENT_NOISE)), 1e-6, 100.0),
+                "max_pole_radps": (100.0, 1.0, 1e6)}
+
+
+def residualise(A, B, C, D, max_pole_radps):
+    """(A, B, C, D, removed poles): the modes with |p| > ``max_pole_radps`` residualised.
+
+    Real Schur form ordered slow first, the blocks decoupled by a Sylvester equation
+    (T11 X − X T22 = −T12), then the fast states set to their quasi-steady value
+    x_f = −T22⁻¹ B_f y: a feedthrough −(C1 X + C2) T22⁻¹ B2. The slow modes and the DC gain
+    are exact; the fast modes' own response (their time constants below 1/max_pole) is lost.
+
+    Examples
+    --------
+    >>> A = np.diag([-1.0, -1e4]); B = np.array([[1.0], [1e4]]); C = np.array([[1.0, 1.0]])
+    >>> Ar, Br, Cr, Dr, removed = residualise(A, B, C, np.zeros((1, 1)), 100.0)
+    >>> Ar.round(9).tolist(), Dr.round(9).tolist(), [round(float(p.real)) for p in removed]
+    ([[-1.0]], [[1.0]], [-10000])
+    """
+    from scipy.linalg import schur, solve_sylvester
+
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (A, B, C, D))
+    T, Z, k = schur(A, output="real", sort=lambda re, im: math.hypot(re, im) <= max_pole_radps)
+    if k == A.shape[0]:
+        return A, B, C, D, np.zeros(0, dtype=complex)
+    Bz, Cz = Z.T @ B, C @ Z
+    T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
+    X = solve_sylvester(T11, -T22, -T12) if k else np.zeros((0, A.shape[0]))
+    B1, B2, C1, C2 = Bz[:k], Bz[k:], Cz[:, :k], Cz[:, k:]
+    fast = np.linalg.solve(T22, B2)
+    return T11, B1 - X @ B2, C1, D - (C1 @ X + C2) @ fast, np.linalg.eigvals(T22)
+
+
+def _points_axis(loop, settings, limits):
+    """(inputs, outputs, (A, B, C, D), record) of one condition's reduced compensator on one axis."""
+    q = float(settings.get("recovery", 100.0))
+    noise = math.radians(float(settings.get("measurement_noise_deg", np.degrees(MEASUREMENT_NOISE))))
+    comp = design_compensator(loop, q, settings, limits, noise)
+    surfaces, B = lqr.law_inputs(loop)
+    # the observer is not told the pilot's command: the element reads the measured signals only
+    Ar, Br, Cr, Dr, removed = residualise(comp.A, comp.B, comp.C, np.zeros((comp.C.shape[0], comp.B.shape[1])),
+                                          float(settings.get("max_pole_radps", 100.0)))
+    record = {"full_order": comp.order, "order": int(Ar.shape[0]),
+              "regulator_norm": float(np.linalg.norm(comp.regulator)),
+              "kalman_gain_norm": float(np.linalg.norm(comp.filter)),
+              "residualised_poles_radps": sorted(float(abs(p)) for p in removed),
+              "fastest_pole_kept_radps": float(np.max(np.abs(np.linalg.eigvals(Ar)), initial=0.0))}
+    return tuple(loop.gains), surfaces, (Ar, Br, Cr, Dr), record
+
+
+class LQGLTR:
+    """The LQG/LTR designer: per condition and axis, a dynamic compensator on the laws' measured signals."""
+
+    name = "lqg_ltr"
+
+    def design(self, plants, targets, config, relaxed=False):
+        import time
+
+        from fcs_design.design.designer import DesignResult
+        from fcs_design.design.lqr import _not_posed
+        from fcs_design.laws.elements.state_space import StateSpace, matrices_tuple
+
+        t0 = time.perf_counter()
+        settings = dict(config.designer_settings)
+        limits = dict(plants.surface_limits_rad)
+        compensators, conditions = [], [{"condition": name} for name in plants.names]
+        for axis in ("longitudinal", "lateral"):
+            ap = plants.axis(axis)
+            if ap is None:
+                continue
+            points, io = [], None
+            for i, name in enumerate(plants.names):
+                inputs, outputs, matrices, record = _points_axis(ap.loops[i], settings, limits)
+                if io not in (None, (inputs, outputs)):
+                    raise ValueError(f"the {axis} loops differ between conditions")
+                io = (inputs, outputs)
+                points.append((name,) + tuple(matrices_tuple(M) if M.size else () for M in matrices))
+                conditions[i][axis] = record
+            compensators.append(StateSpace(axis, io[0], io[1], tuple(points)))
+        solve = time.perf_counter() - t0
+        orders = ", ".join(f"{c.axis} order {c.order}" for c in compensators)
+        report = {"name": "LQG/LTR (scipy solve_continuous_are: regulator and Kalman filter), fast modes residualised",
+                  "status": "designed", "recovery": float(settings.get("recovery", 100.0)),
+                  "poses": ["an LQR cost (Bryson's weights), recovered at the plant input by a Kalman filter on "
+                            "the laws' measured signals"],
+                  "not_posed": _not_posed(targets), "conditions": conditions}
+        gains = {g: np.zeros(plants.size) for g in config.gains}
+        return DesignResult(self.name, config.schedule, config.objective, relaxed, gains, {}, 1.0, True,
+                            f"LQG/LTR: q = {report['recovery']:g}, a compensator per condition ({orders} "
+                            "after residualising its fast modes)", 0.0, solve, (), report,
+                            compensators=tuple(compensators))

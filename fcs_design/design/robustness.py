@@ -189,7 +189,7 @@ def check_plants(name, plants, gains, spec, elements):
 
     closed = []
     for k in range(2):
-        pairs = [closed_and_open(p[k], gains, elements) for p in plants]
+        pairs = [closed_and_open(p[k], gains, elements.at(name)) for p in plants]
         models = [m for m, _ in pairs]
         if any(m is None for m in models) or len({m.A.shape for m in models}) != 1:
             closed.append([(m, None, A0) for m, A0 in pairs])

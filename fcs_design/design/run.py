@@ -192,7 +192,7 @@ def solve_problem(problem, analysis=None, designer=None):
     t0 = time.perf_counter()
     outcome = _solve(problem, analysis, designer)
     t1 = time.perf_counter()
-    outcome = _with_loop_checks(outcome, problem)
+    outcome = _with_loop_checks(outcome, outcome.analysis.problem)     # a designer's compensators included
     t2 = time.perf_counter()
     phases = (("design and check", t1 - t0), ("margins and responses", t2 - t1))
     robust = outcome.config.robust
@@ -254,6 +254,7 @@ def _solve_once(problem, analysis=None, designer=None):
     designer, cannot = _designer(designer, config, problem)
     first, fallback = _design_with_margins(designer, plants, targets, config)
     fallback = cannot + fallback
+    problem, analysis = with_compensators(problem, analysis, first)
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
     checks = check_design(analysis, per_condition(first, names), spec, problem.loop)
@@ -295,6 +296,19 @@ def _solve_once(problem, analysis=None, designer=None):
         diagnosis.append(f"{c.name}: best level reached {'worse than 3' if level == WORSE_THAN_LEVEL_3 else level}")
     return SolveOutcome(analysis, config, targets, relaxed, first, checks, False, tuple(diagnosis),
                         plants, timings, _not_posed(first, targets) + _limit_warnings(checks, config))
+
+
+def with_compensators(problem, analysis, result):
+    """(problem, analysis) whose loop holds the dynamic compensators a design adds (LQG/LTR), else as given.
+
+    Everything after the design (check, margins, responses, exports, report) reads the
+    loop from ``analysis.problem``, so the compensator is closed wherever the laws are.
+    """
+    if not getattr(result, "compensators", ()):
+        return problem, analysis
+    loop = dataclasses.replace(problem.loop, compensators=tuple(result.compensators))
+    problem = dataclasses.replace(problem, loop=loop)
+    return problem, dataclasses.replace(analysis, problem=problem)
 
 
 def _design_with_margins(designer, plants, targets, config):

@@ -78,6 +78,7 @@ def check_condition(name, longitudinal, lateral, gains, spec, elements=IDEAL):
     :mod:`fcs_design.qualities.modes`), so actuator, filter and Padé roots are told
     from the airframe's by where their branches start.
     """
+    elements = elements.at(name)            # a compensator's matrices of this condition
     (lon, lon0), (lat, lat0) = (closed_and_open(m, gains, elements) for m in (longitudinal, lateral))
     modal = analyze_models(lon, lat, spec, open_loop=(lon0, lat0))
     return _verdict(name, modal, gains, spec)
@@ -134,7 +135,8 @@ def check_design(analysis, gains_by_condition, spec, elements=IDEAL):
     gains = [gains_by_condition[c.name] for c in conditions]
     closed = {}
     for axis in ("longitudinal", "lateral"):
-        pairs = [closed_and_open(getattr(c.open_loop, axis), g, elements) for c, g in zip(conditions, gains)]
+        pairs = [closed_and_open(getattr(c.open_loop, axis), g, elements.at(c.name))
+                 for c, g in zip(conditions, gains)]
         models = [m for m, _ in pairs]
         if any(m is None for m in models) or len({m.A.shape for m in models}) != 1:
             # absent or differently sized models: one condition at a time

@@ -92,6 +92,21 @@ class LoopElements:
     # use the exact delay whatever the order.
     pade_order: int = 1
     filters: tuple = ()        # MeasurementElement, in path order
+    # StateSpace compensators (laws.elements.state_space), one per axis at most: a design's
+    # (the LQG/LTR designer's), never a problem file's; scheduled over the conditions
+    compensators: tuple = ()
+
+    def compensator(self, axis):
+        return next((c for c in self.compensators if c.axis == axis), None)
+
+    def at(self, condition):
+        """The elements of one condition: each compensator with that condition's matrices
+        (itself when it has no compensator, as every problem file's loop)."""
+        if not self.compensators:
+            return self
+        import dataclasses
+
+        return dataclasses.replace(self, compensators=tuple(c.at(condition) for c in self.compensators))
 
     def actuator(self, surface):
         return next((a for a in self.actuators if a.surface == surface), None)
@@ -119,7 +134,8 @@ class LoopElements:
 
     @property
     def ideal(self):
-        return not (self.actuators or self.washouts or self.sensor_lags or self.filters or self.delay_s > 0.0)
+        return not (self.actuators or self.washouts or self.sensor_lags or self.filters or self.delay_s > 0.0
+                    or self.compensators)
 
 
 IDEAL = LoopElements()
@@ -176,6 +192,11 @@ class Interconnection:
     element_poles: np.ndarray
     airframe_B: np.ndarray
     parts: tuple = ()
+    # a dynamic compensator (elements.state_space): its states come last, disconnected in A
+    # (the open loop), closed by ``coupling`` (added by matrix() whatever the gains);
+    # ``compensator_rows`` is its command to each surface it drives as a row on the states
+    coupling: np.ndarray | None = None
+    compensator_rows: tuple = ()          # (surface, (n,) row)
 
     def own_factor_rates(self):
         """Open-loop decay rates [1/s] of the elements' roots that want a real factor of their
@@ -198,8 +219,8 @@ class Interconnection:
         return np.outer(self.command[LAWS[gain].surface], self.signal[gain])
 
     def matrix(self, gains):
-        """A_cl for numeric gains (a mapping gain -> value; missing gains are zero)."""
-        A = self.A.copy()
+        """A_cl for numeric gains (a mapping gain -> value; missing gains are zero), the compensator closed."""
+        A = self.A.copy() if self.coupling is None else self.A + self.coupling
         for g in self.gains:
             A += float(gains.get(g, 0.0)) * self.term(g)
         return A
@@ -210,6 +231,8 @@ class Interconnection:
 
     def feedback(self, gains):
         """The laws as a full state feedback: K (surfaces × states) with A_cl = A + input_matrix() K."""
+        if self.coupling is not None:
+            raise ValueError("a loop with a dynamic compensator is no state feedback of the loop's states")
         K = np.zeros((len(self.surfaces), len(self.states)))
         for g in self.gains:
             K[self.surfaces.index(LAWS[g].surface)] += float(gains.get(g, 0.0)) * self.signal[g]
@@ -224,7 +247,12 @@ class Interconnection:
         others = {g: v for g, v in gains.items() if g in self.gains and LAWS[g].surface != surface}
         own = [g for g in self.gains if LAWS[g].surface == surface]
         C = -sum(float(gains.get(g, 0.0)) * self.signal[g] for g in own) if own else np.zeros(len(self.states))
-        return self.matrix(others), self.command[surface].reshape(-1, 1), np.reshape(C, (1, -1))
+        A = self.matrix(others)
+        for s, row in self.compensator_rows:       # the compensator's command to this surface is broken too
+            if s == surface:
+                A = A - np.outer(self.command[surface], row)
+                C = C - row
+        return A, self.command[surface].reshape(-1, 1), np.reshape(C, (1, -1))
 
     def to_statespace(self, gains, outputs=None):
         """The closed loop as a :class:`control.StateSpace`, inputs the pilot's surface commands."""
@@ -260,6 +288,11 @@ def build(model, gains, elements=IDEAL):
             raise ValueError(f"{g} feeds {law.signal} to {law.surface}; the {model.axis} model has states "
                              f"{list(model.states)} and inputs {list(model.inputs)}")
     na = model.A.shape[0]
+    compensator = elements.compensator(model.axis)
+    if elements.compensators:                    # the layout is the loop's without them
+        import dataclasses
+
+        elements = dataclasses.replace(elements, compensators=())
     layout = _layout(tuple(model.states), tuple(model.inputs), na, gains, elements)
     n = len(layout.states)
     A = layout.A.copy()
@@ -279,10 +312,48 @@ def build(model, gains, elements=IDEAL):
         command[surface] = col
     signal = {g: row.copy() for g, row in layout.signal.items()}
     element_poles = layout.element_poles.copy()
-    return Interconnection(axis=model.axis, states=layout.states, n_airframe=na, gains=gains, A=A,
+    loop = Interconnection(axis=model.axis, states=layout.states, n_airframe=na, gains=gains, A=A,
                            command=command, signal=signal, surfaces=tuple(model.inputs),
                            element_poles=element_poles, airframe_B=np.array(model.B, dtype=float),
                            parts=layout.parts)
+    return loop if compensator is None else _with_compensator(loop, compensator)
+
+
+def _with_compensator(loop, compensator):
+    """The loop with a dynamic compensator's states appended: open in ``A``, closed by ``coupling``.
+
+    The compensator ẋc = Ac xc + Bc y, u = Cc xc + Dc y reads y = the measured rows of its
+    input laws and adds u to its surfaces' commands. The open loop (``A``) holds Ac alone,
+    so the check follows each root from the airframe's, the elements' or the compensator's
+    own pole as the coupling grows from 0 to 1, as it follows the laws' gains.
+    """
+    missing = [g for g in compensator.inputs if g not in loop.gains]
+    if missing or any(s not in loop.surfaces for s in compensator.outputs):
+        raise ValueError(f"the {loop.axis} compensator reads {list(compensator.inputs)} and drives "
+                         f"{list(compensator.outputs)}; the loop closes {list(loop.gains)} on {list(loop.surfaces)}")
+    Ac, Bc, Cc, Dc = compensator.statespace()
+    n, k = len(loop.states), Ac.shape[0]
+    pad = lambda v: np.concatenate([v, np.zeros(k)])  # noqa: E731
+    A = np.zeros((n + k, n + k))
+    A[:n, :n] = loop.A
+    A[n:, n:] = Ac
+    Y = np.array([loop.signal[g] for g in compensator.inputs]).reshape(len(compensator.inputs), n)
+    command = {s: pad(c) for s, c in loop.command.items()}
+    coupling = np.zeros((n + k, n + k))
+    coupling[n:, :n] = Bc @ Y
+    rows = []
+    for r, surface in enumerate(compensator.outputs):
+        row = np.concatenate([Dc[r] @ Y, Cc[r]])
+        coupling += np.outer(command[surface], row)
+        rows.append((surface, row))
+    states = tuple(loop.states) + tuple(compensator.state_names())
+    slot = ElementSlot(compensator, ("c", loop.axis), n, k)
+    return Interconnection(axis=loop.axis, states=states, n_airframe=loop.n_airframe, gains=loop.gains, A=A,
+                           command=command, signal={g: pad(v) for g, v in loop.signal.items()},
+                           surfaces=loop.surfaces,
+                           element_poles=np.concatenate([loop.element_poles, compensator.poles()]),
+                           airframe_B=loop.airframe_B, parts=tuple(loop.parts) + (slot,), coupling=coupling,
+                           compensator_rows=tuple(rows))
 
 
 @dataclass(frozen=True)

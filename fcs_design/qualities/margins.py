@@ -775,7 +775,7 @@ def design_margins(analysis, gains_by_condition, elements):
     """
     loops = [(c.name,) + item for c in analysis.conditions
              for item in _broken_loops((c.open_loop.longitudinal, c.open_loop.lateral),
-                                       gains_by_condition[c.name], elements)]
+                                       gains_by_condition[c.name], elements.at(c.name))]
     found = many_loop_margins([(A, B, C) for *_, A, B, C in loops], [(n, s) for _, n, s, *_ in loops],
                               float(elements.delay_s))
     out = {c.name: {} for c in analysis.conditions}

@@ -135,7 +135,7 @@ def pilot_paths(condition, gains, elements):
         model = getattr(condition.open_loop, axis)
         if model is None:
             continue
-        loop = build(model, tuple(g for g in gains if LAWS[g].axis == model.axis), elements)
+        loop = build(model, tuple(g for g in gains if LAWS[g].axis == model.axis), elements.at(condition.name))
         out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
                               {s: np.array(loop.command[s], dtype=float) for s in loop.surfaces}, elements)
     return out

@@ -612,7 +612,8 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
     built = {}
     for (axis, names, which, _), (conditions, flown) in groups.items():
         if (axis, names, which) not in built:      # built once per axis
-            built[axis, names, which] = [build(getattr(c.open_loop, axis), names, elements) for c in conditions]
+            built[axis, names, which] = [build(getattr(c.open_loop, axis), names, elements.at(c.name))
+                                         for c in conditions]
         loops = built[axis, names, which]
         if len({loop.states for loop in loops}) != 1:
             continue      # differently built models: not flown together (not expected)

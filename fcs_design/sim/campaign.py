@@ -148,6 +148,7 @@ def flown_loop(analysed, gains, elements, spec):
     # the modes followed along the root locus from the loop with its gains at zero, as
     # the independent check identifies them
     open_loop = analysed.open_loop
+    elements = elements.at(analysed.name)
     (lon, lon0), (lat, lat0) = (closed_and_open(m, gains, elements) for m in (open_loop.longitudinal,
                                                                               open_loop.lateral))
     return analyze_models(lon, lat, spec, open_loop=(lon0, lat0))

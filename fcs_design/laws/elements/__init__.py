@@ -16,8 +16,9 @@ from fcs_design.laws.elements.integrator import Integrator
 from fcs_design.laws.elements.actuator import ActuatorElement, FirstOrderActuator
 from fcs_design.laws.elements.second_order_actuator import SecondOrderActuator
 from fcs_design.laws.elements.pade import PadeDelay, pade
+from fcs_design.laws.elements.state_space import StateSpace
 
 __all__ = ["ELEMENT_KINDS", "LoopElement", "MeasurementElement", "CommandElement", "register_element",
            "unregister_element",
            "element_kind", "filter_kinds", "SensorLag", "Washout", "LeadLag", "Notch", "Integrator",
-           "ActuatorElement", "FirstOrderActuator", "SecondOrderActuator", "PadeDelay", "pade"]
+           "ActuatorElement", "FirstOrderActuator", "SecondOrderActuator", "PadeDelay", "pade", "StateSpace"]

@@ -4,7 +4,9 @@ A loop element is a linear, fixed-parameter SISO block between the laws and the
 airframe. It sits on a **command path** (one surface's command to its deflection:
 transport delay, actuator) or on a **measurement path** (one law's signal to its
 gain: sensor lag, washout, lead-lag, notch, integrator). A measurement element sits on
-a signal (every law reading it) or on one law (``law="K_q"``: that path only).
+a signal (every law reading it) or on one law (``law="K_q"``: that path only). A
+**compensator** (``placement = "compensator"``: the dynamic state-space compensator of
+:mod:`.state_space`) reads several laws' measured signals and commands several surfaces.
 
 Each kind is one class, registered once with :func:`register_element`; everything
 else reads the class:
@@ -50,8 +52,9 @@ def register_element(cls):
         raise ValueError(f"{cls.__name__}.kind: expected an identifier, got {kind!r}")
     if kind in ELEMENT_KINDS and ELEMENT_KINDS[kind] is not cls:
         raise ValueError(f"loop element kind {kind!r} is already registered ({ELEMENT_KINDS[kind].__name__})")
-    if cls.placement not in ("command", "measurement"):
-        raise ValueError(f"{cls.__name__}.placement: expected 'command' or 'measurement', got {cls.placement!r}")
+    if cls.placement not in ("command", "measurement", "compensator"):
+        raise ValueError(f"{cls.__name__}.placement: expected 'command', 'measurement' or 'compensator', "
+                         f"got {cls.placement!r}")
     ELEMENT_KINDS[kind] = cls
     return cls
 
