@@ -235,7 +235,8 @@ def gains_json(schedule):
         "qbar_ref_pa": _json_number(schedule.qbar_ref_pa),
         "conditions": [{"name": c.name, "altitude_m": float(c.altitude_m), "mach": float(c.mach),
                         "dynamic_pressure_pa": float(c.dynamic_pressure_pa),
-                        "gains": {g: float(c.gains[g]) for g in names}, **loop} for c in schedule.conditions],
+                        "gains": {g: float(c.gains[g]) for g in names}, **loop,
+                        **_compensator_fields(schedule.loop, c.name)} for c in schedule.conditions],
     }
     return json.dumps(document, indent=2, allow_nan=False) + "\n"
 
@@ -255,6 +256,38 @@ def _loop_fields(elements):
     return {"actuators": rec["actuators"], "washout_time_constant_s": None if yaw is None else yaw["time_constant_s"],
             "washout": rec["washout"], "sensors": rec["sensors"], "delay_s": rec["delay_s"],
             "pade_order": rec["pade_order"], **({"filters": rec["filters"]} if "filters" in rec else {})}
+
+
+def _compensators(elements):
+    return () if elements is None else tuple(getattr(elements, "compensators", ()))
+
+
+def _compensator_fields(elements, condition):
+    """A condition's dynamic compensators (LQG/LTR) for gains.json: its matrices (SI), or nothing."""
+    found = _compensators(elements)
+    if not found:
+        return {}
+    out = []
+    for c in found:
+        rec = c.at(condition).record()
+        out.append({"axis": rec["axis"], "inputs": rec["inputs"], "outputs": rec["outputs"],
+                    "order": rec["order"], **rec["conditions"][condition],
+                    "form": "x' = A x + B y, u = C x + D y (y: the input laws' measured signals, u: added to "
+                            "the outputs' surface commands; rad, rad/s)"})
+    return {"compensators": out}
+
+
+def _compensator_columns(elements):
+    """(column name, (compensator, matrix index, row, column)) of every compensator entry, for gains.csv."""
+    columns = []
+    for c in _compensators(elements):
+        tag = {"longitudinal": "lon", "lateral": "lat"}.get(c.axis, c.axis)
+        n, m, p = c.order, len(c.inputs), len(c.outputs)
+        for k, (letter, rows, cols) in enumerate((("A", n, n), ("B", n, m), ("C", p, n), ("D", p, m))):
+            for i in range(rows):
+                for j in range(cols):
+                    columns.append((f"compensator_{tag}_{letter}{i + 1}{j + 1}", (c, k, i, j)))
+    return columns
 
 
 def gains_csv(schedule):
@@ -284,12 +317,15 @@ def gains_csv(schedule):
     'name,altitude_m,mach,dynamic_pressure_pa,K_q,K_r,K_beta'
     """
     names = _columns(schedule)
+    extra = _compensator_columns(schedule.loop)      # a dynamic compensator's entries, one column each
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names)
+    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names + tuple(n for n, _ in extra))
     for c in schedule.conditions:
+        entries = [c_.at(c.name).statespace()[k][i, j] for _, (c_, k, i, j) in extra]
         writer.writerow([c.name] + [repr(float(v)) for v in
-                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa, *(c.gains[g] for g in names))])
+                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa, *(c.gains[g] for g in names),
+                                     *entries)])
     return out.getvalue()
 
 
@@ -579,17 +615,20 @@ def jsbsim_system(schedule):
     else:
         _comment(system, "Constant gains: the same at every flight condition.")
 
+    compensators = _compensators(schedule.loop)
+    compensated = {s: f"fcs/sas/{s}-compensator-rad" for c in compensators for s in c.outputs}
+    measured = {}
     for axis, (surface, gains) in _channels().items():
         present = [g for g in gains if g in names]
         if not present:
             continue
         channel = _sub(system, "channel", name=f"SAS {axis}")
-        outputs = []
+        outputs = [compensated[surface]] if surface in compensated else []
         for g in present:
             feedback = LAWS[g].signal
-            source = _measurement(channel, axis, g, schedule.loop, schedule.aircraft)
+            source = measured[g] = _measurement(channel, axis, g, schedule.loop, schedule.aircraft)
             name = f"SAS {axis} {feedback} feedback"
-            output = (JSBSIM_OUTPUTS[surface] if len(present) == 1
+            output = (JSBSIM_OUTPUTS[surface] if len(present) == 1 and not outputs
                       else f"fcs/sas/{surface}-{feedback}-rad")
             outputs.append(output)
             if table is not None:
@@ -627,9 +666,53 @@ def jsbsim_system(schedule):
                 _sub(summer, "input", output)
             _sub(summer, "output", JSBSIM_OUTPUTS[surface])
         _actuator(system, channel, axis, surface, schedule.loop)
+    for c in compensators:
+        _compensator(system, c, measured, compensated, schedule)
 
     ET.indent(system, space="  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(system, encoding="unicode") + "\n"
+
+
+def _compensator(system, compensator, measured, outputs, schedule):
+    """A dynamic compensator's channel (:meth:`~fcs_design.laws.elements.state_space.StateSpace.jsbsim`).
+
+    It runs after the laws' channels, which compute the measured signals it reads; their
+    summers add its output of the previous frame (one frame of delay, 1 ms at fly's 1 kHz).
+    Each coefficient is a constant where it is the same at every condition, else a table
+    over aero/qbar-psf like the laws' gains (exact at the design points, linear between
+    them; a state space's entries interpolated are not a designed compensator between the
+    points, and the check grades the points only).
+    """
+    order = [c.name for c in schedule.conditions]
+    qbar = {c.name: float(c.dynamic_pressure_pa) for c in schedule.conditions}
+    names = compensator.conditions
+    by_qbar = sorted(range(len(names)), key=lambda i: qbar[names[i]])
+
+    def coefficient(channel, name, source, values, output):
+        if len(set(values)) == 1:
+            component = _sub(channel, "pure_gain", name=name)
+            _sub(component, "input", source)
+            _sub(component, "gain", _xml_number(values[0]))
+        else:
+            rows = [(qbar[names[i]], values[i]) for i in by_qbar]
+            if any(a[0] == b[0] and a[1] != b[1] for a, b in zip(rows, rows[1:])):
+                raise ValueError("a dynamic compensator is scheduled over aero/qbar-psf only: two conditions "
+                                 "share a dynamic pressure with different matrices")
+            component = _sub(channel, "scheduled_gain", name=name)
+            _sub(component, "input", source)
+            table = _sub(component, "table")
+            _sub(table, "independentVar", "aero/qbar-psf")
+            _table_data(_sub(table, "tableData"), [[_xml_number(_psf(q)), _xml_number(v)] for q, v in rows],
+                        depth=4)
+        _sub(component, "output", output)
+
+    if set(names) != set(order):
+        raise ValueError(f"the {compensator.axis} compensator's conditions {list(names)} are not the schedule's")
+    channel = _sub(system, "channel", name=f"SAS {compensator.axis} compensator")
+    _comment(channel, f"{compensator.describe()}: x' = A x + B y, u = C x + D y, realised per state by a "
+                      "summer of gained signals feeding an integrator (JSBSim has no state-space component).")
+    compensator.jsbsim(channel, {g: measured[g] for g in compensator.inputs},
+                       {s: outputs[s] for s in compensator.outputs}, coefficient)
 
 
 def export_files(schedule):

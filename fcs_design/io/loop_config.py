@@ -136,6 +136,9 @@ def loop_record(elements):
         "delay_s": float(elements.delay_s),
         "pade_order": int(elements.pade_order),
         **filters,        # only when there are some: the records of older loops stay as they were
+        # a design's dynamic compensators (LQG/LTR), only when there are some
+        **({"compensators": [c.record() for c in elements.compensators]} if getattr(elements, "compensators", ())
+           else {}),
     }
 
 

@@ -1,0 +1,22 @@
+# The founding problem designed by LQG/LTR (the textbook's chapter 3): per condition and
+# axis the LQR regulator (Bryson's weights), a Kalman filter on the laws' measured signals
+# (q; p, r) with the fictitious noise q^2 B B^T at the plant input (loop-transfer recovery,
+# q = 100), the compensator's modes faster than 100 rad/s residualised. Exported as a
+# dynamic compensator (gains.json, gains.csv, fcs_jsbsim.xml) and flown by `fly`.
+# The pitch-rate maximum is raised from Bryson's default 10 deg/s to 30 deg/s and the
+# alpha maximum from 5 to 7 deg: with the defaults the short period is overdamped
+# (zeta 2.3 at C1, Level 3); with these it is Level 1 at every condition.
+name: seed_fighter_lqg
+aircraft: ../data/seed_fighter/aircraft.yaml
+atmosphere: report
+extrapolation: linear
+flying_qualities:
+  class: IV
+  category: A
+conditions:
+  - {name: C1, altitude_m: 5000.0, mach: 0.8}
+  - {name: C2, altitude_m: 8000.0, mach: 0.8}
+  - {name: C3, altitude_m: 14000.0, mach: 1.4}
+design:
+  designer: lqg_ltr
+  lqg_ltr: {q_max_degps: 30.0, alpha_max_deg: 7.0}
