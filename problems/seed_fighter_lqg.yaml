@@ -3,9 +3,11 @@
 # (q; p, r) with the fictitious noise q^2 B B^T at the plant input (loop-transfer recovery,
 # q = 100), the compensator's modes faster than 100 rad/s residualised. Exported as a
 # dynamic compensator (gains.json, gains.csv, fcs_jsbsim.xml) and flown by `fly`.
-# The pitch-rate maximum is raised from Bryson's default 10 deg/s to 30 deg/s and the
+# The pitch-rate maximum is raised from Bryson's default 10 deg/s to 50 deg/s and the
 # alpha maximum from 5 to 7 deg: with the defaults the short period is overdamped
-# (zeta 2.3 at C1, Level 3); with these it is Level 1 at every condition.
+# (zeta 2.3 at C1, Level 3); with these it is Level 1 at every condition (zeta_sp 0.86,
+# 0.81, 0.67; at 30 deg/s it is Level 1 too, but split into two real roots at C1, which
+# fly's fit of an oscillatory short period cannot take).
 name: seed_fighter_lqg
 aircraft: ../data/seed_fighter/aircraft.yaml
 atmosphere: report
@@ -19,4 +21,4 @@ conditions:
   - {name: C3, altitude_m: 14000.0, mach: 1.4}
 design:
   designer: lqg_ltr
-  lqg_ltr: {q_max_degps: 30.0, alpha_max_deg: 7.0}
+  lqg_ltr: {q_max_degps: 50.0, alpha_max_deg: 7.0}
