@@ -237,6 +237,7 @@ def _worst_margins(margins):
 
 def _grade_set(method, derivatives, factors, plants, cspec, gains, spec, elements):
     """A :class:`PlantSet` of one condition's plants (rows of ``factors``)."""
+    elements = elements.at(cspec.name)          # a dynamic compensator's matrices of this condition
     checks = check_plants(cspec.name, plants, gains, spec, elements)
     margins = _plant_margins(plants, gains, elements)
     extra = [[fn(lon, lat, gains, elements, spec) for fn in PLANT_EVALUATORS.values()] for lon, lat in plants]

@@ -214,6 +214,15 @@ class Interconnection:
             return 0
         return -int(np.sign(self.control_derivative(gain)))
 
+    def disengaged(self):
+        """The loop with its dynamic compensator's command not applied (the SAS off): the
+        compensator's states stay, driven by nothing, so the states match the engaged loop's."""
+        if self.coupling is None:
+            return self
+        import dataclasses
+
+        return dataclasses.replace(self, coupling=None, compensator_rows=())
+
     def term(self, gain):
         """The constant matrix that multiplies K_gain in A_cl."""
         return np.outer(self.command[LAWS[gain].surface], self.signal[gain])

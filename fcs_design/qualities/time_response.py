@@ -581,6 +581,9 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots):
             k = np.array([gg.get(g, 0.0) for gg in gains])
             if LAWS[g].surface == surface and np.any(k != 0.0):
                 u = u + k[:, None] * np.where(k[:, None] != 0.0, signals[g], 0.0)   # 0 x a diverged signal is 0
+        if any(loop.compensator_rows for loop in loops):         # + a dynamic compensator's command
+            u = u + _signal(H, np.stack([dict(loop.compensator_rows).get(surface, np.zeros(H.shape[1]))
+                                         for loop in loops]))
         surfaces[surface] = SurfaceHistory(surface, u, None, None, None)
     return Response(manoeuvre, t, states, signals, surfaces)
 
@@ -619,7 +622,9 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
             continue      # differently built models: not flown together (not expected)
         gains = [gains_by_condition[c.name] for c in conditions]
         n = len(loops)
-        responses = simulate_many(loops + loops, [{} for _ in loops] + gains, flown, elements, method=method)
+        # the open loop: every gain zero and any dynamic compensator's command not applied
+        opened = [loop.disengaged() for loop in loops]
+        responses = simulate_many(opened + loops, [{} for _ in loops] + gains, flown, elements, method=method)
         for m, both in zip(flown, responses):
             out[m.name] = {"conditions": tuple(c.name for c in conditions),
                            "open_loop": _rows(both, slice(0, n)), "closed_loop": _rows(both, slice(n, 2 * n))}
