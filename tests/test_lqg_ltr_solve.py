@@ -133,3 +133,21 @@ def test_fly_flies_the_compensator_as_the_linear_model_predicts(tmp_path, capsys
     assert all(abs(m["relative_error"]["natural_frequency_radps"]) < 0.03 for m in closed)
     xml = (tmp_path / "fly" / "fcs_jsbsim.xml").read_text()
     assert "SAS lateral compensator" in xml
+
+
+def test_check_refuses_a_compensators_gains_file_rather_than_grading_its_zero_gains(lqg, tmp_path, capsys):
+    from fcs_design.commands import check, cli
+    from fcs_design.io.export import export_files
+    from fcs_design.io.results import solve_record
+    from fcs_design.report.render import gain_schedule, loop_markdown
+
+    gains = tmp_path / "gains.json"
+    gains.write_text(export_files(gain_schedule(lqg, solve_record(lqg)))["gains.json"])
+    with pytest.raises(SystemExit) as exit_info:
+        cli.run(check.main, [str(LQG_PROBLEM), str(gains), "--out", str(tmp_path / "out")])
+    assert exit_info.value.code == 2
+    assert "dynamic compensator" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+    # the report's loop section says what the compensators are
+    text = loop_markdown(solve_record(lqg)["loop"])
+    assert "lateral dynamic compensator" in text and "order 2" in text

@@ -45,6 +45,11 @@ def load_gains(path, condition_names):
     """
     path = Path(path)
     data = _parse(read_input(path, "file", limit=MAX_GAINS_FILE_BYTES), path)
+    conditions = data.get("conditions") if isinstance(data, dict) else None
+    if isinstance(conditions, list) and any(isinstance(c, dict) and "compensators" in c for c in conditions):
+        # an LQG/LTR design's file: its laws' gains are zero, the compensator does the work
+        raise InputError("this gains file holds a dynamic compensator (an lqg_ltr design), which check does not "
+                         "read; solve with design.designer: lqg_ltr checks it", file=path, field="conditions")
     return per_condition_gains(data, tuple(condition_names), path)
 
 

@@ -390,9 +390,11 @@ def margins_markdown(record):
 
 def loop_markdown(loop):
     """The actuators, filters and delay between the laws and the airframe, in the problem file's names."""
+    compensators = _compensator_lines((loop or {}).get("compensators"))
     if not loop or not (loop["actuators"] or loop["washout"] or loop["sensors"] or loop["delay_s"]
                         or loop.get("filters")):
-        return "Ideal loops: no actuator, filter, sensor lag or delay (the laws drive the surfaces directly)."
+        return "\n".join(["Ideal loops: no actuator, filter, sensor lag or delay (the laws drive the surfaces "
+                          "directly)."] + compensators)
     lines = []
     for surface, a in loop["actuators"].items():
         dyn = (f"first order, {a['bandwidth_radps']:g} rad/s" if "bandwidth_radps" in a else
@@ -410,7 +412,14 @@ def loop_markdown(loop):
     from fcs_design.io.loop_config import filter_lines
 
     lines += [f"- {line}" for line in filter_lines(loop)]     # each filter kind describes itself
-    return "\n".join(lines)
+    return "\n".join(lines + compensators)
+
+
+def _compensator_lines(records):
+    """A line per dynamic compensator (LQG/LTR) of a loop record: what it reads and drives, its order."""
+    return [f"- {r['axis']} dynamic compensator (x' = A x + B y, u = C x + D y, per condition; matrices in "
+            f"results.json and gains.json): order {r['order']}, reads {', '.join(r['inputs'])}'s measured "
+            f"signals, adds its command to {', '.join(r['outputs'])}'s" for r in records or ()]
 
 
 def responses_markdown(record):
