@@ -19,7 +19,11 @@ printed), its numbers (``comparison.json``) and one figure (``figures/comparison
   derivatives of :mod:`fcs_design.plant.perturbation`) and the worst plant's limiting
   requirement;
   (not for a problem whose conditions bring their own state-space models: "-");
-* the solve time (models, design, check, margins and responses).
+* the solve time (models, design, check, margins and responses);
+* for the autopilot examples (an outer loop on θ or φ), the reference responses of
+  :mod:`fcs_design.qualities.command_tracking`: the worst θ/θc or φ/φc 20 s after a step of
+  the reference (1 is perfect tracking), the slowest 90 % rise time and, in the turn, the
+  largest sideslip per unit φc.
 
 Exit 0 when the comparison is written (whatever the designers reach), 2 on bad input,
 3 when the outputs cannot be written.
@@ -130,8 +134,28 @@ def compare(problem, designers):
             "designer_report": outcome.design.report,     # e.g. the LQR's guaranteed margins, the eigenvectors
             "misses": sorted({line.split(": ", 1)[1].split(" = ")[0].split(" is Level")[0]
                               for c in outcome.checks for line in c.failures}),
+            "tracking": _tracking(outcome, gains, loop),
         }
     return rows
+
+
+def _tracking(outcome, gains, loop):
+    """{law: {worst_final, slowest_rise_s, beta_peak_per_phi}} over the conditions (the outer loops only)."""
+    from fcs_design.qualities.command_tracking import tracking
+
+    per = tracking(outcome.analysis, gains, loop)
+    out = {}
+    for rows in per.values():
+        for law, f in rows.items():
+            w = out.setdefault(law, {"worst_final": None, "slowest_rise_s": None, "beta_peak_per_phi": None})
+            if w["worst_final"] is None or abs(f["final"] - 1.0) > abs(w["worst_final"] - 1.0):
+                w["worst_final"] = f["final"]
+            rise = f["rise_time_s"]
+            w["slowest_rise_s"] = rise if w["slowest_rise_s"] is None or (rise or math.inf) > w["slowest_rise_s"] \
+                else w["slowest_rise_s"]
+            if "beta_peak_per_phi" in f:
+                w["beta_peak_per_phi"] = max(w["beta_peak_per_phi"] or 0.0, f["beta_peak_per_phi"])
+    return out
 
 
 def _perturbable(run):
@@ -203,6 +227,15 @@ def table(problem_name, rows):
     add(f"Level 1 on ±20 % plants ({ROBUSTNESS_SAMPLES}/condition)",
         ["-" if rows[n]["robust_fraction"] is None else f"{rows[n]['robust_fraction']:.0%}" for n in names])
     add("worst perturbed plant", [rows[n]["robust_worst"] for n in names])
+    tracked = list(dict.fromkeys(law for r in rows.values() for law in r.get("tracking", {})))
+    for law in tracked:
+        what = {"K_theta": "θ/θc", "K_phi": "φ/φc"}.get(law, law)
+        cells = [rows[n].get("tracking", {}).get(law) for n in names]
+        add(f"worst {what} 20 s after a reference step", ["-" if c is None else _fmt(c["worst_final"], 3) for c in cells])
+        add(f"slowest 90 % rise of {what} [s]", ["-" if c is None else _fmt(c["slowest_rise_s"], 2) for c in cells])
+        if any(c is not None and c["beta_peak_per_phi"] is not None for c in cells):
+            add("largest |β| per unit φc in the turn", ["-" if c is None or c["beta_peak_per_phi"] is None
+                                                        else _fmt(c["beta_peak_per_phi"], 3) for c in cells])
     add("solve time [s]", [_fmt(rows[n]["solve_time_s"], 2) for n in names])
     return "\n".join(lines) + "\n"
 

@@ -172,6 +172,9 @@ class DesignConfig:
     margin_frequencies: int = 40
     designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
     designer_settings: dict = field(default_factory=dict)   # the designer's own section, as given
+    # every registered designer's section the file has (name -> sorted (setting, value) pairs):
+    # what a designer named in place of ``designer`` (compare, fd.solve(p, designer=...)) reads
+    designer_sections: dict = field(default_factory=dict)
 
     def structure_key(self):
         """Every field, hashable: what keys a designer's cached problem built for this config."""
@@ -232,7 +235,7 @@ def parse_design(f):
         if w.has(gain):
             weights[gain] = w.number(gain, low=0.0, low_inclusive=False)
     smoothness = f.number("smoothness", default=1.0, low=0.0)
-    designer, settings = _parse_designer(f)
+    designer, settings, sections = _parse_designer(f)
     max_iter = settings.get("max_iter", f.integer("max_iter", default=500, low=1, high=100000))
     signs = f.string("signs", default="damping", choices=SIGN_RULES)
     t_roll_min = f.number("roll_time_constant_min_s", default=None, low=0.0, low_inclusive=False, high=10.0,
@@ -250,7 +253,7 @@ def parse_design(f):
                         signs=signs, roll_time_constant_min_s=t_roll_min, robust=robust,
                         interpolation=interpolation, max_added_points=int(added),
                         margins_designed=designed, margin_frequencies=frequencies, designer=designer,
-                        designer_settings=settings)
+                        designer_settings=settings, designer_sections=sections)
 
 
 def _parse_designer(f):
@@ -258,17 +261,29 @@ def _parse_designer(f):
     from fcs_design.design.designers import designer_entry, designers
 
     name = f.string("designer", default="pole_matching", choices=tuple(d.name for d in designers()))
-    entry = designer_entry(name)
+    settings = _designer_section(f, designer_entry(name)) or {}
+    sections = {}
+    for entry in designers():
+        if entry.name != name and isinstance(f.data, dict) and f.data.get(entry.name) is not None:
+            sections[entry.name] = tuple(sorted(_designer_section(f, entry).items()))
+    if settings:
+        sections[name] = tuple(sorted(settings.items()))
+    return name, settings, sections
+
+
+def _designer_section(f, entry):
+    """The settings of ``entry``'s own section ``NAME: {setting: value}``, checked; None where absent."""
+    own = f.data.get(entry.name) if isinstance(f.data, dict) else None
+    if own is None:
+        return None
     settings = {}
-    own = f.data.get(name) if isinstance(f.data, dict) else None
-    if own is not None:
-        section = f.mapping(name, tuple(entry.settings))
-        for key, (default, low, high) in entry.settings.items():
-            if section.has(key) and isinstance(default, float):   # a real-valued setting
-                settings[key] = float(section.number(key, low=low, high=high))
-            elif section.has(key):
-                settings[key] = int(section.integer(key, low=low, high=high))
-    return name, settings
+    section = f.mapping(entry.name, tuple(entry.settings))
+    for key, (default, low, high) in entry.settings.items():
+        if section.has(key) and isinstance(default, float):   # a real-valued setting
+            settings[key] = float(section.number(key, low=low, high=high))
+        elif section.has(key):
+            settings[key] = int(section.integer(key, low=low, high=high))
+    return settings
 
 
 def _parse_margins(f):

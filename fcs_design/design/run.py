@@ -169,21 +169,23 @@ def per_condition(result, names):
 def _designer(designer, config, problem):
     """The designer to run: the one given (an object, or a registry name), else the problem's ``design.designer``.
 
-    Returns (designer, warnings): a designer that cannot pose the stability margins has
-    them checked only, and says so.
+    Returns (designer, warnings, config): a designer that cannot pose the stability margins
+    has them checked only, and says so; a designer named in place of the file's reads its
+    own section of the file (``config.designer_sections``), not the file's designer's.
     """
     from fcs_design.design.designers import designer_entry, make_designer
 
     if designer is not None and not isinstance(designer, str):
-        return designer, ()
-    if isinstance(designer, str):
-        config = dataclasses.replace(config, designer=designer_entry(designer).name)
+        return designer, (), config
+    if isinstance(designer, str) and designer_entry(designer).name != config.designer:
+        config = dataclasses.replace(config, designer=designer_entry(designer).name,
+                                     designer_settings=dict(config.designer_sections.get(designer, ())))
     made, entry = make_designer(config, problem.path)
     warnings = ()
     if config.margins_designed and "margins" not in entry.capabilities:
         warnings = (f"the {entry.name} designer cannot pose the stability margins: they are checked, "
                     "not designed for",)
-    return made, warnings
+    return made, warnings, config
 
 
 def solve_problem(problem, analysis=None, designer=None):
@@ -251,7 +253,7 @@ def _solve_once(problem, analysis=None, designer=None):
     plants = (robust_plants(problem, analysis, config) if config.robust is not None
               else build_plants(analysis, config))
     models_s = time.perf_counter() - t0
-    designer, cannot = _designer(designer, config, problem)
+    designer, cannot, config = _designer(designer, config, problem)
     first, fallback = _design_with_margins(designer, plants, targets, config)
     fallback = cannot + fallback
     problem, analysis = with_compensators(problem, analysis, first)

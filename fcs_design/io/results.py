@@ -391,9 +391,9 @@ def solve_record(outcome):
 
     record["loop"] = loop_record(outcome.analysis.problem.loop)
     record["design"] = {
-        "control_laws": {g: law.law for g, law in LAWS.items()},
+        "control_laws": {g: law.law for g, law in LAWS.items() if not law.outer or g in names},
         "gains": list(names),
-        "gain_units": _gain_units(),
+        "gain_units": _gain_units(names),
         "designer": d.designer,
         "schedule": cfg.schedule,
         "objective": cfg.objective,
@@ -496,9 +496,12 @@ def envelope_record(outcome):
     }
 
 
-def _gain_units():
+def _gain_units(names=()):
+    """The gains' units, every law's but the outer loops' a problem does not close (its records stay as they were)."""
     by_unit = {}
     for g, law in LAWS.items():
+        if law.outer and g not in names:
+            continue
         by_unit.setdefault(law.gain_unit, []).append(g)
     return "; ".join(f"{', '.join(gs)}: {unit}" for unit, gs in by_unit.items()) + \
         "; surfaces in the tables' sign convention"

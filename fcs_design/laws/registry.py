@@ -12,6 +12,8 @@ tables' surface sign convention (surfaces in rad, rates in rad/s, angles in rad)
     elevator += K_q q (+ K_alpha α)      pitch damper
     aileron  += K_p p                    roll augmentation
     rudder   += K_r r (+ K_beta β)       yaw damper
+    elevator += K_theta (θ − θc)         pitch-attitude hold (an outer loop)
+    aileron  += K_phi (φ − φc)           bank-angle hold (an outer loop)
 
 Examples
 --------
@@ -67,6 +69,10 @@ class Law:
     damps : str or None
         The mode whose damping this feedback adds with the right sign (the sign
         rule); None for a stiffness (angle) feedback.
+    outer : bool
+        An autopilot's outer loop (θ, φ: the attitude the pilot's reference commands,
+        ``surface += K (signal − reference)``; :mod:`fcs_design.qualities.command_tracking`).
+        Listed in a problem's records only where the problem closes it.
     """
 
     gain: str
@@ -78,6 +84,7 @@ class Law:
     jsbsim_signal: str
     limits: tuple
     damps: str | None = None
+    outer: bool = False
 
     @property
     def axis(self):
@@ -102,6 +109,10 @@ LAWS = {law.gain: law for law in (
         "roll_subsidence"),
     Law("K_alpha", "pitch", "alpha", "rad", _ANGLE_UNIT, r"$K_\alpha$", "aero/alpha-rad", (-5.0, 5.0)),
     Law("K_beta", "yaw", "beta", "rad", _ANGLE_UNIT, r"$K_\beta$", "aero/beta-rad", (-5.0, 5.0)),
+    # the textbook's autopilot examples (pitch-attitude hold, coordinated turn): outer loops
+    Law("K_theta", "pitch", "theta", "rad", _ANGLE_UNIT, r"$K_\theta$", "attitude/theta-rad", (-5.0, 5.0),
+        outer=True),
+    Law("K_phi", "roll", "phi", "rad", _ANGLE_UNIT, r"$K_\phi$", "attitude/phi-rad", (-5.0, 5.0), outer=True),
 )}
 
 
