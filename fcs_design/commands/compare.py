@@ -56,8 +56,8 @@ def _worst_margins(margins):
         for m in loops.values():
             if m.gain_margin_db is not None:
                 gm = min(gm, m.gain_margin_db)
-            if m.phase_margin_deg is not None:
-                pm = min(pm, m.phase_margin_deg)
+            if m.phase_margin_deg is not None:         # signed as python-control gives it: its size counts
+                pm = min(pm, abs(m.phase_margin_deg))
     return gm, pm
 
 
@@ -234,7 +234,7 @@ def table(problem_name, rows):
         add(f"worst {what} 20 s after a reference step", ["-" if c is None else _fmt(c["worst_final"], 3) for c in cells])
         add(f"slowest 90 % rise of {what} [s]", ["-" if c is None else _fmt(c["slowest_rise_s"], 2) for c in cells])
         if any(c is not None and c["beta_peak_per_phi"] is not None for c in cells):
-            add("largest |β| per unit φc in the turn", ["-" if c is None or c["beta_peak_per_phi"] is None
+            add("largest sideslip per unit φc in the turn [rad/rad]", ["-" if c is None or c["beta_peak_per_phi"] is None
                                                         else _fmt(c["beta_peak_per_phi"], 3) for c in cells])
     add("solve time [s]", [_fmt(rows[n]["solve_time_s"], 2) for n in names])
     return "\n".join(lines) + "\n"
