@@ -63,7 +63,8 @@ CASES = {
     "limits min > max": (lambda d: d.update({"design": {"limits": {"K_q": [0.5, -0.5]}}}), "design.limits.K_q: expected min <= max, got [0.5, -0.5]"),
     "negative margin": (lambda d: d.update({"design": {"margin": -0.1}}), "design.margin: expected 0 <= margin <= 0.45, got -0.1"),
     "unknown objective": (lambda d: d.update({"design": {"objective": "fast"}}), "design.objective: expected one of min_effort, max_margin"),
-    "bad feedback": (lambda d: d.update({"design": {"feedback": {"pitch": ["theta"]}}}), "design.feedback.pitch: expected a list of states from q, alpha"),
+    # theta is a pitch outer loop (K_theta) since issue 21; phi is the roll loop's, not pitch's
+    "bad feedback": (lambda d: d.update({"design": {"feedback": {"pitch": ["phi"]}}}), "design.feedback.pitch: expected a list of states from q, alpha, theta"),
     "unknown linear model": (lambda d: d.update({"linear_model": "textbook"}), "linear_model: expected one of standard, report, got 'textbook'"),
     "phase of another category": (lambda d: d["flying_qualities"].update({"flight_phase": "PA"}), "flying_qualities.flight_phase: expected one of CO, GA, WD, AR, RC, RR, TF, AS, FF, got 'PA'"),
 }

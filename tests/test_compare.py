@@ -72,3 +72,33 @@ def test_the_table_has_a_column_per_designer_and_a_row_per_measure():
     assert "| Level: dutch_roll | 2 | 2 |" in lines and "| largest gain norm | 0.500 | 2.000 |" in lines
     assert "| worst gain margin [dB] | inf | inf |" in lines
     assert any(line.startswith("| Level 1 on ±20 % plants") and "25%" in line for line in lines)
+
+
+def test_the_worst_phase_margin_is_the_smallest_in_size():
+    from types import SimpleNamespace as M
+
+    # python-control signs the phase margin; -110 deg is 110 deg of margin, not less than 60
+    margins = {"C1": {"pitch": M(gain_margin_db=None, phase_margin_deg=-110.0),
+                      "yaw": M(gain_margin_db=12.0, phase_margin_deg=60.0)}}
+    assert compare._worst_margins(margins) == (12.0, 60.0)
+
+
+@pytest.mark.slow
+def test_lqg_ltr_is_compared_through_solve_on_an_autopilot_example(tmp_path, capsys):
+    data = yaml.safe_load((ROOT / "problems" / "seed_fighter_turn.yaml").read_text())
+    data["aircraft"] = str(ROOT / "data" / "seed_fighter" / "aircraft.yaml")
+    data["conditions"] = data["conditions"][:1]
+    path = tmp_path / "turn.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    out = tmp_path / "cmp"
+    code, printed = _run([str(path), "--designers", "pole_matching", "lqg_ltr", "--out", str(out)], capsys)
+    assert code == 0
+    rows = json.loads((out / "comparison.json").read_text())
+    lqg = rows["lqg_ltr"]
+    # its compensator's command is measured (ideal surfaces), its norm is the compensator's
+    assert set(lqg["peak_feedback_deg"]) == {"elevator", "aileron", "rudder"} and lqg["gain_norm_max"] > 1.0
+    assert all(v == 0.0 for v in lqg["gains"]["C1"].values())
+    for row in rows.values():
+        assert 0.9 < row["tracking"]["K_phi"]["worst_final"] < 1.05
+        assert row["tracking"]["K_phi"]["beta_peak_per_phi"] < 0.05
+    assert "| worst φ/φc 20 s after a reference step |" in printed.out

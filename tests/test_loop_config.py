@@ -79,7 +79,7 @@ BAD = {
                      "loop.washout.yaw.time_constant_s: expected 0 < time_constant_s <= 100 s, got 0"),
     "washout typo": ({"washout": {"yaw": {"tau_s": 1.0}}},
                      "loop.washout.yaw.tau_s: unknown key 'tau_s'; expected one of time_constant_s"),
-    "sensor of nothing": ({"sensors": {"theta": {"lag_s": 0.1}}}, "loop.sensors.theta: unknown key 'theta'"),
+    "sensor of nothing": ({"sensors": {"u": {"lag_s": 0.1}}}, "loop.sensors.u: unknown key 'u'"),
     "negative lag": ({"sensors": {"q": {"lag_s": -0.1}}}, "loop.sensors.q.lag_s: expected 0 <= lag_s <= 5 s, got -0.1"),
     "delay in ms": ({"delay_s": 40.0}, "loop.delay_s: expected 0 <= delay_s <= 1 s, got 40"),
     "fractional pade": ({"pade_order": 1.5}, "loop.pade_order: expected a whole number 1 <= pade_order <= 6, got 1.5"),
