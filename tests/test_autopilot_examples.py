@@ -82,3 +82,10 @@ def test_pole_matching_holds_the_attitude_at_level1(name, law):
         assert 0.8 < f["final"] < 1.05 and f["rise_time_s"] < 15.0
         if law == "K_phi":
             assert f["beta_peak_per_phi"] < 0.05          # coordinated: under 0.05 rad of sideslip per rad of bank
+    # exported: the attitude fed back is its change since engagement (the linear model's perturbation)
+    from fcs_design.io.export import export_files
+    from fcs_design.report.render import gain_schedule
+
+    xml = export_files(gain_schedule(outcome, record))["fcs_jsbsim.xml"]
+    signal = LAWS[law].signal
+    assert f"<input>fcs/sas/{signal}-from-trim-rad</input>" in xml and LAWS[law].jsbsim_signal in xml

@@ -398,6 +398,10 @@ ENGAGE_PROPERTY = "fcs/sas/engage"
 
 
 STABILITY_RATES = {"p": "fcs/sas/p-stability-rad_sec", "r": "fcs/sas/r-stability-rad_sec"}
+# the angles fed back as their change since engagement: the linear models' α, β, θ and φ are
+# perturbations from trim (θ and φ the autopilot examples' outer loops: the attitude held is the
+# one at engagement, plus the reference)
+_FROM_TRIM = ("alpha", "beta", "theta", "phi")
 
 
 def _signal(channel, axis, law, aircraft):
@@ -406,7 +410,7 @@ def _signal(channel, axis, law, aircraft):
         return law.jsbsim_signal
     if aircraft.stability_rates and law.signal in STABILITY_RATES:
         return STABILITY_RATES[law.signal]
-    if aircraft.trim_referenced and law.signal in ("alpha", "beta"):
+    if aircraft.trim_referenced and law.signal in _FROM_TRIM:
         reference = f"fcs/sas/{law.signal}-reference-rad"
         hold = _sub(channel, "switch", name=f"SAS {axis} {law.signal} reference")
         _sub(hold, "default", value=law.jsbsim_signal)       # tracks while disengaged
@@ -570,7 +574,7 @@ def jsbsim_system(schedule):
     _comment(system, "Units: commands written in rad to " + ", ".join(
         JSBSIM_OUTPUTS[s] for s, gains in _channels().values() if set(gains) & set(names))
         + "; rates read in rad/s, angles in rad. " + installation)
-    if aircraft is not None and aircraft.trim_referenced and {"K_alpha", "K_beta"} & set(names):
+    if aircraft is not None and aircraft.trim_referenced and {f"K_{a}" for a in _FROM_TRIM} & set(names):
         declared_engage = _xml_number(aircraft.engage_default)
         _comment(system, f"alpha and beta are fed back as their change since engagement: {ENGAGE_PROPERTY} from 0 "
                          f"to 1 in trimmed flight latches their reference (tracked while it is 0, held while it is "
@@ -578,10 +582,13 @@ def jsbsim_system(schedule):
                          + (": left at 1 from the start, the reference stays 0 and alpha and beta are fed back "
                             "absolutely, as for an aircraft that trims at alpha = beta = 0."
                             if aircraft.engage_default else "."))
+        if {"K_theta", "K_phi"} & set(names):
+            _comment(system, "theta and phi (the outer loops) likewise: the attitude held is the one at engagement "
+                             "(a reference attitude, theta_c or phi_c, is not exported).")
         engage = ET.Element("property", value=declared_engage)
         engage.text = ENGAGE_PROPERTY
         system.insert(0, engage)
-        for signal in ("alpha", "beta"):
+        for signal in _FROM_TRIM:
             if f"K_{signal}" in names:
                 declared = ET.Element("property", value="0")
                 declared.text = f"fcs/sas/{signal}-reference-rad"
