@@ -207,29 +207,32 @@ def test_real_loop_design_is_level1_and_keeps_element_poles_fast(seed):
 # ---------------------------------------------------------------- a law added in one place
 
 def test_a_law_added_to_the_registry_flows_everywhere(seed, monkeypatch, tmp_path):
-    phi = registry.Law("K_phi", "roll", "phi", "rad", "rad/rad", r"$K_\phi$", "attitude/phi-rad", (-2.0, 2.0))
-    monkeypatch.setitem(registry.LAWS, "K_phi", phi)
-    config = DesignConfig(gains=("K_q", "K_p", "K_phi", "K_r"), limits={"K_phi": (0.05, 1.0)})
+    # a bank-angle law under a name of its own (the registry has K_phi since issue 21)
+    phi = registry.Law("K_bank", "roll", "phi", "rad", "rad/rad", r"$K_b$", "attitude/phi-rad", (-2.0, 2.0))
+    monkeypatch.setitem(registry.LAWS, "K_bank", phi)
+    config = DesignConfig(gains=("K_q", "K_p", "K_bank", "K_r"), limits={"K_bank": (0.05, 1.0)})
     problem = dataclasses.replace(seed, design=config)
     outcome = solve_problem(problem)
     assert outcome.all_level1, outcome.diagnosis
-    k_phi = [c.gains["K_phi"] for c in outcome.checks]
-    assert all(k >= 0.05 - 1e-6 for k in k_phi)
+    k_bank = [c.gains["K_bank"] for c in outcome.checks]
+    assert all(k >= 0.05 - 1e-6 for k in k_bank)
     # the check closes the bank-angle loop: it moves the lateral roots
     c0 = outcome.analysis.conditions[0]
-    without = check_condition("C1", None, c0.open_loop.lateral, {**outcome.checks[0].gains, "K_phi": 0.0},
+    without = check_condition("C1", None, c0.open_loop.lateral, {**outcome.checks[0].gains, "K_bank": 0.0},
                               problem.flying_qualities)
     assert not np.allclose(np.sort_complex(without.closed_loop.lateral_modes.eigenvalues),
                            np.sort_complex(outcome.checks[0].closed_loop.lateral_modes.eigenvalues))
     files = solve_files(outcome, solve_record(outcome), with_report=False)
     gains = json.loads(files["gains.json"])
-    assert gains["control_laws"]["K_phi"]["law"] == "aileron += K_phi * phi"
-    assert [c["gains"]["K_phi"] for c in gains["conditions"]] == pytest.approx(k_phi, rel=1e-9)
+    assert gains["control_laws"]["K_bank"]["law"] == "aileron += K_bank * phi"
+    assert [c["gains"]["K_bank"] for c in gains["conditions"]] == pytest.approx(k_bank, rel=1e-9)
     rows = list(csv.DictReader(io.StringIO(files["gains.csv"])))
-    assert [float(r["K_phi"]) for r in rows] == pytest.approx(k_phi, rel=1e-9)
+    assert [float(r["K_bank"]) for r in rows] == pytest.approx(k_bank, rel=1e-9)
     root = ET.fromstring(files["fcs_jsbsim.xml"])
     reads = [c.findtext("input") for c in root.iter("scheduled_gain")]
-    assert "attitude/phi-rad" in reads
+    # φ is fed back as its change since engagement (the linear model's perturbation), read from attitude/phi-rad
+    assert "fcs/sas/phi-from-trim-rad" in reads
+    assert "attitude/phi-rad" in [c.findtext("input") for c in root.iter("summer")]
 
 
 def test_the_laws_as_a_full_state_feedback_close_the_same_loop(ideal):
