@@ -24,3 +24,10 @@ loop:
   washout: {yaw: {time_constant_s: 1.0}}
   sensors: {q: {lag_s: 0.0}, p: {lag_s: 0.0}, r: {lag_s: 0.0}}
   delay_s: 0.0
+# The pilot's side (issue 19): full stick is each surface's position limit; the lateral
+# stick reaches the aileron through a command gain designed with the dampers, so that the
+# roll damper does not cost the roll performance of MIL-F-8785C 3.3.4 (Class IV, Category A).
+pilot:
+  roll: {command: {designed: true, gain: 1.0, gain_limits: [0.5, 4.0]}}
+  pitch: {}
+  yaw: {}

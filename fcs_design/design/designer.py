@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["Designer", "AxisPlants", "Plants", "DesignResult"]
+__all__ = ["Designer", "AxisPlants", "Plants", "DesignResult", "CommandDesign"]
 
 
 @dataclass(frozen=True)
@@ -66,6 +66,45 @@ class AxisPlants:
 
 
 @dataclass(frozen=True)
+class CommandDesign:
+    """A command gain to design with the dampers: full stick on ``surface`` must bank ``bank_rad``
+    by ``time_s`` (per plant) in the linear closed-loop response (MIL-F-8785C 3.3.4).
+
+    Attributes
+    ----------
+    surface : str
+        The surface the command gain drives (the aileron).
+    full_deflection_rad : float
+        Full stick's surface command at a command gain of 1 [rad].
+    bank_rad : float
+        The requirement's bank angle [rad].
+    time_s : numpy.ndarray (N,)
+        Per plant, the time by which the linear response must reach it [s]: the Level 1
+        time less the design margin, tightened where the saturating simulation was slower.
+    initial : float
+        The initial guess of the gain (the problem's ``command.gain``).
+    limits : tuple of float
+        [low, high] of the gain.
+    """
+
+    surface: str
+    full_deflection_rad: float
+    bank_rad: float
+    time_s: np.ndarray
+    initial: float = 1.0
+    limits: tuple = (0.5, 4.0)
+
+    @property
+    def key(self):
+        """What the design problem's structure depends on (the times are parameters)."""
+        return (self.surface, self.limits)
+
+    def take(self, order):
+        return CommandDesign(self.surface, self.full_deflection_rad, self.bank_rad,
+                             np.asarray(self.time_s)[np.asarray(order)], self.initial, self.limits)
+
+
+@dataclass(frozen=True)
 class Plants:
     """What a designer designs for: N conditions' loops, stacked (SI, canonical states).
 
@@ -94,6 +133,7 @@ class Plants:
     lateral: AxisPlants | None = None
     group: tuple | None = None
     surface_limits_rad: tuple = ()
+    command: CommandDesign | None = None      # a command gain designed with the dampers (roll performance)
 
     @property
     def size(self):
@@ -111,7 +151,7 @@ class Plants:
                 values[f.name] = None
             elif f.name in ("group", "surface_limits_rad"):
                 values[f.name] = v          # indices of conditions: the caller renumbers them
-            elif isinstance(v, AxisPlants):
+            elif isinstance(v, (AxisPlants, CommandDesign)):
                 values[f.name] = v.take(order)
             elif isinstance(v, tuple):
                 values[f.name] = tuple(v[i] for i in order)
@@ -157,6 +197,9 @@ class DesignResult:
     solve_time_s: float
     violations: tuple = ()
     report: dict = field(default_factory=dict)
+    # surface -> (N,) command gains designed with the dampers ({}: none designed); per condition
+    # with a per_condition schedule, one constant with a fixed or qbar one
+    command_gains: dict = field(default_factory=dict)
 
 
 class Designer(Protocol):

@@ -82,12 +82,13 @@ def _needs_beyond_modes(spec):
     return {n for c in selected(spec) for n in c.needs} - {"modes"}
 
 
-def _authority(problem, analysis, checks, needs):
+def _authority(problem, analysis, checks, needs, command_gains=None):
     from fcs_design.qualities.authority import condition_authority
 
     if analysis is None or "authority" not in needs:
         return {}
-    return condition_authority(analysis, {c.name: c.gains for c in checks}, problem.loop)
+    return condition_authority(analysis, {c.name: c.gains for c in checks}, problem.loop,
+                               command_gains=command_gains or None, pilot=getattr(problem, "pilot", None))
 
 
 def _failure(name, condition, grade):
@@ -101,7 +102,7 @@ def _failure(name, condition, grade):
     return f"{condition}: {c.title} ({c.source}) Level {grade.level}{what}"
 
 
-def grade_loop_criteria(problem, checks, margins, analysis=None):
+def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None):
     """Grade the loop criteria (margins, equivalent systems, the pilot's) of every checked condition.
 
     Parameters
@@ -113,6 +114,8 @@ def grade_loop_criteria(problem, checks, margins, analysis=None):
     analysis : fcs_design.qualities.analysis.ProblemAnalysis, optional
         The open-loop analysis the checks closed: without it the criteria that read the
         pilot's manoeuvres and paths have no evidence and are not graded.
+    command_gains : dict, optional
+        condition -> {surface: K_c}: the command path the pilot flies through (default 1).
     """
     from fcs_design.qualities.authority import authority_record
     from fcs_design.qualities.criteria import Evidence, registered_criterion, selected
@@ -121,13 +124,13 @@ def grade_loop_criteria(problem, checks, margins, analysis=None):
     spec = problem.flying_qualities
     needs = _needs_beyond_modes(spec)
     equivalents, limit = _equivalents(problem, checks)
-    authority = _authority(problem, analysis, checks, needs)
+    authority = _authority(problem, analysis, checks, needs, command_gains)
     conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
     chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
     grades, values, ok, failures, unverified = {}, {}, True, [], []
     for c in checks:
         modal = c.closed_loop
-        paths = (pilot_paths(conditions[c.name], c.gains, problem.loop)
+        paths = (pilot_paths(conditions[c.name], c.gains, problem.loop, (command_gains or {}).get(c.name))
                  if "pilot_paths" in needs and c.name in conditions else None)
         evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes,
                             None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,

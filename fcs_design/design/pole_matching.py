@@ -305,10 +305,12 @@ def _extra_guess(poles, n_extra):
 class _Structure:
     """One Opti problem for a structure; re-solved with new parameters."""
 
-    def __init__(self, n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None):
+    def __init__(self, n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None,
+                 command=None):
         import casadi as ca
 
         t0 = time.perf_counter()
+        self.command = command                        # CommandDesign key (surface, limits) or None
         self.n, self.layouts, self.config, self.relaxed = n, layouts, config, relaxed
         self.active = active                          # requirements that apply
         self.requirements = REQUIREMENTS if requirements is None else requirements   # name -> Requirement
@@ -326,6 +328,7 @@ class _Structure:
         self.p_qbar = opti.parameter(1, n)          # dynamic pressure [Pa]
         self.p_qref = opti.parameter()              # q̄_ref of the qbar schedule [Pa]
         self._gains(opti, n, config)
+        self._command_gain(opti, n, config)
         quantities = {}                              # modal quantity -> 1×N expression
         self.axis_parts = {}
         for axis, layout in layouts.items():
@@ -407,6 +410,47 @@ class _Structure:
                 self.gains[g], self.gain_vars[g] = gain[:, :N], (k0, k1)
                 self.plant_gains[g] = gain
 
+    def _command_gain(self, opti, n, config):
+        """The command gain K_c of the designed command path: per condition (1×n_nominal)
+        with a per_condition schedule, one constant otherwise; bounded, scaled, started
+        at the problem's ``command.gain`` (set in :meth:`solve`)."""
+        self.kc = self.plant_kc = None
+        if self.command is None:
+            return
+        low, high = self.command[1]
+        N, robust = self.n_nominal, self.n != self.n_nominal
+        if config.schedule == "per_condition":
+            k = opti.variable(1, N)                   # [rad of surface command per rad of stick]
+            self.kc_var, self.kc = k, k
+        else:
+            k = opti.variable()
+            self.kc_var, self.kc = k, k * np.ones((1, N))
+        opti.subject_to(opti.bounded(low, k, high))
+        opti.set_linear_scale(k, max(abs(low), abs(high)) * 0.25)
+        self.plant_kc = self.kc[:, self.group] if robust else self.kc
+        self.p_kc0 = opti.parameter()                 # the gain the objective pulls toward (the problem's)
+
+    def _roll_performance(self, opti, n, layout, m):
+        """MIL-F-8785C 3.3.4 through the linear closed-loop response: full stick banks
+        ``bank`` by the design time T (a parameter per plant) while no limit is reached.
+
+        φ(T) of a unit step on the pilot's aileron column b is the last column's φ entry of
+        exp([[A_cl, b], [0, 0]] T) (exact for the linear loop), times K_c and full stick;
+        the exponential by a Taylor series of the scaled matrix and repeated squaring, as
+        one SX function mapped over the plants. The saturating simulation then checks it
+        (:func:`fcs_design.design.run._with_roll_performance`)."""
+        self.p_bank_b = opti.parameter(layout.n, n)              # the pilot's aileron column
+        self.p_bank_t = opti.parameter(1, n)                     # design time [s]
+        self.p_bank_need = opti.parameter(1, n)                  # bank / (sign · full stick) [rad / rad]
+        a = self.axis_parts_tmp["p_A"]
+        cmd = [self.axis_parts_tmp["p_cmd"][s] for s in layout.surfaces]
+        k = [self.plant_gains[g] for g in layout.gains]
+        args = [a] + cmd + k + [self.p_bank_b, self.p_bank_t]
+        phi = _mapped_bank(layout, n)(*args)                     # 1×n: φ(T) per unit step
+        self.bank_phi = phi
+        # K_c φ(T) ≥ need, normalised by need (the sign of full stick's bank set per plant)
+        opti.subject_to(self.plant_kc * phi / self.p_bank_need - 1.0 >= 0)
+
     # -- one axis: closed loop, its characteristic polynomial, its factors ----------
     def _axis(self, opti, n, layout):
         from fcs_design.design.margin_constraints import monomials
@@ -424,7 +468,8 @@ class _Structure:
                 c = _add(c, product)
             lhs.append(c)
         p_A, p_cmd, m = None, {}, None
-        if layout.axis == "lateral" and "dutch_roll_zeta_omega_phi_beta" in self.active:
+        bank = layout.axis == "lateral" and self.command is not None and not self.relaxed
+        if layout.axis == "lateral" and ("dutch_roll_zeta_omega_phi_beta" in self.active or bank):
             # the closed-loop matrix itself, for the Dutch roll's |φ/β| (_phi_beta)
             p_A = opti.parameter(len(layout.a_entries), n)
             p_cmd = {s: opti.parameter(len(rows), n) for s, rows in zip(layout.surfaces, layout.command_entries)}
@@ -438,6 +483,9 @@ class _Structure:
                     kb = self.plant_gains[g] * p_cmd[surface][r, :]
                     for j, value in signal:
                         m[i][j] = _add(m[i][j], _mul(kb, value))
+            self.axis_parts_tmp = dict(p_A=p_A, p_cmd=p_cmd)
+            if bank:
+                self._roll_performance(opti, n, layout, m)
         # the sign rule: a rate gain adds damping to its own mode (sign · K ≥ 0, the sign
         # read from the control derivative at each condition; 0 leaves K free)
         p_sign = {}
@@ -672,6 +720,16 @@ class _Structure:
                 scale = max(abs(v) for v in config.limit(g)) or 1.0
                 smooth = smooth + (config.smoothness * ca.sumsqr(k[:, first] - k[:, second])
                                    / scale**2 / len(self.edges))
+        if self.kc is not None:
+            # the command gain stays the problem's (full stick = full deflection) unless the
+            # roll performance asks for more: effort on its distance from that gain
+            low, high = self.command[1]
+            scale = max(abs(low), abs(high))
+            effort = effort + ca.sumsqr((self.kc - self.p_kc0) / scale) / self.n_nominal
+            if config.schedule == "per_condition" and self.edges:
+                first, second = [i for i, _ in self.edges], [j for _, j in self.edges]
+                smooth = smooth + (config.smoothness * ca.sumsqr(self.kc[:, first] - self.kc[:, second])
+                                   / scale**2 / len(self.edges))
         if relaxed:
             objective = sum(ca.sum2(s) for s in self.slacks.values()) + 1e-4 * (effort + smooth)
         elif config.objective == "max_margin":
@@ -736,6 +794,22 @@ class _Structure:
                 # the roll factor starts right of the element factors' lines
                 opti.set_initial(parts["modal"][2], np.minimum(guess[:, 2], 0.95 * cap).reshape(1, n))
 
+    def _set_command(self, plants):
+        """The command path's numbers: pilot column, design time, the bank each plant needs."""
+        opti, n, c = self.opti, self.n, plants.command
+        opti.set_value(self.p_kc0, float(c.initial))
+        opti.set_initial(self.kc_var, float(c.initial) * np.ones(self.kc_var.shape))
+        if not hasattr(self, "p_bank_b"):
+            return
+        loops = plants.lateral.loops
+        b = np.stack([np.asarray(loop.command[c.surface], dtype=float) for loop in loops])       # (n, states)
+        times = np.asarray(c.time_s, dtype=float).reshape(-1)
+        # the sign of full stick's bank: the open loop's own (a surface of either convention)
+        sign = np.array([np.sign(_bank_numpy(loop.A, bk, t)) or 1.0 for loop, bk, t in zip(loops, b, times)])
+        opti.set_value(self.p_bank_b, b.T)
+        opti.set_value(self.p_bank_t, times.reshape(1, n))
+        opti.set_value(self.p_bank_need, (sign * c.bank_rad / c.full_deflection_rad).reshape(1, n))
+
     def solve(self, plants, targets, disks=None, last=None, x0=None, gain_guess=None):
         """Solve with the given plants' numbers; ``disks`` and ``last`` (the previous design's
         gains) set the stability-margin points chosen for this structure; ``x0`` (the
@@ -762,6 +836,8 @@ class _Structure:
         for axis in self.axes:
             if self.axis_parts[axis]["margins"] is not None:
                 self._set_margins(self.axis_parts[axis]["margins"], disks[axis], last)
+        if self.kc is not None:
+            self._set_command(plants)
         for g, variables in self.gain_vars.items():
             for v in variables:
                 opti.set_initial(v, 0.0)
@@ -774,6 +850,8 @@ class _Structure:
         self.x = np.asarray(value(opti.x)).reshape(-1)
         elapsed = time.perf_counter() - t0
         gains = {g: np.asarray(value(k)).reshape(-1) * np.ones(self.n_nominal) for g, k in self.gains.items()}
+        command_gains = ({} if self.kc is None else
+                         {plants.command.surface: np.asarray(value(self.kc)).reshape(-1) * np.ones(self.n_nominal)})
         if self.config.schedule == "fixed":
             coefficients = {g: float(value(v[0])) for g, v in self.gain_vars.items()}
         elif self.config.schedule == "qbar":
@@ -794,6 +872,7 @@ class _Structure:
             summary=f"IPOPT {status} in {iterations} iterations"
                     + ("" if restarted is None else f" (restarted with the adaptive barrier after {restarted})"),
             build_time_s=self.build_time_s, solve_time_s=elapsed, violations=tuple(violations),
+            command_gains=command_gains,
             report={"name": "ipopt (casadi Opti)", "status": status, "iterations": iterations,
                     **({"restarted_after": restarted} if restarted else {}),
                     **({"not_posed": list(self.not_posed)} if self.not_posed else {}),
@@ -801,6 +880,65 @@ class _Structure:
                     # CasADi's own timers: the NLP functions (f, g, gradients, Jacobian, Hessian)
                     "nlp_functions_s": sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")),
                     "hessian_s": stats.get("t_wall_nlp_hess_l", 0.0)})
+
+
+def _bank_function(layout, squarings=6, order=7):
+    """SX function (A entries, command rows per surface, gains, b, T) -> φ(T) of a unit step on b.
+
+    The closed-loop matrix is built as :meth:`_Structure._axis` builds it; the response
+    is the φ entry of the last column of exp(M T), M = [[A_cl, b], [0, 0]]: a Taylor series
+    of order ``order`` on M T / 2^squarings, squared ``squarings`` times (at ‖M T‖ ≈ 40 the
+    truncation is ~1e-8 of the result: tested against scipy's expm)."""
+    import casadi as ca
+
+    n = layout.n
+    a = ca.SX.sym("a", len(layout.a_entries))
+    cmd = [ca.SX.sym(f"cmd_{s}", len(rows)) for s, rows in zip(layout.surfaces, layout.command_entries)]
+    k = [ca.SX.sym(g) for g in layout.gains]
+    b = ca.SX.sym("b", n)
+    T = ca.SX.sym("T")
+    M = ca.SX(n + 1, n + 1)
+    for e, (i, j) in enumerate(layout.a_entries):
+        M[i, j] = a[e]
+    column = {s: (c, rows) for s, c, rows in zip(layout.surfaces, cmd, layout.command_entries)}
+    for g, kg, signal in zip(layout.gains, k, layout.signal_rows):
+        c, rows = column[LAWS[g].surface]
+        for r, i in enumerate(rows):
+            for j, value in signal:
+                M[i, j] = M[i, j] + kg * c[r] * value
+    M[:n, n] = b
+    X = M * (T / 2.0**squarings)
+    E = ca.SX.eye(n + 1)
+    for q in range(order, 0, -1):               # Horner: I + X/1 (I + X/2 (I + ...))
+        E = ca.SX.eye(n + 1) + ca.mtimes(X, E) / q
+    for _ in range(squarings):
+        E = ca.mtimes(E, E)
+    return ca.Function("bank", [a] + cmd + k + [b, T], [E[_PHI, n]])
+
+
+# The mapped response function per (layout, plants): its derivative functions, which CasADi
+# generates at a structure's first solve and keeps on the function, then serve every
+# structure of the exchange rounds and of the roll-performance rounds alike.
+_BANK = LRU(2)
+
+
+def _mapped_bank(layout, n):
+    key = (layout, n)
+    f = _BANK.get(key)
+    if f is None:
+        f = _bank_function(layout).map(n)
+        _BANK.put(key, f)
+    return f
+
+
+def _bank_numpy(A, b, T):
+    """φ(T) of a unit step on b for a numeric loop (scipy's expm): the reference of :func:`_bank_function`."""
+    from scipy.linalg import expm
+
+    n = A.shape[0]
+    M = np.zeros((n + 1, n + 1))
+    M[:n, :n], M[:n, n] = A, b
+    return float(expm(M * T)[_PHI, n])
 
 
 def _guess(modes, axis):
@@ -892,21 +1030,29 @@ def _clip_lat_guess(guess, t):
     return g
 
 
+def _command_key(plants):
+    """The designed command path's structure key (None without one, or without a lateral axis)."""
+    if plants.command is None or plants.lateral is None or plants.command.surface not in plants.lateral.loops[0].command:
+        return None
+    return plants.command.key
+
+
 # One structure at a time keeps memory flat in long studies; re-solving the same structure
 # (the exchange method's rounds, a relaxed solve after a failed one) reuses its Opti.
 _CACHE = LRU(1)
 
 
-def _structure(n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None):
+def _structure(n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None,
+               command=None):
     requirements = REQUIREMENTS if requirements is None else requirements
     posed = tuple((r.name, r.axis, r.quantity, r.sense) for r in requirements.values() if r.name in active)
     # the whole config keys the structure (config.structure_key): a new option can never
     # reuse a CasADi problem built without it
     key = (n, None if group is None else tuple(group), tuple(layouts.values()), posed, relaxed,
-           config.structure_key(), tuple(edges), tuple(points))
+           config.structure_key(), tuple(edges), tuple(points), command)
     structure = _CACHE.get(key)
     if structure is None:
-        structure = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements)
+        structure = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements, command)
         _CACHE.put(key, structure)
     return structure
 
@@ -944,7 +1090,7 @@ class PoleMatching:
             points = tuple((axis, tuple((s, tuple(sorted(p))) for s, p in chosen[axis].items()))
                            for axis in layouts)
             structure = _structure(plants.size, layouts, config, False, active, group, edges, points,
-                                   targets.requirements)
+                                   targets.requirements, _command_key(plants))
             result = structure.solve(plants, targets, disks, gains, x)
             x = structure.x
             build, solve, rounds = build + result.build_time_s, solve + result.solve_time_s, rounds + 1
@@ -994,9 +1140,10 @@ class PoleMatching:
         edges = (neighbour_pairs(by_qbar.altitude_m[:n_nominal], by_qbar.mach[:n_nominal])
                  if config.schedule == "per_condition" else ())
         structure = _structure(plants.size, layouts, config, relaxed, active, group, edges,
-                               requirements=targets.requirements)
+                               requirements=targets.requirements, command=_command_key(by_qbar))
         result = structure.solve(by_qbar, targets)
         if config.margins_designed and not relaxed and result.success:
             result = self._with_margins(result, structure.x, by_qbar, layouts, config, targets, active, group, edges)
         restore = np.argsort(nominal_order)
-        return dataclasses.replace(result, gains={g: v[restore] for g, v in result.gains.items()})
+        return dataclasses.replace(result, gains={g: v[restore] for g, v in result.gains.items()},
+                                   command_gains={s: v[restore] for s, v in result.command_gains.items()})

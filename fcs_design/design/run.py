@@ -77,6 +77,17 @@ class SolveOutcome:
         return self.all_level1 and self.margins_ok and self.criteria_ok and not self.saturated
 
     @property
+    def command_gains(self):
+        """condition -> {surface: K_c} of every declared pilot axis ({} without a ``pilot:`` section):
+        the designed gain where the designer chose it, else the problem's fixed one."""
+        pilot = getattr(self.analysis.problem, "pilot", None)
+        if pilot is None or not pilot.declared:
+            return {}
+        designed = getattr(self.design, "command_gains", None) or {}
+        return {c.name: {a.surface: (float(designed[a.surface][i]) if a.surface in designed else a.command_gain)
+                         for a in pilot.axes} for i, c in enumerate(self.checks)}
+
+    @property
     def criteria_ok(self):
         """Every gating loop criterion beyond the margins (roll performance) Level 1 everywhere."""
         return self.loop_criteria is None or self.loop_criteria.criteria_ok
@@ -250,9 +261,11 @@ def _solve_once(problem, analysis=None, designer=None):
     targets = design_targets(level_bounds(spec, 1), config.margin, config.roll_time_constant_min_s, spec)
     plants = (robust_plants(problem, analysis, config) if config.robust is not None
               else build_plants(analysis, config))
+    plants = dataclasses.replace(plants, command=command_design(problem, config, plants))
     models_s = time.perf_counter() - t0
     designer, cannot = _designer(designer, config, problem)
     first, fallback = _design_with_margins(designer, plants, targets, config)
+    first, plants = _with_roll_performance(problem, analysis, designer, plants, targets, config, first)
     fallback = cannot + fallback
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
@@ -297,6 +310,110 @@ def _solve_once(problem, analysis=None, designer=None):
                         plants, timings, _not_posed(first, targets) + _limit_warnings(checks, config))
 
 
+# Re-solves of the command gain with a tightened design time where the saturating
+# simulation banks slower than the design target (the exchange method's count)
+ROLL_ROUNDS = 4
+# the flown time may exceed the design target by this fraction before a re-solve
+ROLL_TOLERANCE = 0.002
+
+
+def command_design(problem, config, plants):
+    """The command gain to design with the dampers (:class:`~fcs_design.design.designer.CommandDesign`),
+    or None: a ``pilot:`` axis asking for it, a roll-performance table for the spec, the
+    lateral axis designed.
+
+    The requirement is MIL-F-8785C 3.3.4's (:func:`~fcs_design.qualities.criteria.roll_performance.roll_requirement`):
+    full stick banks the table's angle by its Level 1 time, less the design margin."""
+    from fcs_design.design.designer import CommandDesign
+    from fcs_design.qualities.authority import pilot_command_rad
+    from fcs_design.qualities.criteria.roll_performance import roll_requirement
+
+    pilot = getattr(problem, "pilot", None)
+    surface = None if pilot is None else pilot.designed_surface
+    if surface is None or plants.lateral is None or surface not in plants.lateral.loops[0].command:
+        return None
+    requirement = roll_requirement(problem.flying_qualities)
+    if requirement is None:
+        return None
+    bank_deg, times, _ = requirement
+    axis = pilot.of(surface)
+    return CommandDesign(surface, pilot_command_rad(surface, problem.loop, pilot=pilot), np.radians(bank_deg),
+                         np.full(plants.size, times[0] * (1.0 - config.margin)), axis.command_gain,
+                         tuple(axis.command_gain_limits))
+
+
+def flown_time_to_bank(problem, analysis, names, gains, command_gains, bank_deg):
+    """condition -> the time [s] full stick banks ``bank_deg`` in the saturating simulation (None: never)."""
+    from fcs_design.qualities.authority import AUTHORITY_MANOEUVRES, condition_authority, time_to_bank_s
+
+    roll = tuple(m for m in AUTHORITY_MANOEUVRES if m.name == "full_stick_roll")
+    flown = condition_authority(analysis, gains, problem.loop, roll, command_gains=command_gains,
+                                pilot=problem.pilot)["full_stick_roll"]
+    closed = flown["closed_loop"]
+    phi = closed.states["phi"]
+    return {c: time_to_bank_s(closed.time_s, phi[k], bank_deg) for k, c in enumerate(flown["conditions"])}
+
+
+def _with_roll_performance(problem, analysis, designer, plants, targets, config, first):
+    """The design whose full-stick roll, flown with the limits, meets the design time.
+
+    The designer poses the roll performance through the linear response; the check is
+    the saturating simulation of :mod:`fcs_design.qualities.authority`. Where a
+    condition's flown time exceeds the design target, its design time is tightened by
+    their ratio and the whole design re-solved (at most :data:`ROLL_ROUNDS` times), as
+    the stability margins' exchange method re-solves with the points it found. The
+    rounds are recorded in the design's report (``roll_performance``).
+    """
+    command = plants.command
+    if command is None or not first.command_gains or not first.success:
+        return first, plants
+    names = tuple(c.name for c in analysis.conditions)
+    goal = float(command.time_s[0])
+    bank_deg = float(np.degrees(command.bank_rad))
+    group = np.arange(plants.size) if plants.group is None else np.asarray(plants.group)
+    times = np.array(command.time_s, dtype=float)
+    rounds, history = 0, []
+    while True:
+        gains = per_condition(first, names)
+        kc = {n: {command.surface: float(first.command_gains[command.surface][i])} for i, n in enumerate(names)}
+        flown = flown_time_to_bank(problem, analysis, names, gains, kc, bank_deg)
+        history.append({"design_time_s": {n: round(float(times[i]), 6) for i, n in enumerate(names)},
+                        "command_gain": {n: round(kc[n][command.surface], 6) for n in names},
+                        "flown_time_s": {n: None if flown[n] is None else round(flown[n], 6) for n in names}})
+        slow = [i for i, n in enumerate(names) if flown[n] is None or flown[n] > goal * (1.0 + ROLL_TOLERANCE)]
+        if not slow or rounds == ROLL_ROUNDS:
+            break
+        for i in slow:
+            times[group == i] = _tightened(history, names[i], goal)   # a condition's perturbed plants alike
+        plants = dataclasses.replace(plants, command=dataclasses.replace(command, time_s=times.copy()))
+        again, _ = _design_with_margins(designer, plants, targets, config)
+        rounds += 1
+        if not again.success:
+            history.append({"failed": again.summary})
+            break
+        first = dataclasses.replace(again, build_time_s=first.build_time_s + again.build_time_s,
+                                    solve_time_s=first.solve_time_s + again.solve_time_s)
+    record = {"designed": "posed: full stick's linear closed-loop response banks the angle by the design time "
+                          "(the command gain designed with the dampers); checked: the saturating simulation",
+              "surface": command.surface, "bank_deg": bank_deg, "design_time_s": round(goal, 6),
+              "rounds": rounds, "history": history}
+    return dataclasses.replace(first, report=dict(first.report, roll_performance=record)), plants
+
+
+def _tightened(history, name, goal):
+    """The next design time of one condition: a secant step on (design time, flown time) toward
+    the goal, from the ratio goal / flown at the first round; kept within [0.5, 1] of the last."""
+    t1, f1 = history[-1]["design_time_s"][name], history[-1]["flown_time_s"][name]
+    if f1 is None:
+        return 0.8 * t1
+    step = t1 * goal / f1
+    if len(history) > 1 and history[-2]["flown_time_s"].get(name) is not None:
+        t0, f0 = history[-2]["design_time_s"][name], history[-2]["flown_time_s"][name]
+        if abs(f1 - f0) > 1e-9 and abs(t1 - t0) > 1e-9 and (f1 - f0) / (t1 - t0) > 0.05:
+            step = t1 - (f1 - goal) * (t1 - t0) / (f1 - f0)
+    return float(min(max(step, 0.5 * t1), t1))
+
+
 def _design_with_margins(designer, plants, targets, config):
     """The design with the stability-margin disks, or without them where they admit no solution.
 
@@ -329,7 +446,8 @@ def _with_loop_checks(outcome, problem):
 
     gains = {c.name: c.gains for c in outcome.checks}
     margins = design_margins(outcome.analysis, gains, problem.loop)
-    criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis)
+    commands = outcome.command_gains
+    criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis, commands)
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
@@ -337,7 +455,7 @@ def _with_loop_checks(outcome, problem):
                            + margin_diagnosis(margins))
     if criteria.failures:
         lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures
-    responses = condition_responses(outcome.analysis, gains, problem.loop)
+    responses = condition_responses(outcome.analysis, gains, problem.loop, command_gains=commands or None)
     saturated = tuple(line for _, line in saturation_lines(responses))
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines + saturated, margins=margins,
                                margins_ok=ok, responses=responses, loop_criteria=criteria, saturated=saturated,

@@ -38,6 +38,7 @@ from fcs_design.plant.aircraft import Aircraft, load_aircraft
 from fcs_design.plant.linear_model import LINEAR_MODELS, n_alpha_constant_speed
 from fcs_design.design.config import DesignConfig, design_keys, parse_design
 from fcs_design.laws.closed_loop import IDEAL, LoopElements
+from fcs_design.laws.command import NO_PILOT, PilotSide
 from fcs_design.errors import InputError, excerpt
 from fcs_design.fields import Fields, load_yaml, real_number
 from fcs_design.qualities.flying_qualities import (AIRCRAFT_CLASSES, CATEGORIES, FLIGHT_PHASES,
@@ -76,6 +77,7 @@ class Problem:
     loop: LoopElements = IDEAL     # actuators, filters, delay between the laws and the airframe
     linear_model: str = "standard"   # fcs_design.plant.linear_model.LINEAR_MODELS
     source: object = None          # fcs_design.sources.jsbsim_problem.JSBSimImport for aircraft: {jsbsim: ...}
+    pilot: PilotSide = NO_PILOT    # full deflection, stick-force gradient, command path per axis (laws.command)
 
     @property
     def folder(self):
@@ -121,7 +123,7 @@ def load_problem(path, base_dir=None, bounds=None):
         # the conditions are counted from the parser's events, before the file's values are built
         data = load_yaml(path, check_lengths=lambda n: check_condition_count(n.get("conditions", 0), path, bounds))
     top = Fields(data, path, "", ("name", "aircraft", "atmosphere", "extrapolation", "linear_model",
-                                  "flying_qualities", "conditions", "design", "loop"))
+                                  "flying_qualities", "conditions", "design", "loop", "pilot"))
     name = _problem_name(top, path)
     model_name = top.string("atmosphere", default="us1976", choices=tuple(atm.MODELS))
     model = atm.get_model(model_name)
@@ -181,10 +183,15 @@ def load_problem(path, base_dir=None, bounds=None):
         from fcs_design.io.loop_config import LOOP_KEYS, parse_loop
 
         loop = parse_loop(top.mapping("loop", LOOP_KEYS))
+    pilot = NO_PILOT
+    if top.has("pilot"):
+        from fcs_design.io.pilot_config import PILOT_KEYS, parse_pilot
+
+        pilot = parse_pilot(top.mapping("pilot", PILOT_KEYS))
     return Problem(name=name, path=str(path), aircraft=aircraft, atmosphere=model_name,
                    extrapolation=extrapolation, flying_qualities=spec,
                    conditions=tuple(conditions), design=design, linear_model=linear_model, loop=loop,
-                   source=source)
+                   source=source, pilot=pilot)
 
 
 def _jsbsim_aircraft(top):

@@ -17,9 +17,12 @@ pilot's input enters where the loop's input matrix takes the surface commands
 commanded ``pilot + K·signal``.
 
 "Full stick" is mapped to a surface command by one function, :func:`pilot_command_rad`:
-the surface's position limit from the loop's actuator, else :data:`DEFAULT_FULL_DEFLECTION_RAD`
-(20 deg, stated: the deflection the issue's review used). A command path (a command gain
-per axis) is to be inserted there.
+the full deflection the problem's ``pilot:`` section declares for the axis, else the
+surface's position limit from the loop's actuator, else :data:`DEFAULT_FULL_DEFLECTION_RAD`
+(20 deg, stated: the deflection the issue's review used), times the axis's command gain
+(:mod:`fcs_design.laws.command`; 1 without a command path). The manoeuvres are flown as the
+pilot's input (full stick at a command gain of 1), each closed loop multiplying it by its
+condition's command gain (``command_gains``); the open loop flies it on the bare surface.
 
 Sign: a positive aileron step rolls the seed right (positive p); negative elevator is
 nose up in the seed's tables, so the pull is a negative elevator step; the times to bank
@@ -69,31 +72,50 @@ AUTHORITY_MANOEUVRES = (
 )
 
 
-def pilot_command_rad(surface, elements, stick_fraction=1.0):
+def pilot_command_rad(surface, elements, stick_fraction=1.0, pilot=None, command_gain=1.0):
     """The surface command [rad] of ``stick_fraction`` of full stick (or pedal) on ``surface``.
 
-    Full stick is the surface's position limit (its actuator's), else
-    :data:`DEFAULT_FULL_DEFLECTION_RAD`. This is the one place where the pilot's input
-    becomes a surface command: a command gain goes here.
+    Full stick is the ``pilot`` side's full deflection for that surface
+    (:class:`fcs_design.laws.command.PilotSide`), else the surface's position limit (its
+    actuator's), else :data:`DEFAULT_FULL_DEFLECTION_RAD`; the command path multiplies it
+    by ``command_gain``. This is the one place where the pilot's input becomes a surface command.
+
+    >>> from fcs_design.laws.command import PilotAxis, PilotSide
+    >>> side = PilotSide((PilotAxis("roll", "aileron", math.radians(10.0), None),))
+    >>> round(math.degrees(pilot_command_rad("aileron", None, pilot=side, command_gain=1.5)), 6)
+    15.0
     """
-    actuator = None if elements is None else elements.actuator(surface)
-    full = actuator.position_limit_rad if actuator is not None and actuator.position_limit_rad else None
-    return float(stick_fraction) * (DEFAULT_FULL_DEFLECTION_RAD if full is None else float(full))
+    axis = None if pilot is None else pilot.of(surface)
+    full = None if axis is None else axis.full_deflection_rad
+    if full is None:
+        actuator = None if elements is None else elements.actuator(surface)
+        full = actuator.position_limit_rad if actuator is not None and actuator.position_limit_rad else None
+    return float(stick_fraction) * float(command_gain) * (DEFAULT_FULL_DEFLECTION_RAD if full is None else float(full))
 
 
-def manoeuvres_for(elements, manoeuvres=AUTHORITY_MANOEUVRES):
-    """The authority manoeuvres as time-response steps of full-stick amplitude."""
+def manoeuvres_for(elements, manoeuvres=AUTHORITY_MANOEUVRES, pilot=None):
+    """The authority manoeuvres as time-response steps of full-stick amplitude (at a command gain of 1)."""
     from fcs_design.qualities.time_response import Manoeuvre
 
-    return tuple(Manoeuvre(m.name, m.axis, m.surface, "step", m.sign * pilot_command_rad(m.surface, elements),
-                           0.0, m.end_s) for m in manoeuvres)
+    return tuple(Manoeuvre(m.name, m.axis, m.surface, "step",
+                           m.sign * pilot_command_rad(m.surface, elements, pilot=pilot), 0.0, m.end_s)
+                 for m in manoeuvres)
 
 
-def condition_authority(analysis, gains_by_condition, elements, manoeuvres=AUTHORITY_MANOEUVRES, method="composed"):
-    """Every authority manoeuvre flown open and closed loop: as :func:`~fcs_design.qualities.time_response.condition_responses`."""
+def condition_authority(analysis, gains_by_condition, elements, manoeuvres=AUTHORITY_MANOEUVRES, method="composed",
+                        command_gains=None, pilot=None):
+    """Every authority manoeuvre flown open and closed loop: as :func:`~fcs_design.qualities.time_response.condition_responses`.
+
+    ``command_gains``: condition -> {surface: K_c}, the closed loops' command paths;
+    ``pilot``: the problem's pilot side (full deflection per axis)."""
     from fcs_design.qualities.time_response import condition_responses
 
-    return condition_responses(analysis, gains_by_condition, elements, manoeuvres_for(elements, manoeuvres), method)
+    flown = condition_responses(analysis, gains_by_condition, elements, manoeuvres_for(elements, manoeuvres, pilot),
+                                method, command_gains)
+    if command_gains:
+        for name in flown:
+            flown[name]["command_gains"] = command_gains
+    return flown
 
 
 def time_to_bank_s(time_s, phi_rad, bank_deg):
@@ -149,6 +171,14 @@ def _flown_record(flown, k, surface):
     return rec
 
 
+def _command_path(command_gains, condition, m):
+    """The closed loop's command gain and the surface command of full stick (only with a command path)."""
+    if not command_gains:
+        return {}
+    k = float(command_gains.get(condition, {}).get(m.surface, 1.0))
+    return {"command_gain": _round(k), "surface_command_deg": _round(math.degrees(k * m.amplitude_rad))}
+
+
 def authority_record(authority, condition):
     """{manoeuvre: {command_deg, open_loop, closed_loop}} of one condition for results.json."""
     rec = {}
@@ -160,6 +190,7 @@ def authority_record(authority, condition):
         m = closed.manoeuvre
         rec[name] = {"surface": m.surface, "command_deg": _round(math.degrees(m.amplitude_rad)),
                      "duration_s": m.end_s,
+                     **_command_path(flown.get("command_gains"), condition, m),
                      "open_loop": _flown_record(flown["open_loop"], k, m.surface),
                      "closed_loop": _flown_record(closed, k, m.surface)}
     return rec

@@ -3,7 +3,7 @@
 A :class:`PilotPath` holds one axis's closed loop ``x' = A_cl x + B u_pilot`` with the
 pilot's surface commands as inputs (the columns of
 :meth:`fcs_design.laws.closed_loop.Interconnection.input_matrix`: today the surface is
-commanded ``pilot + K·signal``; a command gain will scale these columns) and every state
+commanded ``K_c·pilot + K·signal``, the command gain K_c scaling these columns) and every state
 of the loop (actuators, sensors, filters, the Padé states of a delay) inside ``A_cl``.
 The criteria for augmented aircraft read θ/δe, φ/δa, p/δa from it.
 
@@ -125,8 +125,9 @@ def frequency_response(A, b, c, d, omega_radps):
     return x @ c + d
 
 
-def pilot_paths(condition, gains, elements):
-    """{axis: PilotPath} of one condition (its open-loop models, closed with ``gains``)."""
+def pilot_paths(condition, gains, elements, command_gains=None):
+    """{axis: PilotPath} of one condition (its open-loop models, closed with ``gains``); each input
+    column times its surface's command gain (``command_gains``: {surface: K_c}, default 1)."""
     from fcs_design.laws.closed_loop import build
     from fcs_design.laws.registry import LAWS
 
@@ -137,5 +138,6 @@ def pilot_paths(condition, gains, elements):
             continue
         loop = build(model, tuple(g for g in gains if LAWS[g].axis == model.axis), elements)
         out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
-                              {s: np.array(loop.command[s], dtype=float) for s in loop.surfaces}, elements)
+                              {s: np.array(loop.command[s], dtype=float) * float((command_gains or {}).get(s, 1.0))
+                               for s in loop.surfaces}, elements)
     return out

@@ -229,7 +229,7 @@ class _Limits:
         return x
 
 
-def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed"):
+def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed", pilot_gains=None):
     """Fly ``manoeuvre`` with every loop (one per condition, all of one structure).
 
     Parameters
@@ -244,18 +244,21 @@ def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed
         RK4 step (default: 0.02 s or 0.4/|fastest element pole|, the smaller; RK4 is then accurate to about 1e-5 per step).
     method : {"composed", "plain"}
         How the RK4 steps are taken (the same steps either way, see :func:`simulate_many`).
+    pilot_gains : sequence of dict, optional
+        Per loop, surface -> the command gain between the pilot's input and that surface
+        (:mod:`fcs_design.laws.command`; default 1: the input is the surface command).
 
     Returns
     -------
     Response
     """
-    return simulate_many(loops, gains, (manoeuvre,), elements, dt_s, method)[0]
+    return simulate_many(loops, gains, (manoeuvre,), elements, dt_s, method, pilot_gains)[0]
 
 
 METHODS = ("composed", "plain")
 
 
-def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="composed"):
+def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="composed", pilot_gains=None):
     """Fly several manoeuvres of one axis with every loop, in one integration.
 
     Each manoeuvre's rows are its own copy of the loops; the step is the one
@@ -272,6 +275,10 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
       or where its command switches, is taken stage by stage for that row. The two agree
       to round-off (tested on saturating and non-saturating loops).
 
+    The manoeuvre is the pilot's input: it reaches its surface's command through that
+    loop's command gain (``pilot_gains``, per loop {surface: K_c}, default 1), a column of
+    its own beside the feedback, which the laws close inside A.
+
     Returns
     -------
     list of Response
@@ -279,7 +286,7 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
-    rk4, t, steps, slots = _setup(loops, gains, manoeuvres, elements, dt_s)
+    rk4, t, steps, slots = _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains)
     n, n_steps = len(loops), max(steps)
     with np.errstate(over="ignore", invalid="ignore"):   # an unstable loop may diverge: its peaks become None
         if method == "plain":
@@ -287,10 +294,18 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
         else:
             H, rates = _integrate_composed(rk4, n_steps)
         return [_response(m, t[:k + 1], H[i * n:(i + 1) * n, :, :k + 1], rates[i * n:(i + 1) * n, :, :k + 1],
-                          loops, gains, slots) for i, (m, k) in enumerate(zip(manoeuvres, steps))]
+                          loops, gains, slots, _pilot_gain(pilot_gains, m.surface, n))
+                for i, (m, k) in enumerate(zip(manoeuvres, steps))]
 
 
-def _setup(loops, gains, manoeuvres, elements, dt_s):
+def _pilot_gain(pilot_gains, surface, n):
+    """(n,) command gains of ``surface``, one per loop (1 where none is given)."""
+    if pilot_gains is None:
+        return np.ones(n)
+    return np.array([float((g or {}).get(surface, 1.0)) for g in pilot_gains])
+
+
+def _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains=None):
     """(the RK4 step of every row, sample times, steps per manoeuvre, actuator slots)."""
     first, n, M = loops[0], len(loops), len(manoeuvres)
     A1 = np.stack([loop.matrix(g) for loop, g in zip(loops, gains)])
@@ -303,7 +318,9 @@ def _setup(loops, gains, manoeuvres, elements, dt_s):
     t = np.arange(n_steps + 1) * dt
     slots = _actuator_slots(first, elements)
     limits = _Limits(slots)
-    b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops]) for m in manoeuvres])
+    # the pilot's input matrix: each row's command column times its loop's command gain
+    b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops])
+                        * _pilot_gain(pilot_gains, m.surface, n)[:, None] for m in manoeuvres])
     rk4 = _RK4(np.tile(A1, (M, 1, 1)), b, _Commands(manoeuvres, t, dt, n), dt, limits)
     return rk4, t, steps, slots
 
@@ -563,7 +580,7 @@ def _signal(H, C):
     return out
 
 
-def _response(manoeuvre, t, H, rates, loops, gains, slots):
+def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None):
     first = loops[0]
     states = {s: H[:, i] for i, s in enumerate(first.states[:first.n_airframe])}
     signals = {g: _signal(H, np.stack([loop.signal[g] for loop in loops])) for g in first.gains}
@@ -577,6 +594,8 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots):
         # an ideal surface deflects as commanded: pilot + Σ K y (no limits to apply)
         pilot = _command_values(manoeuvre, t) if surface == manoeuvre.surface else np.zeros(len(t))
         u = np.tile(pilot, (len(loops), 1))
+        if pilot_gain is not None and surface == manoeuvre.surface:
+            u = u * pilot_gain[:, None]
         for g in first.gains:
             k = np.array([gg.get(g, 0.0) for gg in gains])
             if LAWS[g].surface == surface and np.any(k != 0.0):
@@ -585,10 +604,13 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots):
     return Response(manoeuvre, t, states, signals, surfaces)
 
 
-def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOEUVRES, method="composed"):
+def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOEUVRES, method="composed",
+                        command_gains=None):
     """Every manoeuvre, open and closed loop, over the conditions that model its axis.
 
-    ``method`` is :func:`simulate_many`'s.
+    ``method`` is :func:`simulate_many`'s. ``command_gains`` (condition -> {surface: K_c},
+    default none: 1) is the closed loop's command path; the open loop (the bare
+    airframe with its actuators) flies the pilot's input on the surface itself.
 
     Returns
     -------
@@ -618,7 +640,10 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
             continue      # differently built models: not flown together (not expected)
         gains = [gains_by_condition[c.name] for c in conditions]
         n = len(loops)
-        responses = simulate_many(loops + loops, [{} for _ in loops] + gains, flown, elements, method=method)
+        pilot = (None if not command_gains else
+                 [{} for _ in loops] + [command_gains.get(c.name, {}) for c in conditions])
+        responses = simulate_many(loops + loops, [{} for _ in loops] + gains, flown, elements, method=method,
+                                  pilot_gains=pilot)
         for m, both in zip(flown, responses):
             out[m.name] = {"conditions": tuple(c.name for c in conditions),
                            "open_loop": _rows(both, slice(0, n)), "closed_loop": _rows(both, slice(n, 2 * n))}
