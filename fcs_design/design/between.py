@@ -86,11 +86,13 @@ def export_schedule(outcome):
 
     names = in_order(outcome.config.gains)
     conditions = tuple(ScheduledCondition(c.name, c.condition.altitude_m, c.condition.mach,
-                                          c.condition.dynamic_pressure_pa, {g: float(check.gains[g]) for g in names})
+                                          c.condition.dynamic_pressure_pa, {g: float(check.gains[g]) for g in names},
+                                          outcome.command_gains.get(check.name))
                        for c, check in zip(outcome.analysis.conditions, outcome.checks))
     d = outcome.design
     return GainSchedule(outcome.analysis.problem.name, d.schedule, names, conditions, dict(d.coefficients),
-                        d.qbar_ref_pa, outcome.config.interpolation)
+                        d.qbar_ref_pa, outcome.config.interpolation,
+                        pilot=getattr(outcome.analysis.problem, "pilot", None))
 
 
 def _progress(items, description):

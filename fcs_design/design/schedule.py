@@ -49,7 +49,7 @@ import numpy as np
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["SAME_BREAKPOINT", "SCHEDULES", "group_rows", "AltitudeMachSchedule", "ScheduledCondition", "GainSchedule",
-           "schedule_function", "check_exportable"]
+           "schedule_function", "check_exportable", "command_name", "with_command_gains"]
 
 SCHEDULES = ("per_condition", "fixed", "qbar")
 
@@ -185,6 +185,9 @@ class ScheduledCondition:
         q̄ [Pa].
     gains : dict
         gain name -> value [rad per rad/s or rad/rad], e.g. ``{"K_q": 0.21}``.
+    command_gains : dict or None
+        surface -> the command gain K_c of its pilot command path [rad/rad]
+        (:mod:`fcs_design.laws.command`); None: no command path.
     """
 
     name: str
@@ -192,6 +195,7 @@ class ScheduledCondition:
     mach: float
     dynamic_pressure_pa: float
     gains: dict
+    command_gains: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -229,7 +233,39 @@ class GainSchedule:
     interpolation: str = "qbar"
     loop: object = None        # fcs_design.laws.closed_loop.LoopElements; None: ideal loops, not recorded
     aircraft: object = None    # ExportAircraft: the problem's own aircraft text and signals; None: the generic text
+    pilot: object = None       # fcs_design.laws.command.PilotSide: the command paths; None or empty: none
 
+    @property
+    def command_surfaces(self):
+        """The surfaces with a pilot command path (a command gain per condition), in the pilot side's order."""
+        if self.pilot is None or not self.pilot.declared:
+            return ()
+        return tuple(a.surface for a in self.pilot.axes)
+
+    def command_gain(self, condition, surface):
+        """A condition's command gain of ``surface`` (the pilot side's fixed gain where none was designed)."""
+        given = condition.command_gains or {}
+        return float(given[surface]) if surface in given else self.pilot.command_gain(surface)
+
+
+
+def command_name(surface):
+    """The name a surface's command gain takes beside the feedback gains (tables, gains.csv)."""
+    return f"Kc_{surface}"
+
+
+def with_command_gains(schedule):
+    """(the schedule with each condition's command gains among its gains, as :func:`command_name`,
+    those names): one table then schedules the feedback and the command gains alike."""
+    import dataclasses
+
+    surfaces = schedule.command_surfaces
+    if not surfaces:
+        return schedule, ()
+    conditions = tuple(dataclasses.replace(c, gains={**c.gains, **{command_name(s): schedule.command_gain(c, s)
+                                                                    for s in surfaces}})
+                       for c in schedule.conditions)
+    return dataclasses.replace(schedule, conditions=conditions), tuple(command_name(s) for s in surfaces)
 
 
 def _law(gain):

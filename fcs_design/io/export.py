@@ -54,7 +54,8 @@ from dataclasses import dataclass
 from fcs_design.laws.registry import LAWS, LOOPS, SURFACE_COMMANDS, laws_of_loop
 
 from fcs_design.design.schedule import (SCHEDULES, GainSchedule, ScheduledCondition, _coefficient, _columns,
-                                       _law, _qbar_ref, _tables, check_exportable, schedule_function)
+                                       _law, _qbar_ref, _tables, check_exportable, command_name, schedule_function,
+                                       with_command_gains)
 
 __all__ = [
     "SCHEDULES",
@@ -235,9 +236,35 @@ def gains_json(schedule):
         "qbar_ref_pa": _json_number(schedule.qbar_ref_pa),
         "conditions": [{"name": c.name, "altitude_m": float(c.altitude_m), "mach": float(c.mach),
                         "dynamic_pressure_pa": float(c.dynamic_pressure_pa),
-                        "gains": {g: float(c.gains[g]) for g in names}, **loop} for c in schedule.conditions],
+                        "gains": {g: float(c.gains[g]) for g in names}, **_command_fields(schedule, c), **loop}
+                       for c in schedule.conditions],
     }
+    surfaces = schedule.command_surfaces
+    if surfaces:
+        from fcs_design.io.pilot_config import pilot_record
+
+        document["command_path"] = {
+            "law": "surface command = K_c * pilot's command + the feedback laws' sum, into the actuator",
+            "units": "K_c rad of surface command per rad of pilot's command (full stick = full_deflection_deg)",
+            "jsbsim": {s: {"input": pilot_property(s), "output": command_property(s)} for s in surfaces},
+            "pilot": pilot_record(schedule.pilot)}
     return json.dumps(document, indent=2, allow_nan=False) + "\n"
+
+
+def _command_fields(schedule, condition):
+    """A condition's ``command_gains`` for gains.json (nothing without a command path)."""
+    surfaces = schedule.command_surfaces
+    if not surfaces:
+        return {}
+    return {"command_gains": {s: _finite_gain(schedule.command_gain(condition, s), f"{condition.name}.command_gains.{s}")
+                              for s in surfaces}}
+
+
+def _finite_gain(value, where):
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{where}: expected a finite number, got {value!r}")
+    return value
 
 
 def _loop_fields(elements):
@@ -284,12 +311,13 @@ def gains_csv(schedule):
     'name,altitude_m,mach,dynamic_pressure_pa,K_q,K_r,K_beta'
     """
     names = _columns(schedule)
+    merged, commands = with_command_gains(schedule)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names)
-    for c in schedule.conditions:
+    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names + commands)
+    for c in merged.conditions:
         writer.writerow([c.name] + [repr(float(v)) for v in
-                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa, *(c.gains[g] for g in names))])
+                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa, *(c.gains[g] for g in names + commands))])
     return out.getvalue()
 
 
@@ -349,6 +377,11 @@ def _scheduled_gain(channel, name, feedback, output, table, gain, source=None):
 def pilot_property(surface):
     """Where the exported actuator reads the pilot's (or autopilot's) command [rad]."""
     return f"fcs/sas/{surface}-pilot-rad"
+
+
+def command_property(surface):
+    """Where the exported command path writes the pilot's command times its command gain [rad]."""
+    return f"fcs/sas/{surface}-command-rad"
 
 
 def position_property(surface):
@@ -428,7 +461,28 @@ def _measurement(channel, axis, gain, elements, aircraft=None):
     return source
 
 
-def _actuator(system, channel, axis, surface, elements):
+def _command_gain(system, channel, axis, surface, schedule, table, merged):
+    """The pilot's command path: the pilot's command [rad] times the scheduled command gain K_c.
+
+    Scheduled as the feedback gains are (the same table, or a constant for a fixed or
+    qbar schedule, whose command gain is one constant), written to :func:`command_property`."""
+    name = command_name(surface)
+    component_name = f"SAS {axis} {surface} command gain"
+    if table is not None:
+        _scheduled_gain(channel, component_name, None, command_property(surface), table, name, pilot_property(surface))
+    else:
+        component = _sub(channel, "pure_gain", name=component_name)
+        _sub(component, "input", pilot_property(surface))
+        _sub(component, "gain", _xml_number(float(merged.conditions[0].gains[name])))
+        _sub(component, "output", command_property(surface))
+    if pilot_property(surface) not in [p.text for p in system.findall("property")]:
+        declared = ET.Element("property", value="0")
+        declared.text = pilot_property(surface)
+        system.insert(len(system.findall("property")), declared)
+    return command_property(surface)
+
+
+def _actuator(system, channel, axis, surface, elements, pilot_source=None):
     """The command path: pilot + engaged SAS command, transport delay, actuator with its limits.
 
     The SAS command is multiplied by :data:`ENGAGE_PROPERTY` (declared 1) before it
@@ -447,9 +501,10 @@ def _actuator(system, channel, axis, surface, elements):
     if actuator is None and delay is None:
         return
     # declared, so that the file loads with nothing connected to it; the aircraft's FCS sets it
-    declared = ET.Element("property", value="0")
-    declared.text = pilot_property(surface)
-    system.insert(len(system.findall("property")), declared)
+    if pilot_property(surface) not in [p.text for p in system.findall("property")]:
+        declared = ET.Element("property", value="0")
+        declared.text = pilot_property(surface)
+        system.insert(len(system.findall("property")), declared)
     if ENGAGE_PROPERTY not in [p.text for p in system.findall("property")]:
         engage = ET.Element("property", value="1")
         engage.text = ENGAGE_PROPERTY
@@ -460,7 +515,7 @@ def _actuator(system, channel, axis, surface, elements):
     engaged = f"fcs/sas/{surface}-engaged-rad"
     _sub(switch, "output", engaged)
     demand = _sub(channel, "summer", name=f"SAS {axis} {surface} demand")
-    _sub(demand, "input", pilot_property(surface))
+    _sub(demand, "input", pilot_source or pilot_property(surface))
     _sub(demand, "input", engaged)
     source = f"fcs/sas/{surface}-demand-rad"
     _sub(demand, "output", source)
@@ -511,7 +566,8 @@ def jsbsim_system(schedule):
     """
     names = _columns(schedule)
     kind = schedule.schedule
-    table = _tables(schedule, names) if kind == "per_condition" else None
+    merged, commands = with_command_gains(schedule)
+    table = _tables(merged, names + commands) if kind == "per_condition" else None
     if table is not None and len(table.rows) == 1:
         table = None           # one breakpoint: a constant gain says the same, plainly
     qbar = [float(c.dynamic_pressure_pa) for c in schedule.conditions]
@@ -626,7 +682,10 @@ def jsbsim_system(schedule):
             for output in outputs:
                 _sub(summer, "input", output)
             _sub(summer, "output", JSBSIM_OUTPUTS[surface])
-        _actuator(system, channel, axis, surface, schedule.loop)
+        pilot_source = None
+        if surface in schedule.command_surfaces:
+            pilot_source = _command_gain(system, channel, axis, surface, schedule, table, merged)
+        _actuator(system, channel, axis, surface, schedule.loop, pilot_source)
 
     ET.indent(system, space="  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(system, encoding="unicode") + "\n"

@@ -366,9 +366,12 @@ def solve_record(outcome):
     checks = {c.name: c for c in outcome.checks}
     robust = {r.name: r for r in outcome.robustness}
     names = in_order(outcome.config.gains)
+    commands = outcome.command_gains
     for rec in record["conditions"]:
         check = checks[rec["name"]]
         rec["gains"] = {g: _rounded(check.gains[g], 10) for g in names}
+        if commands:
+            rec["command_gains"] = {s: _rounded(k, 10) for s, k in commands[rec["name"]].items()}
         rec["closed_loop"] = modal_record(check.closed_loop)
         rec["closed_loop"]["level1"] = check.level1
         rec["closed_loop"]["failures"] = list(check.failures)
@@ -382,6 +385,7 @@ def solve_record(outcome):
 
             rec["responses"] = responses_record(outcome.responses, rec["name"])
         _add_loop_criteria(rec, outcome.loop_criteria)
+        _designed_roll_performance(rec, outcome.design)
     _add_equivalents_fitted(record, outcome.loop_criteria)
     d, cfg, t = outcome.design, outcome.config, outcome.targets
     record["all_level1"] = outcome.all_level1
@@ -428,6 +432,12 @@ def solve_record(outcome):
                          "structured_vertices_in_region": c.structured_in_region} for c in outcome.certificates],
         "total_time_s": _rounded(outcome.total_time_s, 3),
     }
+    if getattr(outcome.analysis.problem, "pilot", None) is not None and outcome.analysis.problem.pilot.declared:
+        from fcs_design.io.pilot_config import pilot_record
+
+        record["design"]["pilot"] = pilot_record(outcome.analysis.problem.pilot)
+        record["design"]["command_path"] = d.report.get("roll_performance") or {
+            "designed": "not designed: the command gains are the problem's fixed ones"}
     if cfg.interpolation == "altitude_mach":
         record["design"]["interpolation"] = cfg.interpolation
         record["envelope"] = envelope_record(outcome)
@@ -502,6 +512,15 @@ def _gain_units():
         by_unit.setdefault(law.gain_unit, []).append(g)
     return "; ".join(f"{', '.join(gs)}: {unit}" for unit, gs in by_unit.items()) + \
         "; surfaces in the tables' sign convention"
+
+
+def _designed_roll_performance(rec, design):
+    """Roll performance says it was designed for where the command gain was (the designer posed it)."""
+    posed = (design.report or {}).get("roll_performance")
+    criteria = rec.get("criteria") or {}
+    if posed and "roll_performance" in criteria:
+        criteria["roll_performance"]["designed"] = ("posed (the command gain and the dampers, through the linear "
+                                                    "closed-loop response); checked by the saturating simulation")
 
 
 def _solver_record(d):

@@ -173,7 +173,9 @@ def criteria_markdown(record):
             m = r.get("criteria", {}).get(n) or r.get("closed_loop", {}).get(n)
             levels.append("–" if not m or m.get("modelled") is False else
                           _level(m.get("level")) + ("" if m.get("margin") is None else f" ({m['margin']:+.3f})"))
-        design = c.designed + ("" if c.gating or n in MODAL else ", not gating")
+        recorded = next((r.get("criteria", {}).get(n, {}).get("designed") for r in record["conditions"]
+                         if r.get("criteria", {}).get(n, {}).get("designed")), None)
+        design = (recorded or c.designed) + ("" if c.gating or n in MODAL else ", not gating")
         rows.append(f"| {c.title} | {c.source} | {design} | " + " | ".join(levels) + " |")
     return "\n".join(rows + ["", "Level (margin to the Level 1 boundary, normalised; positive inside). "
                               "`posed`: the designer constrains it; `checked only`: the independent check grades it."])
@@ -253,12 +255,14 @@ def gain_schedule(outcome, record):
     names = tuple(record["design"]["gains"])
     conditions = tuple(ScheduledCondition(name=r["name"], altitude_m=r["altitude_m"], mach=r["mach"],
                                           dynamic_pressure_pa=c.condition.dynamic_pressure_pa,
-                                          gains={g: float(check.gains[g]) for g in names})
+                                          gains={g: float(check.gains[g]) for g in names},
+                                          command_gains=outcome.command_gains.get(check.name))
                        for r, c, check in zip(record["conditions"], outcome.analysis.conditions, outcome.checks))
     return GainSchedule(problem=record["problem"], schedule=d.schedule, gain_names=names,
                         conditions=conditions, coefficients=dict(d.coefficients), qbar_ref_pa=d.qbar_ref_pa,
                         interpolation=outcome.config.interpolation, loop=outcome.analysis.problem.loop,
-                        aircraft=export_aircraft(outcome.analysis))
+                        aircraft=export_aircraft(outcome.analysis),
+                        pilot=getattr(outcome.analysis.problem, "pilot", None))
 
 
 def solve_files(outcome, record, with_report=True):
