@@ -135,6 +135,57 @@ def _summary(flights):
     return "\n".join(lines + (["(- not graded)"] + notes if notes else []))
 
 
+def _s(x):
+    return "never" if x is None else f"{x:.4f} s"
+
+
+def _full_stick_rolls(problem, outcome, aircraft_path, dt_s, integrator):
+    """The full-stick roll of every condition flown in JSBSim with the SAS on, against the toolkit's
+    saturating simulation of it (the authority record of the solve)."""
+    from fcs_design.qualities.authority import authority_record, pilot_command_rad
+    from fcs_design.qualities.criteria.roll_performance import roll_requirement
+    from fcs_design.sim import campaign
+    from fcs_design.sim.aircraft_xml import flown_conditions
+
+    authority = getattr(outcome.loop_criteria, "authority", None)
+    if not authority or "full_stick_roll" not in authority:
+        return ()
+    requirement = roll_requirement(problem.flying_qualities)
+    bank, level1 = (90.0, None) if requirement is None else (requirement[0], requirement[1][0])
+    stick = pilot_command_rad("aileron", problem.loop, pilot=problem.pilot)
+    rolls = []
+    for flown, spec in zip(flown_conditions(problem), problem.conditions):
+        roll = authority_record(authority, spec.name).get("full_stick_roll")
+        if roll is None:
+            continue
+        predicted = roll["closed_loop"].get("time_to_bank_s", {}).get(f"{bank:g}")
+        rolls.append(campaign.fly_full_stick_roll(aircraft_path, problem.aircraft.name, flown, spec.condition, stick,
+                                                  bank, predicted, level1, dt_s, integrator))
+    return tuple(rolls)
+
+
+def _roll_record(rolls):
+    from fcs_design.sim import campaign
+
+    return {"tolerance_relative": campaign.ROLL_TIME_TOLERANCE,
+            "conditions": [{"name": r.name, "bank_deg": r.bank_deg, "stick_deg": math.degrees(r.stick_rad),
+                            "predicted_time_to_bank_s": r.predicted_time_s, "jsbsim_time_to_bank_s": r.flown_time_s,
+                            "relative_error": r.relative_error, "within": r.within,
+                            "level1_time_s": r.level1_time_s,
+                            "level1_in_jsbsim": (None if r.level1_time_s is None or r.flown_time_s is None
+                                                 else r.flown_time_s <= r.level1_time_s)} for r in rolls]}
+
+
+def _roll_lines(rolls):
+    out = []
+    for r in rolls:
+        err = "" if r.relative_error is None else f" ({100 * r.relative_error:+.2f} %)"
+        level = "" if r.level1_time_s is None else f", Level 1 needs <= {r.level1_time_s:g} s"
+        out.append(f"{r.name:6s} full-stick roll to {r.bank_deg:g} deg: JSBSim {_s(r.flown_time_s)}, predicted "
+                   f"{_s(r.predicted_time_s)}{err}{level} {'yes' if r.within else 'NO'}")
+    return out
+
+
 def main(argv=None):
     p = cli.parser("python -m fcs_design.fly",
                    "Fly the designed augmentation in JSBSim and compare the modes with the linear models.",
@@ -198,7 +249,10 @@ def main(argv=None):
             study = campaign.integration_study(aircraft_path, problem.aircraft.name, flown_conditions(problem)[0],
                                                first.condition, first.open_loop, check.closed_loop, open_flown)
         flights = campaign.fly_campaign(problem, outcome, aircraft_path, dt_s=dt_s, integrator=integrator)
+        rolls = _full_stick_rolls(problem, outcome, aircraft_path, dt_s, integrator)
     files.update(exports)
+    for r in rolls:
+        files[f"time_histories/{r.name}_full_stick_roll_closed.csv"] = campaign.history_csv(r.history)
     for f in flights:
         for h in f.histories:
             files[f"time_histories/{h.condition}_{h.maneuver}_{'closed' if h.sas else 'open'}.csv"] = \
@@ -207,6 +261,7 @@ def main(argv=None):
     from fcs_design.report.render import png
 
     record = _record(problem, outcome, flights, study, dt_s, integrator, exports["fcs_jsbsim.xml"])
+    record["full_stick_roll"] = _roll_record(rolls)
     flown = _flown_line(record["loop_flown"])
     for f in flights:
         files[f"figures/fly_{f.name}.png"] = png(condition_figure(f.name, f.histories, flown))
@@ -216,6 +271,8 @@ def main(argv=None):
     if _study_line(study):
         print(_study_line(study))
     print(_summary(flights))
+    for line in _roll_lines(rolls):
+        print(line)
     failures = [f"{f.name}: JSBSim trim differs from ours (alpha 0, elevator 0) by more than "
                 f"{math.degrees(campaign.TRIM_TOLERANCE_RAD):g} deg" for f in flights if not f.trim_ok]
     failures += [f"{f.name}: {'augmented' if m.sas else 'open-loop'} {m.mode} "
@@ -223,6 +280,10 @@ def main(argv=None):
                              f"allowed {100 * m.tolerance[k]:g} %)" for k in m.tolerance
                              if abs(m.relative_error[k]) > m.tolerance[k])
                  for f in flights for m in f.modes if not m.within]
+    failures += [f"{r.name}: full-stick roll to {r.bank_deg:g} deg in "
+                 + ("never" if r.flown_time_s is None else f"{r.flown_time_s:.4f} s")
+                 + f" in JSBSim against {_s(r.predicted_time_s)} predicted (allowed "
+                 f"{100 * campaign.ROLL_TIME_TOLERANCE:g} %)" for r in rolls if not r.within]
     for line in failures:
         print(f"fly: {line}", file=sys.stderr)
     verdict = "JSBSim flies the aircraft we designed for" if not failures else \

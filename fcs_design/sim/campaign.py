@@ -14,7 +14,10 @@ Tolerances (stated once):
 * open loop: fitted ζ and ωn of the short period and Dutch roll, and the roll
   time constant, within :data:`OPEN_LOOP_TOLERANCE` of our linear model;
 * closed loop: fitted short-period and Dutch-roll ζ within
-  :data:`CLOSED_LOOP_DAMPING_TOLERANCE` of the design's.
+  :data:`CLOSED_LOOP_DAMPING_TOLERANCE` of the design's;
+* full-stick roll (:func:`fly_full_stick_roll`, SAS on, through the exported command path
+  and actuator with its limits): JSBSim's time to bank within :data:`ROLL_TIME_TOLERANCE`
+  of the toolkit's saturating simulation (:mod:`fcs_design.qualities.authority`).
 """
 
 from __future__ import annotations
@@ -28,12 +31,15 @@ from fcs_design.sim import flight
 from fcs_design.sim.aircraft_xml import flown_conditions
 from fcs_design.sim.fit import fit_modes
 
-__all__ = ["TRIM_TOLERANCE_RAD", "OPEN_LOOP_TOLERANCE", "CLOSED_LOOP_DAMPING_TOLERANCE", "DEFAULT_DT_S",
+__all__ = ["TRIM_TOLERANCE_RAD", "OPEN_LOOP_TOLERANCE", "CLOSED_LOOP_DAMPING_TOLERANCE", "ROLL_TIME_TOLERANCE",
+           "RollFlight", "fly_full_stick_roll", "DEFAULT_DT_S",
            "DEFAULT_INTEGRATOR", "ModeComparison", "ConditionFlight", "loop_roots", "flown_loop", "fly_condition",
            "fly_campaign",
            "integration_study"]
 
 TRIM_TOLERANCE_RAD = math.radians(0.01)
+ROLL_TIME_TOLERANCE = 0.05       # the issue's: JSBSim's time to bank within 5 % of the toolkit's
+_ROLL_START_S = 0.5              # trimmed flight before full stick
 OPEN_LOOP_TOLERANCE = 0.05
 CLOSED_LOOP_DAMPING_TOLERANCE = 0.10
 # Chosen from integration_study (recorded in fly.json): with Adams-Bashforth 3 on
@@ -265,6 +271,56 @@ def fly_condition(aircraft_path, name, flown, condition, open_modal, closed_moda
     trim_ok = all(abs(t.alpha_rad) <= TRIM_TOLERANCE_RAD and abs(t.elevator_rad) <= TRIM_TOLERANCE_RAD
                   for t in trims.values())
     return ConditionFlight(flown.name, trims, trim_ok, tuple(histories), tuple(modes))
+
+
+@dataclass(frozen=True)
+class RollFlight:
+    """A full-stick roll flown in JSBSim against the toolkit's saturating simulation of it."""
+
+    name: str
+    history: object              # flight.TimeHistory
+    bank_deg: float
+    stick_rad: float             # full stick as the pilot's command (before the command gain)
+    predicted_time_s: float | None
+    flown_time_s: float | None
+    level1_time_s: float | None = None
+
+    @property
+    def relative_error(self):
+        if self.predicted_time_s is None or self.flown_time_s is None:
+            return None
+        return self.flown_time_s / self.predicted_time_s - 1.0
+
+    @property
+    def within(self):
+        e = self.relative_error
+        return e is not None and abs(e) <= ROLL_TIME_TOLERANCE
+
+
+def fly_full_stick_roll(aircraft_path, name, flown, condition, stick_rad, bank_deg, predicted_time_s,
+                        level1_time_s=None, dt_s=DEFAULT_DT_S, integrator=DEFAULT_INTEGRATOR):
+    """Trim with the SAS on and fly a full lateral-stick step; time |φ| to ``bank_deg``.
+
+    The step is the pilot's command (``fcs-design/aileron-input-rad``, added to the pilot's
+    own): the exported system multiplies it by the condition's command gain, adds the
+    engaged SAS command and flies it through the actuator with its rate and position
+    limits, as the toolkit's saturating simulation does. Timed from the step.
+    """
+    from fcs_design.qualities.authority import time_to_bank_s
+
+    duration = min(6.0, 1.5 * (predicted_time_s or 4.0)) + _ROLL_START_S
+    maneuver = flight.Maneuver("full_stick_roll", "aileron", _ROLL_START_S, ((1.0e9, float(stick_rad)),), duration)
+    fdm = flight.open_fdm(aircraft_path, name, dt_s, integrator)
+    flight.set_condition(fdm, flown, condition, True)
+    flight.trim(fdm)
+    history = flight.fly(fdm, maneuver, flown.name, True)
+    # flight.fly holds maneuver.value(t + dt/2) over the step from t: the first step with full stick
+    on = np.array([maneuver.value(t + 0.5 * dt_s) != 0.0 for t in history.time_s])
+    after = np.arange(len(on)) >= int(np.argmax(on))
+    t = history.time_s[after] - history.time_s[after][0]
+    flown_time = time_to_bank_s(t, history.columns["phi_rad"][after], bank_deg)
+    return RollFlight(flown.name, history, float(bank_deg), float(stick_rad), predicted_time_s, flown_time,
+                      level1_time_s)
 
 
 def fly_campaign(problem, outcome, aircraft_path, **options):
