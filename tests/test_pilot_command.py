@@ -268,3 +268,29 @@ def test_jsbsim_multiplies_the_pilots_command_by_the_scheduled_gain(tmp_path, al
     assert fdm["fcs/sas/aileron-command-rad"] == pytest.approx(0.01 * expected, rel=1e-6)
     assert fdm["fcs/sas/aileron-demand-rad"] == pytest.approx(0.01 * expected, rel=1e-6)
     del kc
+
+
+# -- 6. JSBSim proves it: the full-stick roll through the exported command path ------------
+
+@pytest.mark.slow
+def test_jsbsim_banks_in_the_predicted_time_through_the_exported_command_path(tmp_path, capsys):
+    """C3 of seed_fighter_combat_full (the slowest roller) with half-travel stick, so that the
+    designed command gain (about 1.7) is what makes the roll: fly's JSBSim flight through
+    fcs_jsbsim.xml banks 90 deg within 5 % of the saturating simulation, and within 1.3 s."""
+    from fcs_design.commands import fly
+
+    path = problem_file(tmp_path, {"roll": {"full_deflection_deg": 10.0}}, name="c3")
+    data = yaml.safe_load(path.read_text())
+    data["conditions"] = [c for c in data["conditions"] if c["name"] == "C3"]
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    out = tmp_path / "fly"
+    with pytest.raises(SystemExit) as info:
+        cli.run(fly.main, [str(path), "--out", str(out), "--no-study"])
+    printed = capsys.readouterr().out
+    assert info.value.code == 0, printed
+    roll = json.loads((out / "fly.json").read_text())["full_stick_roll"]["conditions"][0]
+    gains = json.loads((out / "gains.json").read_text())["conditions"][0]["command_gains"]
+    assert gains["aileron"] > 1.5 and roll["stick_deg"] == pytest.approx(10.0)
+    assert abs(roll["relative_error"]) <= 0.05 and roll["within"]
+    assert roll["jsbsim_time_to_bank_s"] <= 1.3 and roll["level1_in_jsbsim"]
+    assert "C3     full-stick roll to 90 deg: JSBSim" in printed
