@@ -17,8 +17,9 @@ __all__ = ["DESIGN_KEYS", "design_keys", "SCHEDULES", "OBJECTIVES", "INTERPOLATI
 
 DESIGN_KEYS = ("schedule", "objective", "margin", "feedback", "limits", "smoothness", "weights", "max_iter",
                "signs", "roll_time_constant_min_s", "robust", "interpolation",
-               "max_added_points", "stability_margins", "designer")
+               "max_added_points", "stability_margins", "designer", "pitch_bandwidth")
 MARGIN_KEYS = ("designed", "frequencies")
+BANDWIDTH_KEYS = ("designed",)
 
 
 def design_keys():
@@ -153,6 +154,13 @@ class DesignConfig:
         ``designer`` (default ``pole_matching``): a name of :mod:`fcs_design.design.designers`.
         Its own settings come from the section named after it (``pole_matching: {max_iter:
         300}``; the top-level ``max_iter`` is the same setting, kept for older files).
+    bandwidth_designed : bool
+        ``pitch_bandwidth.designed`` (default false): MIL-STD-1797A 4.2.1.2's pitch-attitude
+        phase bandwidth is a constraint of the design problem (the phase of θ per pilot input
+        at the Level 1 bandwidth plus ``margin`` above −135 deg, re-solved with a raised
+        frequency where the independent check falls short: :mod:`fcs_design.design.bandwidth_constraints`),
+        where the criterion is graded and the category has a boundary; false: checked only.
+        Off by default: the shipped dampers of q alone cannot reach Category A's 6.5 rad/s.
     """
 
     schedule: str = "per_condition"
@@ -172,6 +180,7 @@ class DesignConfig:
     margin_frequencies: int = 40
     designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
     designer_settings: dict = field(default_factory=dict)   # the designer's own section, as given
+    bandwidth_designed: bool = False   # pitch_bandwidth.designed: the pitch-attitude bandwidth posed
 
     def structure_key(self):
         """Every field, hashable: what keys a designer's cached problem built for this config."""
@@ -245,12 +254,13 @@ def parse_design(f):
     if added != int(added):
         raise f.error("max_added_points", f"expected a whole number in [0, {MAX_ADDED_POINTS}], got {added:g}")
     designed, frequencies = _parse_margins(f.mapping("stability_margins", MARGIN_KEYS, default=None))
+    bandwidth = _parse_bandwidth(f.mapping("pitch_bandwidth", BANDWIDTH_KEYS, default=None))
     return DesignConfig(schedule=schedule, objective=objective, margin=margin, gains=tuple(gains),
                         limits=limits, smoothness=smoothness, weights=weights, max_iter=int(max_iter),
                         signs=signs, roll_time_constant_min_s=t_roll_min, robust=robust,
                         interpolation=interpolation, max_added_points=int(added),
                         margins_designed=designed, margin_frequencies=frequencies, designer=designer,
-                        designer_settings=settings)
+                        designer_settings=settings, bandwidth_designed=bandwidth)
 
 
 def _parse_designer(f):
@@ -281,6 +291,16 @@ def _parse_margins(f):
         raise f.error("designed", "expected true or false")
     frequencies = f.integer("frequencies", default=default.margin_frequencies, low=4, high=400)
     return designed, int(frequencies)
+
+
+def _parse_bandwidth(f):
+    """``pitch_bandwidth: {designed: true}``."""
+    if f is None:
+        return DesignConfig().bandwidth_designed
+    designed = f.raw("designed", default=DesignConfig().bandwidth_designed)
+    if not isinstance(designed, bool):
+        raise f.error("designed", "expected true or false")
+    return designed
 
 
 def _parse_robust(f):

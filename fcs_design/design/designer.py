@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["Designer", "AxisPlants", "Plants", "DesignResult", "CommandDesign"]
+__all__ = ["Designer", "AxisPlants", "Plants", "DesignResult", "CommandDesign", "BandwidthDesign"]
 
 
 @dataclass(frozen=True)
@@ -105,6 +105,43 @@ class CommandDesign:
 
 
 @dataclass(frozen=True)
+class BandwidthDesign:
+    """The pitch-attitude phase bandwidth to pose (MIL-STD-1797A 4.2.1.2): the phase of σ·θ/δe
+    at ``omega_radps`` above −135 deg (:mod:`fcs_design.design.bandwidth_constraints`).
+
+    Attributes
+    ----------
+    surface, attitude, rate : str
+        The pilot's surface (elevator), the attitude (theta) and the rate that orients it (q).
+    omega_radps : numpy.ndarray (N,)
+        Per plant, the frequency at which the phase is posed [rad/s]: the Level 1 bandwidth
+        plus the design margin, raised where the independent check fell short.
+    sign : numpy.ndarray (N,)
+        σ = ±1 per plant: the orientation the check reads (the rate's sign at 0.3 rad/s).
+    path_factor : numpy.ndarray (N,) complex or None
+        The pilot-side factor at ω (command gain, prefilter); None: 1.
+    """
+
+    surface: str
+    attitude: str
+    rate: str
+    omega_radps: np.ndarray
+    sign: np.ndarray
+    path_factor: np.ndarray | None = None
+
+    @property
+    def key(self):
+        """What the design problem's structure depends on (the numbers are parameters)."""
+        return (self.surface, self.attitude)
+
+    def take(self, order):
+        order = np.asarray(order)
+        return BandwidthDesign(self.surface, self.attitude, self.rate, np.asarray(self.omega_radps)[order],
+                               np.asarray(self.sign)[order],
+                               None if self.path_factor is None else np.asarray(self.path_factor)[order])
+
+
+@dataclass(frozen=True)
 class Plants:
     """What a designer designs for: N conditions' loops, stacked (SI, canonical states).
 
@@ -134,6 +171,7 @@ class Plants:
     group: tuple | None = None
     surface_limits_rad: tuple = ()
     command: CommandDesign | None = None      # a command gain designed with the dampers (roll performance)
+    bandwidth: BandwidthDesign | None = None  # the pitch-attitude phase bandwidth posed (MIL-STD-1797A 4.2.1.2)
 
     @property
     def size(self):
@@ -151,7 +189,7 @@ class Plants:
                 values[f.name] = None
             elif f.name in ("group", "surface_limits_rad"):
                 values[f.name] = v          # indices of conditions: the caller renumbers them
-            elif isinstance(v, (AxisPlants, CommandDesign)):
+            elif isinstance(v, (AxisPlants, CommandDesign, BandwidthDesign)):
                 values[f.name] = v.take(order)
             elif isinstance(v, tuple):
                 values[f.name] = tuple(v[i] for i in order)

@@ -306,11 +306,12 @@ class _Structure:
     """One Opti problem for a structure; re-solved with new parameters."""
 
     def __init__(self, n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None,
-                 command=None):
+                 command=None, bandwidth=None):
         import casadi as ca
 
         t0 = time.perf_counter()
         self.command = command                        # CommandDesign key (surface, limits) or None
+        self.bandwidth = bandwidth                    # BandwidthDesign key (surface, attitude) or None
         self.n, self.layouts, self.config, self.relaxed = n, layouts, config, relaxed
         self.active = active                          # requirements that apply
         self.requirements = REQUIREMENTS if requirements is None else requirements   # name -> Requirement
@@ -528,8 +529,10 @@ class _Structure:
         for k, (a, b) in enumerate(zip(lhs, rhs)):
             opti.subject_to((a - b) / p_scale[k, :] == 0)
         margins = self._margins(opti, n, layout) if not self.relaxed else None
+        bandwidth = (self._pitch_bandwidth(opti, n, layout)
+                     if layout.axis == "longitudinal" and self.bandwidth is not None and not self.relaxed else None)
         self.axis_parts[layout.axis] = dict(p_A=p_A, p_cmd=p_cmd, p_scale=p_scale, p_poly=p_poly, modal=modal, extra=extra,
-                                            p_sign=p_sign, margins=margins)
+                                            p_sign=p_sign, margins=margins, bandwidth=bandwidth)
         return quantities
 
     def _margins(self, opti, n, layout):
@@ -575,6 +578,40 @@ class _Structure:
             opti.subject_to((facing - rho * (b_re**2 + b_im**2)) / norm >= 0)
             parts[s] = dict(points=tuple(points), d=d, shift=shift, rho=rho, norm=norm, u=(u_re, u_im))
         return parts
+
+    # -- pitch-attitude bandwidth (MIL-STD-1797A 4.2.1.2): the phase of θ/δe at ω_req -------------
+    def _pitch_bandwidth(self, opti, n, layout):
+        """Im(σ N(jω) conj(χ(jω; K)) e^{j3π/4}) / |N| ≥ 0 per plant: the phase of θ per pilot
+        input at ω_req above −135 deg (:mod:`fcs_design.design.bandwidth_constraints`); the
+        numbers N and d_S are parameters (:meth:`_set_pitch_bandwidth`)."""
+        from fcs_design.design.margin_constraints import monomials
+
+        d = {S: (opti.parameter(1, n), opti.parameter(1, n)) for S in monomials(layout.gains)}
+        rot_re, rot_im, norm = opti.parameter(1, n), opti.parameter(1, n), opti.parameter(1, n)
+        re, im = 0, 0
+        for S, (d_re, d_im) in d.items():
+            product = 1
+            for g in S:
+                product = _mul(product, self.plant_gains[g])
+            re, im = _add(re, _mul(product, d_re)), _add(im, _mul(product, d_im))
+        # Im(r conj(χ)) = Im r Re χ − Re r Im χ
+        self.bandwidth_phase = (rot_im * re - rot_re * im) / norm
+        opti.subject_to(self.bandwidth_phase >= 0)
+        return dict(d=d, rotated=(rot_re, rot_im), norm=norm)
+
+    def _set_pitch_bandwidth(self, plants, part):
+        from fcs_design.design.bandwidth_constraints import phase_numbers
+
+        bw, layout = plants.bandwidth, self.layouts["longitudinal"]
+        numbers = phase_numbers(plants.longitudinal.loops, layout.gains, _sample_scales(self.config, layout.gains),
+                                bw.surface, bw.attitude, bw.omega_radps, bw.sign, bw.path_factor)
+        opti = self.opti
+        for S, (re, im) in part["d"].items():
+            opti.set_value(re, numbers["d"][S].real.reshape(1, -1))
+            opti.set_value(im, numbers["d"][S].imag.reshape(1, -1))
+        opti.set_value(part["rotated"][0], numbers["rotated"].real.reshape(1, -1))
+        opti.set_value(part["rotated"][1], numbers["rotated"].imag.reshape(1, -1))
+        opti.set_value(part["norm"], numbers["norm"].reshape(1, -1))
 
     def _set_margins(self, parts, disks, last):
         """The chosen points' numbers: d_S, the disk, and the normaliser from the last design."""
@@ -838,6 +875,9 @@ class _Structure:
                 self._set_margins(self.axis_parts[axis]["margins"], disks[axis], last)
         if self.kc is not None:
             self._set_command(plants)
+        bandwidth = self.axis_parts.get("longitudinal", {}).get("bandwidth")
+        if bandwidth is not None:
+            self._set_pitch_bandwidth(plants, bandwidth)
         for g, variables in self.gain_vars.items():
             for v in variables:
                 opti.set_initial(v, 0.0)
@@ -876,6 +916,7 @@ class _Structure:
             report={"name": "ipopt (casadi Opti)", "status": status, "iterations": iterations,
                     **({"restarted_after": restarted} if restarted else {}),
                     **({"not_posed": list(self.not_posed)} if self.not_posed else {}),
+                    **({"pitch_bandwidth_posed": True} if hasattr(self, "bandwidth_phase") else {}),
                     "variables": int(opti.nx), "constraints": int(opti.ng),
                     # CasADi's own timers: the NLP functions (f, g, gradients, Jacobian, Hessian)
                     "nlp_functions_s": sum(v for k, v in stats.items() if k.startswith("t_wall_nlp")),
@@ -1042,17 +1083,25 @@ def _command_key(plants):
 _CACHE = LRU(1)
 
 
+def _bandwidth_key(plants):
+    """The posed pitch bandwidth's structure key (None without one, or without a longitudinal axis)."""
+    if plants.bandwidth is None or plants.longitudinal is None:
+        return None
+    return plants.bandwidth.key
+
+
 def _structure(n, layouts, config, relaxed, active, group=None, edges=(), points=(), requirements=None,
-               command=None):
+               command=None, bandwidth=None):
     requirements = REQUIREMENTS if requirements is None else requirements
     posed = tuple((r.name, r.axis, r.quantity, r.sense) for r in requirements.values() if r.name in active)
     # the whole config keys the structure (config.structure_key): a new option can never
     # reuse a CasADi problem built without it
     key = (n, None if group is None else tuple(group), tuple(layouts.values()), posed, relaxed,
-           config.structure_key(), tuple(edges), tuple(points), command)
+           config.structure_key(), tuple(edges), tuple(points), command, bandwidth)
     structure = _CACHE.get(key)
     if structure is None:
-        structure = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements, command)
+        structure = _Structure(n, layouts, config, relaxed, active, group, edges, points, requirements, command,
+                               bandwidth)
         _CACHE.put(key, structure)
     return structure
 
@@ -1090,7 +1139,7 @@ class PoleMatching:
             points = tuple((axis, tuple((s, tuple(sorted(p))) for s, p in chosen[axis].items()))
                            for axis in layouts)
             structure = _structure(plants.size, layouts, config, False, active, group, edges, points,
-                                   targets.requirements, _command_key(plants))
+                                   targets.requirements, _command_key(plants), _bandwidth_key(plants))
             result = structure.solve(plants, targets, disks, gains, x)
             x = structure.x
             build, solve, rounds = build + result.build_time_s, solve + result.solve_time_s, rounds + 1
@@ -1140,7 +1189,8 @@ class PoleMatching:
         edges = (neighbour_pairs(by_qbar.altitude_m[:n_nominal], by_qbar.mach[:n_nominal])
                  if config.schedule == "per_condition" else ())
         structure = _structure(plants.size, layouts, config, relaxed, active, group, edges,
-                               requirements=targets.requirements, command=_command_key(by_qbar))
+                               requirements=targets.requirements, command=_command_key(by_qbar),
+                               bandwidth=_bandwidth_key(by_qbar))
         result = structure.solve(by_qbar, targets)
         if config.margins_designed and not relaxed and result.success:
             result = self._with_margins(result, structure.x, by_qbar, layouts, config, targets, active, group, edges)

@@ -261,11 +261,13 @@ def _solve_once(problem, analysis=None, designer=None):
     targets = design_targets(level_bounds(spec, 1), config.margin, config.roll_time_constant_min_s, spec)
     plants = (robust_plants(problem, analysis, config) if config.robust is not None
               else build_plants(analysis, config))
-    plants = dataclasses.replace(plants, command=command_design(problem, config, plants))
+    plants = dataclasses.replace(plants, command=command_design(problem, config, plants),
+                                 bandwidth=bandwidth_design(problem, config, plants))
     models_s = time.perf_counter() - t0
     designer, cannot = _designer(designer, config, problem)
-    first, fallback = _design_with_margins(designer, plants, targets, config)
+    first, fallback, plants = _design_posing_bandwidth(designer, plants, targets, config)
     first, plants = _with_roll_performance(problem, analysis, designer, plants, targets, config, first)
+    first, plants = _with_pitch_bandwidth(problem, analysis, designer, plants, targets, config, first)
     fallback = cannot + fallback
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
@@ -412,6 +414,160 @@ def _tightened(history, name, goal):
         if abs(f1 - f0) > 1e-9 and abs(t1 - t0) > 1e-9 and (f1 - f0) / (t1 - t0) > 0.05:
             step = t1 - (f1 - goal) * (t1 - t0) / (f1 - f0)
     return float(min(max(step, 0.5 * t1), t1))
+
+
+# --- pitch-attitude bandwidth posed (MIL-STD-1797A 4.2.1.2), checked, re-solved where short -------
+
+# Re-solves with a raised design frequency where the checked bandwidth falls short (the
+# exchange method's count, as for the roll performance)
+BANDWIDTH_ROUNDS = 4
+# the design frequency is raised at most to this multiple of the Level 1 bandwidth
+BANDWIDTH_CEILING = 3.0
+
+
+def bandwidth_design(problem, config, plants):
+    """The pitch bandwidth to pose (:class:`~fcs_design.design.designer.BandwidthDesign`), or None:
+    ``design.pitch_bandwidth.designed``, the ``pitch_bandwidth`` criterion graded for the spec with a
+    boundary for its category, and an elevator, θ and q in the designed longitudinal loops.
+
+    The design frequency is the Level 1 bandwidth plus the design margin, ω_BW,min (1 + margin)."""
+    from fcs_design.design.bandwidth_constraints import orientation
+    from fcs_design.design.designer import BandwidthDesign
+
+    goal = pitch_bandwidth_goal(problem)
+    lon = plants.longitudinal
+    if not config.bandwidth_designed or goal is None or lon is None:
+        return None
+    loop = lon.loops[0]
+    if "elevator" not in loop.command or not {"theta", "q"} <= set(loop.states):
+        return None
+    sign = np.array([orientation(lp, {}, "elevator", "q") for lp in lon.loops])
+    return BandwidthDesign("elevator", "theta", "q", np.full(plants.size, goal * (1.0 + config.margin)), sign,
+                           _pitch_path_factor(problem, plants.size))
+
+
+def pitch_bandwidth_goal(problem):
+    """The Level 1 ω_BW minimum [rad/s] for the spec, or None (not graded, or no boundary for the category)."""
+    from fcs_design.qualities.criteria import selected
+    from fcs_design.qualities.criteria.bandwidth import BANDWIDTH_BOUNDS
+
+    spec = problem.flying_qualities
+    if not any(c.name == "pitch_bandwidth" for c in selected(spec)) or spec.category not in BANDWIDTH_BOUNDS:
+        return None
+    return float(BANDWIDTH_BOUNDS[spec.category][0][0])
+
+
+def _pitch_path_factor(problem, size):
+    """The pilot-side factor of θ/δe: the elevator's fixed command gain (a positive one changes no phase)."""
+    pilot = getattr(problem, "pilot", None)
+    kc = 1.0 if pilot is None else pilot.command_gain("elevator")
+    return np.full(size, complex(kc))
+
+
+def _design_posing_bandwidth(designer, plants, targets, config):
+    """The design with the pitch bandwidth posed, or without it where that has no solution
+    (the criterion is then checked only, and a warning says so): (design, warnings, plants)."""
+    first, fallback = _design_with_margins(designer, plants, targets, config)
+    if plants.bandwidth is None or first.success:
+        return first, fallback, plants
+    alone = dataclasses.replace(plants, bandwidth=None)
+    again, more = _design_with_margins(designer, alone, targets, config)
+    if not again.success:
+        return first, fallback, plants
+    note = {"designed": "checked only: the design problem posing it has no solution", "failed": first.summary}
+    return (dataclasses.replace(again, report=dict(again.report, pitch_bandwidth=note)),
+            fallback + more + (f"the design with the pitch-attitude bandwidth posed has no solution ({first.summary}): "
+                               "designed without it, the bandwidth checked only",), alone)
+
+
+def checked_pitch_bandwidth(problem, analysis, gains, command_gains):
+    """condition -> the independent check's {omega_bw_radps, omega_bw_phase_radps, omega_bw_gain_radps,
+    phase_delay_s, ...} of θ per pilot input (:func:`~fcs_design.qualities.criteria.bandwidth.attitude_bandwidth`
+    on the closed loop :func:`~fcs_design.qualities.pilot_paths.pilot_paths` builds)."""
+    from fcs_design.qualities.criteria.bandwidth import attitude_bandwidth
+    from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS, pilot_paths
+
+    out = {}
+    for c in analysis.conditions:
+        path = pilot_paths(c, gains[c.name], problem.loop, command_gains.get(c.name))["longitudinal"]
+        w = FREQUENCIES_RADPS
+        out[c.name] = attitude_bandwidth(w, path.response("theta", "elevator", w), path.response("q", "elevator", w))
+    return out
+
+
+def _design_command_gains(problem, design, names):
+    """condition -> {surface: K_c}: the designed command gains, else the problem's fixed ones."""
+    pilot = getattr(problem, "pilot", None)
+    if pilot is None or not pilot.declared:
+        return {}
+    designed = design.command_gains or {}
+    return {n: {a.surface: (float(designed[a.surface][i]) if a.surface in designed else a.command_gain)
+                for a in pilot.axes} for i, n in enumerate(names)}
+
+
+def _with_pitch_bandwidth(problem, analysis, designer, plants, targets, config, first):
+    """The design whose checked pitch-attitude bandwidth meets Level 1, by rounds.
+
+    The designer poses the phase of θ/δe at the design frequency ω_req (above −135 deg);
+    the check is the whole frequency response of the closed loop per pilot input, whose
+    ω_BW is the lesser of the phase and gain bandwidths. Where a condition's checked ω_BW
+    is short of the Level 1 boundary, its ω_req is raised by their ratio (times 1 + margin)
+    and the design re-solved, at most :data:`BANDWIDTH_ROUNDS` times, with the orientation σ
+    read again from the last design. The rounds go in the design's report (``pitch_bandwidth``).
+    """
+    from fcs_design.design.bandwidth_constraints import orientation
+
+    bw = plants.bandwidth
+    if bw is None or not first.success:
+        return first, plants
+    if not first.report.get("pitch_bandwidth_posed"):
+        note = {"designed": f"checked only: the {first.designer} designer cannot pose it"}
+        return dataclasses.replace(first, report=dict(first.report, pitch_bandwidth=note)), plants
+    names = tuple(c.name for c in analysis.conditions)
+    goal = pitch_bandwidth_goal(problem)
+    group = np.arange(plants.size) if plants.group is None else np.asarray(plants.group)
+    omega = np.array(bw.omega_radps, dtype=float)
+    rounds, history = 0, []
+    while True:
+        gains = per_condition(first, names)
+        checked = checked_pitch_bandwidth(problem, analysis, gains, _design_command_gains(problem, first, names))
+        history.append({"design_frequency_radps": {n: round(float(omega[i]), 6) for i, n in enumerate(names)},
+                        "omega_bw_radps": {n: _round(checked[n]["omega_bw_radps"]) for n in names},
+                        "omega_bw_phase_radps": {n: _round(checked[n]["omega_bw_phase_radps"]) for n in names},
+                        "omega_bw_gain_radps": {n: _round(checked[n]["omega_bw_gain_radps"]) for n in names}})
+        short = [i for i, n in enumerate(names)
+                 if checked[n]["omega_bw_radps"] is None or checked[n]["omega_bw_radps"] < goal]
+        if not short or rounds == BANDWIDTH_ROUNDS:
+            break
+        raised = False
+        for i in short:
+            reached = checked[names[i]]["omega_bw_radps"] or 0.5 * goal
+            step = float(np.clip(goal * (1.0 + config.margin) / reached, 1.05, 1.5))
+            new = min(omega[i] * step, BANDWIDTH_CEILING * goal)
+            raised = raised or new > omega[i]
+            omega[group == i] = new
+        if not raised:
+            break
+        plant_gains = {g: np.asarray(v)[group] for g, v in first.gains.items()}
+        sign = np.array([orientation(lp, {g: float(v[k]) for g, v in plant_gains.items()}, bw.surface, bw.rate)
+                         for k, lp in enumerate(plants.longitudinal.loops)])
+        plants = dataclasses.replace(plants, bandwidth=dataclasses.replace(bw, omega_radps=omega.copy(), sign=sign))
+        again, _ = _design_with_margins(designer, plants, targets, config)
+        rounds += 1
+        if not again.success:
+            history.append({"failed": again.summary})
+            break
+        first = dataclasses.replace(again, build_time_s=first.build_time_s + again.build_time_s,
+                                    solve_time_s=first.solve_time_s + again.solve_time_s)
+    record = {"designed": "posed: the phase of theta per pilot input at the design frequency above -135 deg "
+                          "(the closed loop's multi-affine characteristic polynomial); checked: the phase and gain "
+                          "bandwidths and tau_p of the whole frequency response",
+              "goal_radps": goal, "rounds": rounds, "history": history}
+    return dataclasses.replace(first, report=dict(first.report, pitch_bandwidth=record)), plants
+
+
+def _round(x, digits=6):
+    return None if x is None else round(float(x), digits)
 
 
 def _design_with_margins(designer, plants, targets, config):

@@ -386,6 +386,7 @@ def solve_record(outcome):
             rec["responses"] = responses_record(outcome.responses, rec["name"])
         _add_loop_criteria(rec, outcome.loop_criteria)
         _designed_roll_performance(rec, outcome.design)
+        _designed_pilot_criteria(rec, outcome.design)
     _add_equivalents_fitted(record, outcome.loop_criteria)
     d, cfg, t = outcome.design, outcome.config, outcome.targets
     record["all_level1"] = outcome.all_level1
@@ -438,6 +439,9 @@ def solve_record(outcome):
         record["design"]["pilot"] = pilot_record(outcome.analysis.problem.pilot)
         record["design"]["command_path"] = d.report.get("roll_performance") or {
             "designed": "not designed: the command gains are the problem's fixed ones"}
+    rounds = _pilot_criteria_rounds(d)
+    if rounds:
+        record["design"]["pilot_criteria"] = rounds
     if cfg.interpolation == "altitude_mach":
         record["design"]["interpolation"] = cfg.interpolation
         record["envelope"] = envelope_record(outcome)
@@ -521,6 +525,24 @@ def _designed_roll_performance(rec, design):
     if posed and "roll_performance" in criteria:
         criteria["roll_performance"]["designed"] = ("posed (the command gain and the dampers, through the linear "
                                                     "closed-loop response); checked by the saturating simulation")
+
+
+# the cockpit criteria a design can pose or re-solve for (issue 19), by the design report's key
+_POSED_PILOT_CRITERIA = ("pitch_bandwidth", "pitch_dropback", "bank_oscillation")
+
+
+def _designed_pilot_criteria(rec, design):
+    """Each cockpit criterion the design posed or re-solved for says how, in its ``designed``."""
+    criteria = rec.get("criteria") or {}
+    for name in _POSED_PILOT_CRITERIA:
+        posed = (design.report or {}).get(name)
+        if posed and name in criteria:
+            criteria[name]["designed"] = posed["designed"]
+
+
+def _pilot_criteria_rounds(d):
+    """{criterion: how it was designed for, its rounds}: the cockpit criteria the design posed or re-solved for."""
+    return {name: d.report[name] for name in _POSED_PILOT_CRITERIA if (d.report or {}).get(name)}
 
 
 def _solver_record(d):
