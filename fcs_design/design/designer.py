@@ -238,6 +238,9 @@ class DesignResult:
     # surface -> (N,) command gains designed with the dampers ({}: none designed); per condition
     # with a per_condition schedule, one constant with a fixed or qbar one
     command_gains: dict = field(default_factory=dict)
+    # surface -> (N, 2) [T_lead, T_lag] [s] of the pilot's prefilter set by the design run
+    # ({}: none designed; fcs_design.design.prefilter)
+    prefilters: dict = field(default_factory=dict)
 
 
 class Designer(Protocol):

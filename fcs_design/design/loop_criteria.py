@@ -102,7 +102,7 @@ def _failure(name, condition, grade):
     return f"{condition}: {c.title} ({c.source}) Level {grade.level}{what}"
 
 
-def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None):
+def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None):
     """Grade the loop criteria (margins, equivalent systems, the pilot's) of every checked condition.
 
     Parameters
@@ -116,6 +116,8 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         pilot's manoeuvres and paths have no evidence and are not graded.
     command_gains : dict, optional
         condition -> {surface: K_c}: the command path the pilot flies through (default 1).
+    prefilters : dict, optional
+        condition -> {surface: (T_lead, T_lag)}: the pilot's prefilters in the pilot paths (default none).
     """
     from fcs_design.qualities.authority import authority_record
     from fcs_design.qualities.criteria import Evidence, registered_criterion, selected
@@ -130,7 +132,8 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     grades, values, ok, failures, unverified = {}, {}, True, [], []
     for c in checks:
         modal = c.closed_loop
-        paths = (pilot_paths(conditions[c.name], c.gains, problem.loop, (command_gains or {}).get(c.name))
+        paths = (pilot_paths(conditions[c.name], c.gains, problem.loop, (command_gains or {}).get(c.name),
+                             (prefilters or {}).get(c.name))
                  if "pilot_paths" in needs and c.name in conditions else None)
         evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes,
                             None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,

@@ -88,6 +88,26 @@ class SolveOutcome:
                          for a in pilot.axes} for i, c in enumerate(self.checks)}
 
     @property
+    def prefilters(self):
+        """condition -> {surface: (T_lead, T_lag) [s]} of every pilot prefilter ({} without one): the
+        designed one where the design run set it, else the problem's fixed one."""
+        pilot = getattr(self.analysis.problem, "pilot", None)
+        if pilot is None or not pilot.declared:
+            return {}
+        designed = getattr(self.design, "prefilters", None) or {}
+        out = {}
+        for i, c in enumerate(self.checks):
+            row = {}
+            for a in pilot.axes:
+                if a.surface in designed and i < len(designed[a.surface]):
+                    row[a.surface] = tuple(float(x) for x in designed[a.surface][i])
+                elif isinstance(a.prefilter, tuple):
+                    row[a.surface] = a.prefilter
+            if row:
+                out[c.name] = row
+        return out
+
+    @property
     def criteria_ok(self):
         """Every gating loop criterion beyond the margins (roll performance) Level 1 everywhere."""
         return self.loop_criteria is None or self.loop_criteria.criteria_ok
@@ -267,7 +287,7 @@ def _solve_once(problem, analysis=None, designer=None):
     designer, cannot = _designer(designer, config, problem)
     first, fallback, plants = _design_posing_bandwidth(designer, plants, targets, config)
     first, plants = _with_roll_performance(problem, analysis, designer, plants, targets, config, first)
-    first, plants = _with_pitch_bandwidth(problem, analysis, designer, plants, targets, config, first)
+    first, plants = _with_pitch_command_path(problem, analysis, designer, plants, targets, config, first)
     fallback = cannot + fallback
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
@@ -442,8 +462,8 @@ def bandwidth_design(problem, config, plants):
     if "elevator" not in loop.command or not {"theta", "q"} <= set(loop.states):
         return None
     sign = np.array([orientation(lp, {}, "elevator", "q") for lp in lon.loops])
-    return BandwidthDesign("elevator", "theta", "q", np.full(plants.size, goal * (1.0 + config.margin)), sign,
-                           _pitch_path_factor(problem, plants.size))
+    omega = np.full(plants.size, goal * (1.0 + config.margin))
+    return BandwidthDesign("elevator", "theta", "q", omega, sign, _pitch_path_factor(problem, plants.size, omega))
 
 
 def pitch_bandwidth_goal(problem):
@@ -457,11 +477,14 @@ def pitch_bandwidth_goal(problem):
     return float(BANDWIDTH_BOUNDS[spec.category][0][0])
 
 
-def _pitch_path_factor(problem, size):
-    """The pilot-side factor of θ/δe: the elevator's fixed command gain (a positive one changes no phase)."""
+def _pitch_path_factor(problem, size, omega):
+    """The pilot-side factor of θ/δe at ω: the elevator's fixed command gain (a positive one changes no
+    phase) times a fixed prefilter's response (a designed one is set in the rounds)."""
     pilot = getattr(problem, "pilot", None)
     kc = 1.0 if pilot is None else pilot.command_gain("elevator")
-    return np.full(size, complex(kc))
+    fixed = None if pilot is None else pilot.prefilter("elevator")
+    return kc * _prefilter_at(fixed if isinstance(fixed, tuple) else None, np.asarray(omega, dtype=float)) \
+        * np.ones(size, dtype=complex)
 
 
 def _design_posing_bandwidth(designer, plants, targets, config):
@@ -480,16 +503,17 @@ def _design_posing_bandwidth(designer, plants, targets, config):
                                "designed without it, the bandwidth checked only",), alone)
 
 
-def checked_pitch_bandwidth(problem, analysis, gains, command_gains):
+def checked_pitch_bandwidth(problem, analysis, gains, command_gains, prefilters=None):
     """condition -> the independent check's {omega_bw_radps, omega_bw_phase_radps, omega_bw_gain_radps,
     phase_delay_s, ...} of θ per pilot input (:func:`~fcs_design.qualities.criteria.bandwidth.attitude_bandwidth`
-    on the closed loop :func:`~fcs_design.qualities.pilot_paths.pilot_paths` builds)."""
+    on the closed loop :func:`~fcs_design.qualities.pilot_paths.pilot_paths` builds, prefilters included)."""
     from fcs_design.qualities.criteria.bandwidth import attitude_bandwidth
     from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS, pilot_paths
 
     out = {}
     for c in analysis.conditions:
-        path = pilot_paths(c, gains[c.name], problem.loop, command_gains.get(c.name))["longitudinal"]
+        path = pilot_paths(c, gains[c.name], problem.loop, command_gains.get(c.name),
+                           (prefilters or {}).get(c.name))["longitudinal"]
         w = FREQUENCIES_RADPS
         out[c.name] = attitude_bandwidth(w, path.response("theta", "elevator", w), path.response("q", "elevator", w))
     return out
@@ -505,42 +529,86 @@ def _design_command_gains(problem, design, names):
                 for a in pilot.axes} for i, n in enumerate(names)}
 
 
-def _with_pitch_bandwidth(problem, analysis, designer, plants, targets, config, first):
-    """The design whose checked pitch-attitude bandwidth meets Level 1, by rounds.
+def _designed_prefilters(problem, analysis, gains, command_gains, goal_s):
+    """condition -> (T_lead, T_lag) of the pitch prefilter by :func:`~fcs_design.design.prefilter.prefilter_for_dropback`
+    on each condition's pilot path (None where the rule has nothing to cancel)."""
+    from fcs_design.design.prefilter import prefilter_for_dropback
+    from fcs_design.qualities.pilot_paths import pilot_paths
 
-    The designer poses the phase of θ/δe at the design frequency ω_req (above −135 deg);
-    the check is the whole frequency response of the closed loop per pilot input, whose
-    ω_BW is the lesser of the phase and gain bandwidths. Where a condition's checked ω_BW
-    is short of the Level 1 boundary, its ω_req is raised by their ratio (times 1 + margin)
-    and the design re-solved, at most :data:`BANDWIDTH_ROUNDS` times, with the orientation σ
-    read again from the last design. The rounds go in the design's report (``pitch_bandwidth``).
+    return {c.name: prefilter_for_dropback(pilot_paths(c, gains[c.name], problem.loop,
+                                                       command_gains.get(c.name))["longitudinal"], goal_s)
+            for c in analysis.conditions}
+
+
+def _prefilter_at(prefilter, omega):
+    """(T_lead jω + 1)/(T_lag jω + 1) (1 for None)."""
+    if prefilter is None:
+        return 1.0 + 0.0j
+    lead, lag = prefilter
+    return (1j * omega * lead + 1.0) / (1j * omega * lag + 1.0)
+
+
+def _with_pitch_command_path(problem, analysis, designer, plants, targets, config, first):
+    """The design whose pitch command path meets the pitch bandwidth and Gibson's dropback, by rounds.
+
+    Each round: the designed prefilter (``pilot.pitch.prefilter.designed``) is set by its rule on
+    the last design's loops (:mod:`fcs_design.design.prefilter`); the bandwidth is checked on the
+    whole frequency response of θ per pilot input, prefilter included, whose ω_BW is the lesser
+    of the phase and gain bandwidths. Where the bandwidth is posed (``design.pitch_bandwidth.designed``)
+    and a condition falls short, the design is re-solved with the prefilter's factor at ω_req in
+    the posed phase, and, where that factor had already been posed, with ω_req raised by the
+    shortfall's ratio (times 1 + margin); σ is read again from the last design. At most
+    :data:`BANDWIDTH_ROUNDS` re-solves. The rounds go in the design's report
+    (``pitch_bandwidth``, ``pitch_dropback``).
     """
     from fcs_design.design.bandwidth_constraints import orientation
+    from fcs_design.design.prefilter import dropback_goal_s
 
+    dropback_goal = dropback_goal_s(config.margin)
     bw = plants.bandwidth
-    if bw is None or not first.success:
+    pilot = getattr(problem, "pilot", None)
+    designed_prefilter = pilot is not None and pilot.prefilter("elevator") == "designed"
+    if (bw is None and not designed_prefilter) or not first.success:
         return first, plants
-    if not first.report.get("pitch_bandwidth_posed"):
-        note = {"designed": f"checked only: the {first.designer} designer cannot pose it"}
-        return dataclasses.replace(first, report=dict(first.report, pitch_bandwidth=note)), plants
+    posed = bw is not None and bool(first.report.get("pitch_bandwidth_posed"))
     names = tuple(c.name for c in analysis.conditions)
     goal = pitch_bandwidth_goal(problem)
     group = np.arange(plants.size) if plants.group is None else np.asarray(plants.group)
-    omega = np.array(bw.omega_radps, dtype=float)
-    rounds, history = 0, []
+    omega = None if bw is None else np.array(bw.omega_radps, dtype=float)
+    rounds, history, prefilters = 0, [], {}
     while True:
         gains = per_condition(first, names)
-        checked = checked_pitch_bandwidth(problem, analysis, gains, _design_command_gains(problem, first, names))
-        history.append({"design_frequency_radps": {n: round(float(omega[i]), 6) for i, n in enumerate(names)},
-                        "omega_bw_radps": {n: _round(checked[n]["omega_bw_radps"]) for n in names},
-                        "omega_bw_phase_radps": {n: _round(checked[n]["omega_bw_phase_radps"]) for n in names},
-                        "omega_bw_gain_radps": {n: _round(checked[n]["omega_bw_gain_radps"]) for n in names}})
-        short = [i for i, n in enumerate(names)
-                 if checked[n]["omega_bw_radps"] is None or checked[n]["omega_bw_radps"] < goal]
-        if not short or rounds == BANDWIDTH_ROUNDS:
+        kc = _design_command_gains(problem, first, names)
+        if designed_prefilter:
+            prefilters = _designed_prefilters(problem, analysis, gains, kc, dropback_goal)
+        given = {n: {"elevator": f} for n, f in prefilters.items() if f is not None} or None
+        entry = {}
+        if designed_prefilter:
+            entry["prefilter_s"] = {n: None if f is None else [round(f[0], 6), round(f[1], 6)]
+                                    for n, f in prefilters.items()}
+        short = []
+        if goal is not None:
+            checked = checked_pitch_bandwidth(problem, analysis, gains, kc, given)
+            if omega is not None:
+                entry["design_frequency_radps"] = {n: round(float(omega[i]), 6) for i, n in enumerate(names)}
+            entry.update({"omega_bw_radps": {n: _round(checked[n]["omega_bw_radps"]) for n in names},
+                          "omega_bw_phase_radps": {n: _round(checked[n]["omega_bw_phase_radps"]) for n in names},
+                          "omega_bw_gain_radps": {n: _round(checked[n]["omega_bw_gain_radps"]) for n in names}})
+            short = [i for i, n in enumerate(names)
+                     if checked[n]["omega_bw_radps"] is None or checked[n]["omega_bw_radps"] < goal]
+        history.append(entry)
+        if not posed or not short or rounds == BANDWIDTH_ROUNDS:
             break
+        kc_pitch = np.array([kc.get(n, {}).get("elevator", 1.0) for n in names])
+        factor = np.array([kc_pitch[group[k]] * _prefilter_at(prefilters.get(names[group[k]]), omega[k])
+                           for k in range(plants.size)])
+        old = np.ones(plants.size, dtype=complex) if bw.path_factor is None else np.asarray(bw.path_factor)
+        moved = np.abs(factor - old) > 1e-3 * np.abs(factor)
         raised = False
         for i in short:
+            if np.any(moved[group == i]):
+                raised = True                 # the prefilter's factor is posed first, ω_req kept
+                continue
             reached = checked[names[i]]["omega_bw_radps"] or 0.5 * goal
             step = float(np.clip(goal * (1.0 + config.margin) / reached, 1.05, 1.5))
             new = min(omega[i] * step, BANDWIDTH_CEILING * goal)
@@ -548,10 +616,13 @@ def _with_pitch_bandwidth(problem, analysis, designer, plants, targets, config, 
             omega[group == i] = new
         if not raised:
             break
+        factor = np.array([kc_pitch[group[k]] * _prefilter_at(prefilters.get(names[group[k]]), omega[k])
+                           for k in range(plants.size)])
         plant_gains = {g: np.asarray(v)[group] for g, v in first.gains.items()}
         sign = np.array([orientation(lp, {g: float(v[k]) for g, v in plant_gains.items()}, bw.surface, bw.rate)
                          for k, lp in enumerate(plants.longitudinal.loops)])
-        plants = dataclasses.replace(plants, bandwidth=dataclasses.replace(bw, omega_radps=omega.copy(), sign=sign))
+        bw = dataclasses.replace(bw, omega_radps=omega.copy(), sign=sign, path_factor=factor)
+        plants = dataclasses.replace(plants, bandwidth=bw)
         again, _ = _design_with_margins(designer, plants, targets, config)
         rounds += 1
         if not again.success:
@@ -559,11 +630,28 @@ def _with_pitch_bandwidth(problem, analysis, designer, plants, targets, config, 
             break
         first = dataclasses.replace(again, build_time_s=first.build_time_s + again.build_time_s,
                                     solve_time_s=first.solve_time_s + again.solve_time_s)
-    record = {"designed": "posed: the phase of theta per pilot input at the design frequency above -135 deg "
-                          "(the closed loop's multi-affine characteristic polynomial); checked: the phase and gain "
-                          "bandwidths and tau_p of the whole frequency response",
-              "goal_radps": goal, "rounds": rounds, "history": history}
-    return dataclasses.replace(first, report=dict(first.report, pitch_bandwidth=record)), plants
+    report = dict(first.report)
+    if bw is not None:
+        report["pitch_bandwidth"] = {
+            "designed": ("posed: the phase of theta per pilot input (prefilter included) at the design frequency "
+                         "above -135 deg, through the closed loop's multi-affine characteristic polynomial; checked: "
+                         "the phase and gain bandwidths and tau_p of the whole frequency response") if posed else
+                        f"checked only: the {first.designer} designer cannot pose it",
+            "goal_radps": goal, "rounds": rounds, "history": history}
+    out = first
+    if designed_prefilter:
+        rows = [prefilters.get(n) for n in names]
+        report["pitch_dropback"] = {
+            "designed": ("set per condition: a prefilter (T_lead s + 1)/(T_lag s + 1) on the pitch stick, T_lag = "
+                         "T_theta2 (cancelling the incidence zero), T_lead = T_theta2 - DB0 + DB_goal refined by "
+                         f"the secant method on the measured dropback (DB_goal {dropback_goal:g} s); checked: the "
+                         "held-and-released step of the loop per pilot input"),
+            "goal_s": dropback_goal,
+            "prefilter_s": {n: None if f is None else {"lead_s": round(f[0], 9), "lag_s": round(f[1], 9)}
+                            for n, f in zip(names, rows)}}
+        if all(f is not None for f in rows):
+            out = dataclasses.replace(out, prefilters={"elevator": np.array(rows, dtype=float)})
+    return dataclasses.replace(out, report=report), plants
 
 
 def _round(x, digits=6):
@@ -603,7 +691,8 @@ def _with_loop_checks(outcome, problem):
     gains = {c.name: c.gains for c in outcome.checks}
     margins = design_margins(outcome.analysis, gains, problem.loop)
     commands = outcome.command_gains
-    criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis, commands)
+    criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis, commands,
+                                   outcome.prefilters or None)
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "

@@ -30,7 +30,9 @@ from fcs_design.laws.elements.actuator import POSITION_LIMIT_MAX_DEG
 __all__ = ["PILOT_KEYS", "parse_pilot", "pilot_record"]
 
 PILOT_KEYS = tuple(SURFACE_OF_AXIS)                   # pitch, roll, yaw
-_AXIS_KEYS = ("full_deflection_deg", "stick_force_gradient_n_per_deg", "command")
+_AXIS_KEYS = ("full_deflection_deg", "stick_force_gradient_n_per_deg", "command", "prefilter")
+_PREFILTER_KEYS = ("designed", "lead_s", "lag_s")
+PREFILTER_MAX_S = 10.0       # a prefilter time constant beyond this is a unit slip (ms for s)
 _COMMAND_KEYS = ("gain", "designed", "gain_limits")
 # N per degree of surface command: a fighter's lateral stick is ~1-3 N/deg, anything past 1000 is a unit slip
 FORCE_GRADIENT_MAX = 1000.0
@@ -64,8 +66,26 @@ def _axis(f, axis):
         if designed and not limits[0] <= gain <= limits[1]:
             raise c.error("gain", f"expected within gain_limits [{limits[0]:g}, {limits[1]:g}] "
                                   f"(the designer's initial guess), got {gain:g}")
+    prefilter = _prefilter(f.mapping("prefilter", _PREFILTER_KEYS), axis) if f.has("prefilter") else None
     return PilotAxis(axis, SURFACE_OF_AXIS[axis], None if full is None else math.radians(full), force,
-                     float(gain), bool(designed), limits)
+                     float(gain), bool(designed), limits, prefilter)
+
+
+def _prefilter(f, axis):
+    """``prefilter: {designed: true}`` (pitch: set per condition for Gibson's dropback) or
+    ``{lead_s: T_lead, lag_s: T_lag}``, (T_lead s + 1)/(T_lag s + 1)."""
+    if axis != "pitch":
+        raise f.error("designed", "expected a prefilter on the pitch stick only (for Gibson's dropback)")
+    designed = f.raw("designed", default=False)
+    if not isinstance(designed, bool):
+        raise f.error("designed", "expected true or false")
+    if designed:
+        if f.has("lead_s") or f.has("lag_s"):
+            raise f.error("lead_s", "expected no time constants with designed: true (the design sets them)")
+        return "designed"
+    lead = f.number("lead_s", low=0.0, high=PREFILTER_MAX_S, unit="s")
+    lag = f.number("lag_s", low=0.0, low_inclusive=False, high=PREFILTER_MAX_S, unit="s")
+    return (float(lead), float(lag))
 
 
 def _limits(c):
@@ -92,4 +112,7 @@ def pilot_record(side):
                        "stick_force_gradient_n_per_deg": a.stick_force_gradient_n_per_deg,
                        "command": {"designed": a.designed, "gain": a.command_gain,
                                    "gain_limits": list(a.command_gain_limits)}}
+        if a.prefilter is not None:
+            out[a.axis]["prefilter"] = ({"designed": True} if a.prefilter == "designed" else
+                                        {"lead_s": a.prefilter[0], "lag_s": a.prefilter[1]})
     return out

@@ -52,6 +52,9 @@ class PilotAxis:
     command_gain: float = 1.0                  # the fixed gain, or the designer's initial guess
     designed: bool = False
     command_gain_limits: tuple = (0.5, 4.0)    # [low, high] when designed
+    # the pitch stick's prefilter (T_lead s + 1)/(T_lag s + 1) before the command gain: None, a
+    # fixed (T_lead, T_lag) [s], or "designed" (per condition, for Gibson's dropback: design.run)
+    prefilter: object = None
 
 
 @dataclass(frozen=True)
@@ -68,6 +71,11 @@ class PilotSide:
         """The fixed (or initial) command gain of ``surface`` (1 without a declared axis)."""
         a = self.of(surface)
         return 1.0 if a is None else float(a.command_gain)
+
+    def prefilter(self, surface):
+        """The prefilter of ``surface``'s pilot command: None, (T_lead, T_lag) [s] or ``"designed"``."""
+        a = self.of(surface)
+        return None if a is None else a.prefilter
 
     @property
     def designed_surface(self):

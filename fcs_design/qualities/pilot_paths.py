@@ -125,9 +125,11 @@ def frequency_response(A, b, c, d, omega_radps):
     return x @ c + d
 
 
-def pilot_paths(condition, gains, elements, command_gains=None):
+def pilot_paths(condition, gains, elements, command_gains=None, prefilters=None):
     """{axis: PilotPath} of one condition (its open-loop models, closed with ``gains``); each input
-    column times its surface's command gain (``command_gains``: {surface: K_c}, default 1)."""
+    column times its surface's command gain (``command_gains``: {surface: K_c}, default 1), and
+    behind the prefilter of its surface where one is given (``prefilters``: {surface:
+    (T_lead, T_lag) [s]}, :func:`with_prefilter`)."""
     from fcs_design.laws.closed_loop import build
     from fcs_design.laws.registry import LAWS
 
@@ -140,4 +142,32 @@ def pilot_paths(condition, gains, elements, command_gains=None):
         out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
                               {s: np.array(loop.command[s], dtype=float) * float((command_gains or {}).get(s, 1.0))
                                for s in loop.surfaces}, elements)
+        for surface, (lead, lag) in (prefilters or {}).items():
+            if surface in out[axis].inputs:
+                out[axis] = with_prefilter(out[axis], surface, lead, lag)
     return out
+
+
+def with_prefilter(path, surface, lead_s, lag_s):
+    """The path with the pilot's command on ``surface`` through (T_lead s + 1)/(T_lag s + 1) first.
+
+    One state x_f (named ``prefilter_<surface>``): x_f' = (δ − x_f)/T_lag and the command
+    T_lead/T_lag δ + (1 − T_lead/T_lag) x_f (:class:`fcs_design.laws.elements.lead_lag.LeadLag`'s
+    realisation), entering where the pilot's column entered. The other inputs do not reach it.
+
+    >>> p = with_prefilter(PilotPath("lateral", ("p",), np.array([[-2.0]]), {"aileron": np.array([4.0])}),
+    ...                    "aileron", 0.5, 0.1)
+    >>> g = p.response("p", "aileron", np.array([3.0]))[0]
+    >>> bool(abs(g - 4 / (3j + 2) * (0.5 * 3j + 1) / (0.1 * 3j + 1)) < 1e-12)
+    True
+    """
+    b = np.asarray(path.inputs[surface], dtype=float)
+    n = len(path.states)
+    ratio = lead_s / lag_s
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = path.A
+    A[:n, n] = b * (1.0 - ratio)
+    A[n, n] = -1.0 / lag_s
+    inputs = {k: np.append(np.asarray(v, dtype=float), 0.0) for k, v in path.inputs.items()}
+    inputs[surface] = np.append(b * ratio, 1.0 / lag_s)
+    return PilotPath(path.axis, tuple(path.states) + (f"prefilter_{surface}",), A, inputs, path.elements)

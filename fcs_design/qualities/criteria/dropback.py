@@ -34,7 +34,7 @@ from fcs_design.qualities.criteria._tables import check_max
 from fcs_design.qualities.criteria.base import Criterion
 from fcs_design.qualities.flying_qualities import Check, mode_grade
 
-__all__ = ["PitchDropback", "dropback", "phase_rate_degphz", "HOLD_S", "DROPBACK_MAX_S", "OVERSHOOT_MAX",
+__all__ = ["PitchDropback", "dropback", "path_dropback", "phase_rate_degphz", "HOLD_S", "DROPBACK_MAX_S", "OVERSHOOT_MAX",
            "PHASE_RATE_MAX_DEGPHZ"]
 
 HOLD_S = 6.0
@@ -60,6 +60,15 @@ def dropback(time_s, q, theta, release_s):
     return {"qm_over_qss": float(np.max(held)) / abs(q_ss), "dropback_over_qss_s": db / abs(q_ss),
             "peak_dropback_over_qss_s": (float(np.max(after)) - final) / abs(q_ss),
             "q_ss_radps": q_ss}
+
+
+def path_dropback(path):
+    """:func:`dropback` of a pilot path's (:class:`~fcs_design.qualities.pilot_paths.PilotPath`)
+    elevator step, held :data:`HOLD_S` at constant speed (u held at trim) and released, or None."""
+    t = np.arange(0.0, 2.0 * HOLD_S + DT_S / 2, DT_S)
+    short = path.held(("u",))
+    x = short.step("elevator", 1.0, t, release_s=HOLD_S)
+    return dropback(t, x[:, short.states.index("q")], x[:, short.states.index("theta")], HOLD_S)
 
 
 def phase_rate_degphz(omega, G, w180):
@@ -93,11 +102,8 @@ class PitchDropback(Criterion):
         path = (evidence.pilot_paths or {}).get("longitudinal")
         if path is None or not {"q", "theta"} <= set(path.states) or "elevator" not in path.inputs:
             return None
-        t = np.arange(0.0, 2.0 * HOLD_S + DT_S / 2, DT_S)
         # Gibson's dropback is a short-term measure: flown at constant speed (u held at trim)
-        short = path.held(("u",))
-        x = short.step("elevator", 1.0, t, release_s=HOLD_S)
-        m = dropback(t, x[:, short.states.index("q")], x[:, short.states.index("theta")], HOLD_S)
+        m = path_dropback(path)
         w = FREQUENCIES_RADPS
         G, Gq = path.response("theta", "elevator", w), path.response("q", "elevator", w)
         bw = attitude_bandwidth(w, G, Gq)
