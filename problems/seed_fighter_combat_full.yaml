@@ -2,8 +2,14 @@
 # (seed_fighter_combat.yaml's Table VI row: zeta_d >= 0.4, zeta_d*omega_d >= 0.4,
 # omega_d >= 1.0 rad/s at Level 1) on the loops of seed_fighter_full.yaml: first-order
 # 20 rad/s actuators with their position and rate limits and a 1 s yaw-rate washout.
-# Every criterion is graded, the cockpit criteria included; the pilot command path that
-# would let the design keep full-stick roll performance is not built yet (issue 19).
+# Every criterion is graded, the cockpit criteria included, and designed for:
+# - roll performance (3.3.4): the roll command gain designed with the dampers;
+# - pitch-attitude bandwidth (MIL-STD-1797A 4.2.1.2): posed in the design (the phase of
+#   theta per pilot input at 6.5 rad/s x 1.1 above -135 deg), which needs the angle of
+#   attack fed back (K_alpha, stiffening): with q alone no gains reach 6.5 rad/s at C1-C2;
+# - Gibson's dropback: a prefilter on the pitch stick cancelling the incidence zero 1/T_theta2;
+# - roll-rate and bank oscillations (3.3.2.2, 3.3.2.3): re-solved with a moved Dutch-roll
+#   damping target where the check fails.
 name: seed_fighter_combat_full
 aircraft: ../data/seed_fighter/aircraft.yaml
 atmosphere: report
@@ -26,8 +32,13 @@ loop:
   delay_s: 0.0
 # The pilot's side (issue 19): full stick is each surface's position limit; the lateral
 # stick reaches the aileron through a command gain designed with the dampers, so that the
-# roll damper does not cost the roll performance of MIL-F-8785C 3.3.4 (Class IV, Category A).
+# roll damper does not cost the roll performance of MIL-F-8785C 3.3.4 (Class IV, Category A);
+# the pitch stick through a prefilter set per condition for Gibson's dropback.
 pilot:
   roll: {command: {designed: true, gain: 1.0, gain_limits: [0.5, 4.0]}}
-  pitch: {}
+  pitch: {prefilter: {designed: true}}
   yaw: {}
+design:
+  feedback: {pitch: [q, alpha], roll: [p], yaw: [r]}
+  pitch_bandwidth: {designed: true}
+  lateral_response: {designed: true}

@@ -17,7 +17,7 @@ __all__ = ["DESIGN_KEYS", "design_keys", "SCHEDULES", "OBJECTIVES", "INTERPOLATI
 
 DESIGN_KEYS = ("schedule", "objective", "margin", "feedback", "limits", "smoothness", "weights", "max_iter",
                "signs", "roll_time_constant_min_s", "robust", "interpolation",
-               "max_added_points", "stability_margins", "designer", "pitch_bandwidth")
+               "max_added_points", "stability_margins", "designer", "pitch_bandwidth", "lateral_response")
 MARGIN_KEYS = ("designed", "frequencies")
 BANDWIDTH_KEYS = ("designed",)
 
@@ -161,6 +161,10 @@ class DesignConfig:
         frequency where the independent check falls short: :mod:`fcs_design.design.bandwidth_constraints`),
         where the criterion is graded and the category has a boundary; false: checked only.
         Off by default: the shipped dampers of q alone cannot reach Category A's 6.5 rad/s.
+    lateral_response_designed : bool
+        ``lateral_response.designed`` (default false): where MIL-F-8785C 3.3.2.2's p_osc/p_av or
+        3.3.2.3's φ_osc/φ_av fails the check, the Dutch-roll damping target is raised at that
+        condition and the design re-solved (:func:`fcs_design.design.run._with_bank_oscillation`).
     """
 
     schedule: str = "per_condition"
@@ -181,6 +185,7 @@ class DesignConfig:
     designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
     designer_settings: dict = field(default_factory=dict)   # the designer's own section, as given
     bandwidth_designed: bool = False   # pitch_bandwidth.designed: the pitch-attitude bandwidth posed
+    lateral_response_designed: bool = False   # lateral_response.designed: re-solved for 3.3.2.2 / 3.3.2.3
 
     def structure_key(self):
         """Every field, hashable: what keys a designer's cached problem built for this config."""
@@ -255,12 +260,14 @@ def parse_design(f):
         raise f.error("max_added_points", f"expected a whole number in [0, {MAX_ADDED_POINTS}], got {added:g}")
     designed, frequencies = _parse_margins(f.mapping("stability_margins", MARGIN_KEYS, default=None))
     bandwidth = _parse_bandwidth(f.mapping("pitch_bandwidth", BANDWIDTH_KEYS, default=None))
+    lateral = _parse_bandwidth(f.mapping("lateral_response", BANDWIDTH_KEYS, default=None))
     return DesignConfig(schedule=schedule, objective=objective, margin=margin, gains=tuple(gains),
                         limits=limits, smoothness=smoothness, weights=weights, max_iter=int(max_iter),
                         signs=signs, roll_time_constant_min_s=t_roll_min, robust=robust,
                         interpolation=interpolation, max_added_points=int(added),
                         margins_designed=designed, margin_frequencies=frequencies, designer=designer,
-                        designer_settings=settings, bandwidth_designed=bandwidth)
+                        designer_settings=settings, bandwidth_designed=bandwidth,
+                        lateral_response_designed=lateral)
 
 
 def _parse_designer(f):
@@ -294,7 +301,7 @@ def _parse_margins(f):
 
 
 def _parse_bandwidth(f):
-    """``pitch_bandwidth: {designed: true}``."""
+    """``pitch_bandwidth: {designed: true}`` (and ``lateral_response``, alike)."""
     if f is None:
         return DesignConfig().bandwidth_designed
     designed = f.raw("designed", default=DesignConfig().bandwidth_designed)

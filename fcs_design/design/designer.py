@@ -105,6 +105,18 @@ class CommandDesign:
 
 
 @dataclass(frozen=True)
+class TightenedTargets:
+    """Per-plant design targets moved where a check failed (the bank oscillation's Dutch-roll
+    damping): requirement name -> (N,) target, posed instead of the common target."""
+
+    targets: tuple = ()            # ((requirement name, (N,) array), ...)
+
+    def take(self, order):
+        order = np.asarray(order)
+        return TightenedTargets(tuple((name, np.asarray(v)[order]) for name, v in self.targets))
+
+
+@dataclass(frozen=True)
 class BandwidthDesign:
     """The pitch-attitude phase bandwidth to pose (MIL-STD-1797A 4.2.1.2): the phase of σ·θ/δe
     at ``omega_radps`` above −135 deg (:mod:`fcs_design.design.bandwidth_constraints`).
@@ -172,6 +184,7 @@ class Plants:
     surface_limits_rad: tuple = ()
     command: CommandDesign | None = None      # a command gain designed with the dampers (roll performance)
     bandwidth: BandwidthDesign | None = None  # the pitch-attitude phase bandwidth posed (MIL-STD-1797A 4.2.1.2)
+    tightened: TightenedTargets | None = None  # per-plant targets tightened by a check's rounds
 
     @property
     def size(self):
@@ -189,7 +202,7 @@ class Plants:
                 values[f.name] = None
             elif f.name in ("group", "surface_limits_rad"):
                 values[f.name] = v          # indices of conditions: the caller renumbers them
-            elif isinstance(v, (AxisPlants, CommandDesign, BandwidthDesign)):
+            elif isinstance(v, (AxisPlants, CommandDesign, BandwidthDesign, TightenedTargets)):
                 values[f.name] = v.take(order)
             elif isinstance(v, tuple):
                 values[f.name] = tuple(v[i] for i in order)

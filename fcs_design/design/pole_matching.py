@@ -864,6 +864,10 @@ class _Structure:
 
             perturbed = design_targets(targets.level1, self.config.robust.margin, targets.roll_time_constant_min_s)
             target[:, self.n_nominal:] = np.array([r.target(perturbed) for r in chosen], dtype=float).reshape(-1, 1)
+        for name, values in (() if plants.tightened is None else plants.tightened.targets):
+            # a check's rounds moved this requirement's target at some plants (design.run._with_bank_oscillation)
+            if name in self.requirement_names:
+                target[self.requirement_names.index(name), :] = np.asarray(values, dtype=float)
         opti.set_value(self.p_target, target)
         opti.set_value(self.p_norm, [r.normaliser(targets) for r in chosen])
         for axis in self.axes:

@@ -287,8 +287,9 @@ def _solve_once(problem, analysis=None, designer=None):
     designer, cannot = _designer(designer, config, problem)
     first, fallback, plants = _design_posing_bandwidth(designer, plants, targets, config)
     first, plants = _with_roll_performance(problem, analysis, designer, plants, targets, config, first)
+    first, plants = _with_bank_oscillation(problem, analysis, designer, plants, targets, config, first)
     first, plants = _with_pitch_command_path(problem, analysis, designer, plants, targets, config, first)
-    fallback = cannot + fallback
+    fallback = cannot + fallback + _round_warnings(first, targets)
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
     checks = check_design(analysis, per_condition(first, names), spec, problem.loop)
@@ -628,8 +629,7 @@ def _with_pitch_command_path(problem, analysis, designer, plants, targets, confi
         if not again.success:
             history.append({"failed": again.summary})
             break
-        first = dataclasses.replace(again, build_time_s=first.build_time_s + again.build_time_s,
-                                    solve_time_s=first.solve_time_s + again.solve_time_s)
+        first = _resolved(first, again)
     report = dict(first.report)
     if bw is not None:
         report["pitch_bandwidth"] = {
@@ -652,6 +652,138 @@ def _with_pitch_command_path(problem, analysis, designer, plants, targets, confi
         if all(f is not None for f in rows):
             out = dataclasses.replace(out, prefilters={"elevator": np.array(rows, dtype=float)})
     return dataclasses.replace(out, report=report), plants
+
+
+def _resolved(first, again):
+    """A re-solve's design, with the times of both and the earlier rounds' records (roll performance, ...)."""
+    return dataclasses.replace(again, build_time_s=first.build_time_s + again.build_time_s,
+                               solve_time_s=first.solve_time_s + again.solve_time_s,
+                               report={**first.report, **again.report})
+
+
+# --- MIL-F-8785C 3.3.2.2 / 3.3.2.3: the Dutch-roll damping tightened where the oscillation fails ---
+
+BANK_ROUNDS = 3
+_OSCILLATIONS = ("roll_rate_oscillation", "bank_oscillation")
+DAMPING_CEILING = 0.9        # the tightened ζd target stays below this
+
+
+def _oscillation_grades(problem, analysis, first, names):
+    """condition -> {criterion: ModeGrade} of the roll-rate and bank oscillations of the design (its
+    independent modal check and the lateral pilot path), and the checks."""
+    from fcs_design.qualities.criteria import Evidence, selected
+    from fcs_design.qualities.pilot_paths import pilot_paths
+
+    spec = problem.flying_qualities
+    chosen = [c for c in selected(spec) if c.name in _OSCILLATIONS]
+    gains = per_condition(first, names)
+    checks = check_design(analysis, gains, spec, problem.loop)
+    kc = _design_command_gains(problem, first, names)
+    out = {}
+    for c, check in zip(analysis.conditions, checks):
+        modal = check.closed_loop
+        paths = {"lateral": pilot_paths(c, gains[c.name], problem.loop, kc.get(c.name))["lateral"]}
+        evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes, None, modal.longitudinal,
+                            modal.lateral, None, None, None, paths)
+        out[c.name] = {k.name: k.evaluate(evidence, spec) for k in chosen}
+    return out, checks
+
+
+def tightened_damping(zeta, ratio, goal):
+    """The next ζd target where an oscillation ratio ``ratio`` should come down to ``goal``.
+
+    For a second-order mode the ratio of successive extrema falls as e^{−π x}, x = ζ/√(1 − ζ²)
+    (the logarithmic decrement over half a cycle): x moves by ln(ratio/goal)/π. At least 0.01
+    up, at most :data:`DAMPING_CEILING`.
+
+    >>> round(tightened_damping(0.44, 0.0844, 0.0844), 6)     # already at the goal: the least step
+    0.45
+    >>> z = tightened_damping(0.3, 2 * 0.1, 0.1)
+    >>> import math; x0 = 0.3 / math.sqrt(1 - 0.09); round(z / math.sqrt(1 - z * z) - x0, 6) == round(math.log(2) / math.pi, 6)
+    True
+    """
+    x = zeta / np.sqrt(1.0 - zeta**2) + np.log(max(ratio, 1e-12) / goal) / np.pi
+    new = x / np.sqrt(1.0 + x * x)
+    return float(min(max(new, zeta + 0.01), DAMPING_CEILING))
+
+
+def _with_bank_oscillation(problem, analysis, designer, plants, targets, config, first):
+    """The design whose roll-rate and bank oscillations (MIL-F-8785C 3.3.2.2, 3.3.2.3) are Level 1, by rounds.
+
+    Checked only (a ratio of a time response's extrema is not smooth in the gains). Where a
+    condition fails, its Dutch-roll damping target is moved and the design re-solved, at most
+    :data:`BANK_ROUNDS` times, with ``design.lateral_response.designed``: first raised
+    (:func:`tightened_damping`, toward the boundary less the design margin); where that made
+    the ratio's shortfall worse (a yaw damper that raises ζd also moves ψβ, and with it the
+    boundary: measured on seed_fighter_combat_full's C2), lowered instead to the Level 1 bound
+    plus 1 % (the design margin given up on ζd for the bank oscillation, said in the record).
+    The rounds go in the design's report (``bank_oscillation``).
+    """
+    from fcs_design.design.designer import TightenedTargets
+
+    if (not config.lateral_response_designed or not first.success or plants.lateral is None
+            or "dutch_roll_damping_min" not in targets.requirements):
+        return first, plants
+    names = tuple(c.name for c in analysis.conditions)
+    group = np.arange(plants.size) if plants.group is None else np.asarray(plants.group)
+    floor = np.full(plants.size, float(targets.dutch_roll_damping_min))
+    least = float(targets.level1.dutch_roll_damping_min) * 1.01
+    rounds, history, best, lowered = 0, [], {}, set()
+    while True:
+        grades, checks = _oscillation_grades(problem, analysis, first, names)
+        entry = {"dutch_roll_damping_target": {n: round(float(floor[group == i].max()), 6) for i, n in enumerate(names)}}
+        failing = {}
+        for i, n in enumerate(names):
+            lat = checks[i].closed_loop.lateral_modes
+            dr = lat.dutch_roll if lat else None
+            entry.setdefault("zeta_d", {})[n] = None if dr is None else round(float(dr.damping_ratio), 6)
+            short = 0.0
+            for name, g in grades[n].items():
+                worst = min(g.checks, key=lambda k: k.margin) if g and g.checks else None
+                entry.setdefault(name, {})[n] = None if worst is None else round(float(worst.value), 6)
+                if worst is not None and g.level != 1 and dr is not None and worst.level1_max:
+                    short = max(short, -worst.margin)
+                    goal = worst.level1_max * (1.0 - config.margin)
+                    failing[i] = max(failing.get(i, 0.0), tightened_damping(float(dr.damping_ratio),
+                                                                             float(worst.value), goal))
+            if i in failing:
+                previous = best.get(i)
+                if previous is not None and short > previous and i not in lowered:
+                    failing[i] = least                       # raising made it worse: give up the margin instead
+                    lowered.add(i)
+                elif i in lowered:
+                    failing.pop(i)                           # both directions tried: the best is reported
+                best[i] = short if previous is None else min(previous, short)
+        history.append(entry)
+        if not failing or rounds == BANK_ROUNDS:
+            break
+        for i, z in failing.items():
+            floor[group == i] = z
+        plants = dataclasses.replace(plants, tightened=TightenedTargets((("dutch_roll_damping_min", floor.copy()),)))
+        again, _ = _design_with_margins(designer, plants, targets, config)
+        rounds += 1
+        if not again.success:
+            history.append({"failed": again.summary})
+            break
+        first = _resolved(first, again)
+    record = {"designed": "checked, re-solved: the Dutch-roll damping target moved where the oscillation ratio "
+                          "is above its Level 1 boundary (raised; lowered to the Level 1 bound + 1 % where raising "
+                          "made it worse)",
+              "rounds": rounds, "lowered_to_level1_bound": [names[i] for i in sorted(lowered)], "history": history}
+    report = dict(first.report, bank_oscillation=record, roll_rate_oscillation=record)
+    return dataclasses.replace(first, report=report), plants
+
+
+def _round_warnings(design, targets):
+    """One line per condition whose Dutch-roll damping margin the bank-oscillation rounds gave up."""
+    record = (design.report or {}).get("bank_oscillation") or {}
+    names = record.get("lowered_to_level1_bound") or []
+    if not names:
+        return ()
+    bound = targets.level1.dutch_roll_damping_min
+    return (f"{', '.join(names)}: the Dutch-roll damping's design margin given up for the bank oscillation "
+            f"(MIL-F-8785C 3.3.2.3): zeta_d designed at {1.01 * bound:.4g}, 1 % inside its Level 1 bound {bound:.4g}, "
+            "where raising it made phi_osc/phi_av worse",)
 
 
 def _round(x, digits=6):

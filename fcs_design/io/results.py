@@ -528,7 +528,7 @@ def _designed_roll_performance(rec, design):
 
 
 # the cockpit criteria a design can pose or re-solve for (issue 19), by the design report's key
-_POSED_PILOT_CRITERIA = ("pitch_bandwidth", "pitch_dropback", "bank_oscillation")
+_POSED_PILOT_CRITERIA = ("pitch_bandwidth", "pitch_dropback", "roll_rate_oscillation", "bank_oscillation")
 
 
 def _designed_pilot_criteria(rec, design):
