@@ -294,3 +294,30 @@ def test_jsbsim_banks_in_the_predicted_time_through_the_exported_command_path(tm
     assert abs(roll["relative_error"]) <= 0.05 and roll["within"]
     assert roll["jsbsim_time_to_bank_s"] <= 1.3 and roll["level1_in_jsbsim"]
     assert "C3     full-stick roll to 90 deg: JSBSim" in printed
+
+
+@pytest.mark.slow
+def test_check_flies_the_command_gains_solve_wrote(tmp_path, capsys):
+    """check of solve's own gains.json: the same command gains, the same full-stick roll."""
+    from fcs_design.commands import check
+
+    path = problem_file(tmp_path, {"roll": {"full_deflection_deg": 10.0}}, name="chk")
+    for module, args in ((solve, [str(path), "--out", str(tmp_path / "s"), "--no-report"]),
+                         (check, [str(path), str(tmp_path / "s" / "gains.json"), "--out", str(tmp_path / "c"),
+                                  "--no-report"])):
+        with pytest.raises(SystemExit) as info:
+            cli.run(module.main, args)
+        assert info.value.code == 0, capsys.readouterr()
+    solved = json.loads((tmp_path / "s" / "results.json").read_text())["conditions"]
+    checked = json.loads((tmp_path / "c" / "results.json").read_text())["conditions"]
+    for a, b in zip(solved, checked):
+        assert b["command_gains"] == a["command_gains"] and a["command_gains"]["aileron"] > 1.1
+        assert b["authority"]["full_stick_roll"] == a["authority"]["full_stick_roll"]
+    gains = json.loads((tmp_path / "s" / "gains.json").read_text())
+    gains["conditions"][0]["command_gains"]["aileron"] = "big"
+    (tmp_path / "bad.json").write_text(json.dumps(gains))
+    with pytest.raises(SystemExit) as info:
+        cli.run(check.main, [str(path), str(tmp_path / "bad.json"), "--out", str(tmp_path / "b")])
+    err = [line for line in capsys.readouterr().err.strip().splitlines() if not line.startswith("warning:")]
+    assert info.value.code == 2 and len(err) == 1 and "conditions[0].command_gains.aileron: expected a non-zero" in err[0]
+    assert not (tmp_path / "b").exists()

@@ -36,9 +36,12 @@ def main(argv=None):
 
     problem = cli.load(args)
     gains = load_gains(args.gains, [c.name for c in problem.conditions])
+    from fcs_design.io.gains_input import recorded_command_gains
+
+    commands = recorded_command_gains(args.gains, [c.name for c in problem.conditions])   # refused before any work
     folder = Path(args.out) if args.out else Path("reports") / f"{problem.name}-check"
     check_output_folder(folder)                   # refused before any work or printing
-    outcome = check_gains(problem, gains, gains_file=args.gains)
+    outcome = check_gains(problem, gains, gains_file=args.gains, command_gains=commands)
     record = check_record(outcome, args.gains)
     files = check_files(outcome, record, with_report=not args.no_report)   # all rendered before writing
     cli.print_warnings(outcome.analysis.warnings)

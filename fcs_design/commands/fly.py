@@ -153,6 +153,12 @@ def _full_stick_rolls(problem, outcome, aircraft_path, dt_s, integrator):
     requirement = roll_requirement(problem.flying_qualities)
     bank, level1 = (90.0, None) if requirement is None else (requirement[0], requirement[1][0])
     stick = pilot_command_rad("aileron", problem.loop, pilot=problem.pilot)
+    # with no aileron actuator in the loop the toolkit's surface is ideal (no limits), while the
+    # generated aircraft's keeps its default travel and rate (sim.aircraft_xml.SURFACES): two
+    # different aircraft, compared but not graded
+    note = None if problem.loop.actuator("aileron") is not None else (
+        "the loop has no aileron actuator: the toolkit flies an ideal aileron, the generated aircraft its "
+        "default travel and rate limit (sim.aircraft_xml.SURFACES): shown, not graded")
     rolls = []
     for flown, spec in zip(flown_conditions(problem), problem.conditions):
         roll = authority_record(authority, spec.name).get("full_stick_roll")
@@ -160,7 +166,7 @@ def _full_stick_rolls(problem, outcome, aircraft_path, dt_s, integrator):
             continue
         predicted = roll["closed_loop"].get("time_to_bank_s", {}).get(f"{bank:g}")
         rolls.append(campaign.fly_full_stick_roll(aircraft_path, problem.aircraft.name, flown, spec.condition, stick,
-                                                  bank, predicted, level1, dt_s, integrator))
+                                                  bank, predicted, level1, dt_s, integrator, note))
     return tuple(rolls)
 
 
@@ -170,7 +176,8 @@ def _roll_record(rolls):
     return {"tolerance_relative": campaign.ROLL_TIME_TOLERANCE,
             "conditions": [{"name": r.name, "bank_deg": r.bank_deg, "stick_deg": math.degrees(r.stick_rad),
                             "predicted_time_to_bank_s": r.predicted_time_s, "jsbsim_time_to_bank_s": r.flown_time_s,
-                            "relative_error": r.relative_error, "within": r.within,
+                            "relative_error": r.relative_error, "within": r.within if r.graded else None,
+                            **({"note": r.note} if r.note else {}),
                             "level1_time_s": r.level1_time_s,
                             "level1_in_jsbsim": (None if r.level1_time_s is None or r.flown_time_s is None
                                                  else r.flown_time_s <= r.level1_time_s)} for r in rolls]}
@@ -182,8 +189,9 @@ def _roll_lines(rolls):
         err = "" if r.relative_error is None else f" ({100 * r.relative_error:+.2f} %)"
         level = "" if r.level1_time_s is None else f", Level 1 needs <= {r.level1_time_s:g} s"
         out.append(f"{r.name:6s} full-stick roll to {r.bank_deg:g} deg: JSBSim {_s(r.flown_time_s)}, predicted "
-                   f"{_s(r.predicted_time_s)}{err}{level} {'yes' if r.within else 'NO'}")
-    return out
+                   f"{_s(r.predicted_time_s)}{err}{level} {('yes' if r.within else 'NO') if r.graded else '-'}")
+    notes = sorted({r.note for r in rolls if r.note})
+    return out + [f"(- not graded: {n})" for n in notes]
 
 
 def main(argv=None):
@@ -283,7 +291,7 @@ def main(argv=None):
     failures += [f"{r.name}: full-stick roll to {r.bank_deg:g} deg in "
                  + ("never" if r.flown_time_s is None else f"{r.flown_time_s:.4f} s")
                  + f" in JSBSim against {_s(r.predicted_time_s)} predicted (allowed "
-                 f"{100 * campaign.ROLL_TIME_TOLERANCE:g} %)" for r in rolls if not r.within]
+                 f"{100 * campaign.ROLL_TIME_TOLERANCE:g} %)" for r in rolls if r.graded and not r.within]
     for line in failures:
         print(f"fly: {line}", file=sys.stderr)
     verdict = "JSBSim flies the aircraft we designed for" if not failures else \

@@ -38,6 +38,7 @@ class CheckOutcome:
     diagnosis: tuple
     loop_criteria: object = None   # design.loop_criteria.LoopCriteria
     saturated: tuple = ()      # lines: a closed-loop surface a manoeuvre holds on a limit (time_response)
+    command_gains: dict = None     # condition -> {surface: K_c}: the pilot's command path flown ({}: none)
 
     @property
     def ready(self):
@@ -49,8 +50,11 @@ class CheckOutcome:
         return self.loop_criteria is None or self.loop_criteria.criteria_ok
 
 
-def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
+def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, command_gains=None):
     """Grade ``gains_by_condition`` ({condition: {gain: value}}) on ``problem``.
+
+    ``command_gains`` ({condition: {surface: K_c}}, from a solve's gains.json) is the pilot's
+    command path; without it, the problem's ``pilot:`` section's fixed gains (1 without one).
 
     Raises
     ------
@@ -83,7 +87,11 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
     from fcs_design.design.loop_criteria import grade_loop_criteria
 
     margins = design_margins(analysis, gains, problem.loop)
-    criteria = grade_loop_criteria(problem, checks, margins, analysis)
+    pilot = getattr(problem, "pilot", None)
+    if command_gains is None and pilot is not None and pilot.declared:
+        command_gains = {c.name: {a.surface: a.command_gain for a in pilot.axes} for c in analysis.conditions}
+    command_gains = command_gains or {}
+    criteria = grade_loop_criteria(problem, checks, margins, analysis, command_gains)
     ok = criteria.margins_ok
     diagnosis = [line for c in checks for line in c.failures]
     if not ok:
@@ -93,7 +101,7 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None):
         diagnosis += list(margin_diagnosis(margins))
     if criteria.failures:
         diagnosis += ["the pilot's criteria are not all Level 1:"] + list(criteria.failures)
-    responses = condition_responses(analysis, gains, problem.loop)
+    responses = condition_responses(analysis, gains, problem.loop, command_gains=command_gains or None)
     saturated = tuple(line for _, line in saturation_lines(responses))
     return CheckOutcome(problem, analysis, gains, tuple(dropped), checks, all_level1, margins, ok,
-                        responses, tuple(diagnosis) + saturated, criteria, saturated)
+                        responses, tuple(diagnosis) + saturated, criteria, saturated, command_gains)

@@ -30,7 +30,7 @@ from fcs_design.errors import InputError, excerpt
 from fcs_design.fields import read_input, real_number
 from fcs_design.laws.registry import LAWS
 
-__all__ = ["MAX_GAINS_FILE_BYTES", "load_gains", "per_condition_gains", "recorded_loop"]
+__all__ = ["MAX_GAINS_FILE_BYTES", "load_gains", "per_condition_gains", "recorded_loop", "recorded_command_gains"]
 
 MAX_GAINS_FILE_BYTES = 20_000_000     # a few thousand conditions with their loop elements
 GAIN_ABS_MAX = 1000.0                 # far beyond any damper; refuses garbage, not designs
@@ -81,6 +81,40 @@ def recorded_loop(path):
         return parse_loop(Fields({"loop": section}, path, "", ("loop",)).mapping("loop", LOOP_KEYS))
     except _Bad:
         return None
+
+
+def recorded_command_gains(path, condition_names):
+    """{condition: {surface: K_c}} of a ``solve`` gains.json's command path, or None (a file without one).
+
+    Each value is checked as a gain is (a finite number, magnitude at most
+    :data:`~fcs_design.laws.command.COMMAND_GAIN_MAX`, non-zero), one line naming the field.
+    """
+    from fcs_design.fields import real_number
+    from fcs_design.laws.command import COMMAND_GAIN_MAX, SURFACE_OF_AXIS
+
+    data = _parse(read_input(path, "file", limit=MAX_GAINS_FILE_BYTES), path)
+    rows = data.get("conditions") if isinstance(data, dict) else None
+    if not isinstance(rows, list) or not any(isinstance(r, dict) and "command_gains" in r for r in rows):
+        return None
+    surfaces = tuple(SURFACE_OF_AXIS.values())
+    out = {}
+    for i, row in enumerate(rows):
+        where = f"conditions[{i}].command_gains"
+        given = row.get("command_gains") if isinstance(row, dict) else None
+        if not isinstance(given, dict):
+            raise InputError("expected {surface: command gain} beside every condition's gains", file=path, field=where)
+        gains = {}
+        for surface, value in given.items():
+            if surface not in surfaces:
+                raise InputError(f"unknown surface {excerpt(surface)}; expected one of {', '.join(surfaces)}",
+                                 file=path, field=f"{where}.{_name(surface)}")
+            k = real_number(value)
+            if k is None or k == 0.0 or abs(k) > COMMAND_GAIN_MAX:
+                raise InputError(f"expected a non-zero finite number within +-{COMMAND_GAIN_MAX:g}, got "
+                                 f"{excerpt(value)}", file=path, field=f"{where}.{surface}")
+            gains[surface] = float(k)
+        out[row.get("name")] = gains
+    return {n: out[n] for n in condition_names if n in out} if all(n in out for n in condition_names) else None
 
 
 def per_condition_gains(data, condition_names, file):

@@ -538,6 +538,8 @@ def check_record(outcome, gains_file):
     for rec in record["conditions"]:
         check = checks[rec["name"]]
         rec["gains"] = {g: _rounded(v, 10) for g, v in outcome.gains[rec["name"]].items()}
+        if getattr(outcome, "command_gains", None):
+            rec["command_gains"] = {s: _rounded(k, 10) for s, k in outcome.command_gains[rec["name"]].items()}
         rec["closed_loop"] = modal_record(check.closed_loop)
         rec["closed_loop"]["level1"] = check.level1
         rec["closed_loop"]["failures"] = list(check.failures)

@@ -284,6 +284,11 @@ class RollFlight:
     predicted_time_s: float | None
     flown_time_s: float | None
     level1_time_s: float | None = None
+    note: str | None = None      # why the comparison is shown but not graded
+
+    @property
+    def graded(self):
+        return self.note is None
 
     @property
     def relative_error(self):
@@ -298,7 +303,7 @@ class RollFlight:
 
 
 def fly_full_stick_roll(aircraft_path, name, flown, condition, stick_rad, bank_deg, predicted_time_s,
-                        level1_time_s=None, dt_s=DEFAULT_DT_S, integrator=DEFAULT_INTEGRATOR):
+                        level1_time_s=None, dt_s=DEFAULT_DT_S, integrator=DEFAULT_INTEGRATOR, note=None):
     """Trim with the SAS on and fly a full lateral-stick step; time |φ| to ``bank_deg``.
 
     The step is the pilot's command (``fcs-design/aileron-input-rad``, added to the pilot's
@@ -320,7 +325,7 @@ def fly_full_stick_roll(aircraft_path, name, flown, condition, stick_rad, bank_d
     t = history.time_s[after] - history.time_s[after][0]
     flown_time = time_to_bank_s(t, history.columns["phi_rad"][after], bank_deg)
     return RollFlight(flown.name, history, float(bank_deg), float(stick_rad), predicted_time_s, flown_time,
-                      level1_time_s)
+                      level1_time_s, note)
 
 
 def fly_campaign(problem, outcome, aircraft_path, **options):
