@@ -321,3 +321,31 @@ def test_check_flies_the_command_gains_solve_wrote(tmp_path, capsys):
     err = [line for line in capsys.readouterr().err.strip().splitlines() if not line.startswith("warning:")]
     assert info.value.code == 2 and len(err) == 1 and "conditions[0].command_gains.aileron: expected a non-zero" in err[0]
     assert not (tmp_path / "b").exists()
+
+
+# -- 7. the roll root placed by the roll-ratchet guard, not by a cap at half the actuator ----
+
+@pytest.mark.slow
+def test_the_roll_ratchet_guard_places_the_roll_root_not_half_the_actuator():
+    """seed_fighter_full (Class IV, 20 rad/s aileron actuator): before issue 19 the roll root sat
+    at exactly 0.5 x 20 = 10 rad/s (the solver's cap); now the posed guard 1/T_R <= 10/(1 + 0.1)."""
+    import fcs_design as fd
+    from fcs_design.qualities.criteria import registered_criterion
+
+    o = fd.solve(fd.load_problem(ROOT / "problems" / "seed_fighter_full.yaml")).outcome
+    ceiling = 1.0 / (0.1 * (1.0 + o.config.margin))
+    for c in o.checks:
+        rate = -float(c.closed_loop.lateral_modes.roll_subsidence.eigenvalues[0].real)
+        assert rate <= ceiling * (1.0 + 1e-6) and abs(rate - 10.0) > 0.5
+        assert o.loop_criteria.grades[c.name]["roll_ratchet"].level == 1
+    assert registered_criterion("roll_ratchet").designed == "posed" and o.ready
+
+
+def test_without_the_guard_the_separation_cap_stays():
+    """Classes I-III have no roll-ratchet guard: the cap that keeps the roll root off the actuator's
+    factors (IPOPT's conditioning) is still posed there, and only there."""
+    from fcs_design.design.targets import requirements_table
+    from fcs_design.qualities.flying_qualities import FlyingQualitiesSpec
+
+    assert "roll_ratchet" in requirements_table(FlyingQualitiesSpec("IV", "A"))
+    assert "roll_ratchet" not in requirements_table(FlyingQualitiesSpec("II-L", "A"))

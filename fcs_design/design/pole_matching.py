@@ -669,7 +669,10 @@ class _Structure:
             linear = (c, decay)
             poly = _polymul(poly, [c]) if poly else [c]
         roll_cap = None
-        if layout.axis == "lateral" and rest > 0:       # fast factors (actuators, Padé, lags)
+        # where a requirement bounds the roll root from above (the roll-ratchet guard, Class IV)
+        # the handling-qualities rule places it, not this cap (issue 19)
+        capped = "roll_ratchet" not in self.active
+        if layout.axis == "lateral" and rest > 0 and capped:       # fast factors (actuators, Padé, lags)
             # the roll root stays right of the fast element factors' lines: a factor's roots
             # never cross the roll root on the way to the solution, where the factored
             # polynomial's Jacobian is singular (measured: multipliers of 1e9 on the

@@ -15,12 +15,17 @@ frequency — and below 16 rad/s (T_R >= 0.0625 s) for Level 2; faster is Level 
 graded for Class IV only, on by default, on the closed loop's roll mode (a coupled
 roll-spiral is not graded). It is reported beside the Levels and **does not gate**
 ``ready``: it is this toolkit's rule, not a specification's.
+
+Designed for: where the roll root sits is a handling-qualities decision, so the rule is
+posed (``roll_ratchet``: 1/T_R at most 10 rad/s less the design margin, 1/(0.1 s × (1 +
+margin))) in place of the pole-matching designer's former cap of the roll root at half the
+aileron actuator's rate (:mod:`fcs_design.design.pole_matching`).
 """
 
 from __future__ import annotations
 
 from fcs_design.qualities.criteria._tables import check_min
-from fcs_design.qualities.criteria.base import Criterion
+from fcs_design.qualities.criteria.base import Criterion, DesignRequirement
 from fcs_design.qualities.flying_qualities import mode_grade
 
 __all__ = ["RollRatchetGuard", "ROLL_TIME_CONSTANT_MIN_S"]
@@ -36,6 +41,12 @@ class RollRatchetGuard(Criterion):
 
     def applies(self, spec):
         return spec.aircraft_class == "IV"
+
+    def requirements(self):
+        return (DesignRequirement("roll_ratchet", "lateral", "roll-mode root 1/T_R, roll-ratchet ceiling",
+                                  "roll_rate", -1,
+                                  lambda t: 1.0 / (ROLL_TIME_CONSTANT_MIN_S[0] * (1.0 + t.margin)),
+                                  lambda t: 1.0 / ROLL_TIME_CONSTANT_MIN_S[0]),)
 
     def evaluate(self, evidence, spec):
         modes = evidence.lateral_modes
