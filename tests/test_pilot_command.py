@@ -294,3 +294,58 @@ def test_jsbsim_banks_in_the_predicted_time_through_the_exported_command_path(tm
     assert abs(roll["relative_error"]) <= 0.05 and roll["within"]
     assert roll["jsbsim_time_to_bank_s"] <= 1.3 and roll["level1_in_jsbsim"]
     assert "C3     full-stick roll to 90 deg: JSBSim" in printed
+
+
+@pytest.mark.slow
+def test_check_flies_the_command_gains_solve_wrote(tmp_path, capsys):
+    """check of solve's own gains.json: the same command gains, the same full-stick roll."""
+    from fcs_design.commands import check
+
+    path = problem_file(tmp_path, {"roll": {"full_deflection_deg": 10.0}}, name="chk")
+    for module, args in ((solve, [str(path), "--out", str(tmp_path / "s"), "--no-report"]),
+                         (check, [str(path), str(tmp_path / "s" / "gains.json"), "--out", str(tmp_path / "c"),
+                                  "--no-report"])):
+        with pytest.raises(SystemExit) as info:
+            cli.run(module.main, args)
+        assert info.value.code == 0, capsys.readouterr()
+    solved = json.loads((tmp_path / "s" / "results.json").read_text())["conditions"]
+    checked = json.loads((tmp_path / "c" / "results.json").read_text())["conditions"]
+    for a, b in zip(solved, checked):
+        assert b["command_gains"] == a["command_gains"] and a["command_gains"]["aileron"] > 1.1
+        assert b["authority"]["full_stick_roll"] == a["authority"]["full_stick_roll"]
+    gains = json.loads((tmp_path / "s" / "gains.json").read_text())
+    gains["conditions"][0]["command_gains"]["aileron"] = "big"
+    (tmp_path / "bad.json").write_text(json.dumps(gains))
+    with pytest.raises(SystemExit) as info:
+        cli.run(check.main, [str(path), str(tmp_path / "bad.json"), "--out", str(tmp_path / "b")])
+    err = [line for line in capsys.readouterr().err.strip().splitlines() if not line.startswith("warning:")]
+    assert info.value.code == 2 and len(err) == 1 and "conditions[0].command_gains.aileron: expected a non-zero" in err[0]
+    assert not (tmp_path / "b").exists()
+
+
+# -- 7. the roll root placed by the roll-ratchet guard, not by a cap at half the actuator ----
+
+@pytest.mark.slow
+def test_the_roll_ratchet_guard_places_the_roll_root_not_half_the_actuator():
+    """seed_fighter_full (Class IV, 20 rad/s aileron actuator): before issue 19 the roll root sat
+    at exactly 0.5 x 20 = 10 rad/s (the solver's cap); now the posed guard 1/T_R <= 10/(1 + 0.1)."""
+    import fcs_design as fd
+    from fcs_design.qualities.criteria import registered_criterion
+
+    o = fd.solve(fd.load_problem(ROOT / "problems" / "seed_fighter_full.yaml")).outcome
+    ceiling = 1.0 / (0.1 * (1.0 + o.config.margin))
+    for c in o.checks:
+        rate = -float(c.closed_loop.lateral_modes.roll_subsidence.eigenvalues[0].real)
+        assert rate <= ceiling * (1.0 + 1e-6) and abs(rate - 10.0) > 0.5
+        assert o.loop_criteria.grades[c.name]["roll_ratchet"].level == 1
+    assert registered_criterion("roll_ratchet").designed == "posed" and o.ready
+
+
+def test_without_the_guard_the_separation_cap_stays():
+    """Classes I-III have no roll-ratchet guard: the cap that keeps the roll root off the actuator's
+    factors (IPOPT's conditioning) is still posed there, and only there."""
+    from fcs_design.design.targets import requirements_table
+    from fcs_design.qualities.flying_qualities import FlyingQualitiesSpec
+
+    assert "roll_ratchet" in requirements_table(FlyingQualitiesSpec("IV", "A"))
+    assert "roll_ratchet" not in requirements_table(FlyingQualitiesSpec("II-L", "A"))
