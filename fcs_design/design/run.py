@@ -766,24 +766,47 @@ def _with_bank_oscillation(problem, analysis, designer, plants, targets, config,
             history.append({"failed": again.summary})
             break
         first = _resolved(first, again)
+    still = []
+    for i, n in enumerate(names):
+        for name, g in grades[n].items():
+            worst = min(g.checks, key=lambda k: k.margin) if g and g.checks else None
+            if worst is not None and g.level != 1 and worst.level1_max:
+                still.append({"condition": n, "criterion": name, "value": round(float(worst.value), 6),
+                              "level1_max": round(float(worst.level1_max), 6), "level": g.level,
+                              "short_by": round(float(-worst.margin), 6)})
     record = {"designed": "checked, re-solved: the Dutch-roll damping target moved where the oscillation ratio "
                           "is above its Level 1 boundary (raised; lowered to the Level 1 bound + 1 % where raising "
                           "made it worse)",
-              "rounds": rounds, "lowered_to_level1_bound": [names[i] for i in sorted(lowered)], "history": history}
+              "rounds": rounds, "lowered_to_level1_bound": [names[i] for i in sorted(lowered)], "history": history,
+              "not_met": still}
     report = dict(first.report, bank_oscillation=record, roll_rate_oscillation=record)
     return dataclasses.replace(first, report=report), plants
 
 
 def _round_warnings(design, targets):
-    """One line per condition whose Dutch-roll damping margin the bank-oscillation rounds gave up."""
+    """Lines from the cockpit criteria's rounds: a Dutch-roll damping margin given up for the bank
+    oscillation, and each criterion still short of Level 1 after them (by how much, the best reached, why)."""
+    lines = []
     record = (design.report or {}).get("bank_oscillation") or {}
     names = record.get("lowered_to_level1_bound") or []
-    if not names:
-        return ()
-    bound = targets.level1.dutch_roll_damping_min
-    return (f"{', '.join(names)}: the Dutch-roll damping's design margin given up for the bank oscillation "
-            f"(MIL-F-8785C 3.3.2.3): zeta_d designed at {1.01 * bound:.4g}, 1 % inside its Level 1 bound {bound:.4g}, "
-            "where raising it made phi_osc/phi_av worse",)
+    if names:
+        bound = targets.level1.dutch_roll_damping_min
+        lines.append(f"{', '.join(names)}: the Dutch-roll damping's design margin given up for the bank oscillation "
+                     f"(MIL-F-8785C 3.3.2.3): zeta_d designed at {1.01 * bound:.4g}, 1 % inside its Level 1 bound "
+                     f"{bound:.4g}, where raising it made phi_osc/phi_av worse")
+    for m in record.get("not_met") or []:
+        lines.append(f"{m['condition']}: {m['criterion']} not Level 1 after {record['rounds']} re-solves: "
+                     f"{m['value']:.4g} against its Level 1 maximum {m['level1_max']:.4g} (short by {m['short_by']:.3g} "
+                     f"of it; Level {m['level']}), the best the Dutch-roll damping reached: raising zeta_d moves psi_beta "
+                     "and its boundary, and the roll damper, the other lever, is held by the roll-ratchet guard")
+    bw = (design.report or {}).get("pitch_bandwidth") or {}
+    last = (bw.get("history") or [{}])[-1] if bw else {}
+    for n, w in (last.get("omega_bw_radps") or {}).items():
+        if bw.get("goal_radps") and (w is None or w < bw["goal_radps"]):
+            lines.append(f"{n}: pitch_bandwidth not Level 1 after {bw['rounds']} re-solves: omega_BW "
+                         f"{'none' if w is None else f'{w:.4g}'} rad/s against {bw['goal_radps']:g} rad/s (the best "
+                         "reached with the laws and limits given)")
+    return tuple(lines)
 
 
 def _round(x, digits=6):
