@@ -716,7 +716,9 @@ def _with_bank_oscillation(problem, analysis, designer, plants, targets, config,
     (:func:`tightened_damping`, toward the boundary less the design margin); where that made
     the ratio's shortfall worse (a yaw damper that raises ζd also moves ψβ, and with it the
     boundary: measured on seed_fighter_combat_full's C2), lowered instead to the Level 1 bound
-    plus 1 % (the design margin given up on ζd for the bank oscillation, said in the record).
+    plus 1 % (the design margin given up on ζd for the bank oscillation, said in the record),
+    with the roll mode made as fast as the roll-ratchet guard's design ceiling allows (98 % of it):
+    the roll damper lowers the Dutch roll's |φ/β|, and the oscillation seen in roll with it.
     The rounds go in the design's report (``bank_oscillation``).
     """
     from fcs_design.design.designer import TightenedTargets
@@ -728,10 +730,14 @@ def _with_bank_oscillation(problem, analysis, designer, plants, targets, config,
     group = np.arange(plants.size) if plants.group is None else np.asarray(plants.group)
     floor = np.full(plants.size, float(targets.dutch_roll_damping_min))
     least = float(targets.level1.dutch_roll_damping_min) * 1.01
+    # the roll mode's rate: its design floor (T_R maximum), raised toward the ratchet ceiling where lowered
+    roll = np.full(plants.size, 1.0 / float(targets.roll_time_constant_max_s))
+    ceiling = targets.requirements["roll_ratchet"].target(targets) if "roll_ratchet" in targets.requirements else None
     rounds, history, best, lowered = 0, [], {}, set()
     while True:
         grades, checks = _oscillation_grades(problem, analysis, first, names)
-        entry = {"dutch_roll_damping_target": {n: round(float(floor[group == i].max()), 6) for i, n in enumerate(names)}}
+        entry = {"dutch_roll_damping_target": {n: round(float(floor[group == i].max()), 6) for i, n in enumerate(names)},
+                 "roll_rate_target_per_s": {n: round(float(roll[group == i].max()), 6) for i, n in enumerate(names)}}
         failing = {}
         for i, n in enumerate(names):
             lat = checks[i].closed_loop.lateral_modes
@@ -759,7 +765,12 @@ def _with_bank_oscillation(problem, analysis, designer, plants, targets, config,
             break
         for i, z in failing.items():
             floor[group == i] = z
-        plants = dataclasses.replace(plants, tightened=TightenedTargets((("dutch_roll_damping_min", floor.copy()),)))
+            if i in lowered and ceiling is not None:
+                roll[group == i] = max(float(roll[group == i].max()), 0.98 * ceiling)
+        moved = (("dutch_roll_damping_min", floor.copy()),)
+        if lowered and ceiling is not None:
+            moved += (("roll_time_constant_max", roll.copy()),)
+        plants = dataclasses.replace(plants, tightened=TightenedTargets(moved))
         again, _ = _design_with_margins(designer, plants, targets, config)
         rounds += 1
         if not again.success:
@@ -776,7 +787,7 @@ def _with_bank_oscillation(problem, analysis, designer, plants, targets, config,
                               "short_by": round(float(-worst.margin), 6)})
     record = {"designed": "checked, re-solved: the Dutch-roll damping target moved where the oscillation ratio "
                           "is above its Level 1 boundary (raised; lowered to the Level 1 bound + 1 % where raising "
-                          "made it worse)",
+                          "made it worse, with the roll mode as fast as the roll-ratchet guard allows)",
               "rounds": rounds, "lowered_to_level1_bound": [names[i] for i in sorted(lowered)], "history": history,
               "not_met": still}
     report = dict(first.report, bank_oscillation=record, roll_rate_oscillation=record)
@@ -793,12 +804,13 @@ def _round_warnings(design, targets):
         bound = targets.level1.dutch_roll_damping_min
         lines.append(f"{', '.join(names)}: the Dutch-roll damping's design margin given up for the bank oscillation "
                      f"(MIL-F-8785C 3.3.2.3): zeta_d designed at {1.01 * bound:.4g}, 1 % inside its Level 1 bound "
-                     f"{bound:.4g}, where raising it made phi_osc/phi_av worse")
+                     f"{bound:.4g}, where raising it made phi_osc/phi_av worse, and the roll mode made as fast as "
+                     "the roll-ratchet guard allows")
     for m in record.get("not_met") or []:
         lines.append(f"{m['condition']}: {m['criterion']} not Level 1 after {record['rounds']} re-solves: "
                      f"{m['value']:.4g} against its Level 1 maximum {m['level1_max']:.4g} (short by {m['short_by']:.3g} "
-                     f"of it; Level {m['level']}), the best the Dutch-roll damping reached: raising zeta_d moves psi_beta "
-                     "and its boundary, and the roll damper, the other lever, is held by the roll-ratchet guard")
+                     f"of it; Level {m['level']}), the best reached by moving the Dutch-roll damping (raising zeta_d also "
+                     "moves psi_beta and its boundary) and the roll mode up to the roll-ratchet guard")
     bw = (design.report or {}).get("pitch_bandwidth") or {}
     last = (bw.get("history") or [{}])[-1] if bw else {}
     for n, w in (last.get("omega_bw_radps") or {}).items():
