@@ -871,8 +871,9 @@ class _Structure:
             # a check's rounds moved this requirement's target at some plants (design.run._with_bank_oscillation)
             if name in self.requirement_names:
                 target[self.requirement_names.index(name), :] = np.asarray(values, dtype=float)
-        opti.set_value(self.p_target, target)
-        opti.set_value(self.p_norm, [r.normaliser(targets) for r in chosen])
+        if chosen:     # a problem may select no modal criterion: then only the effort (and disks) remain
+            opti.set_value(self.p_target, target)
+            opti.set_value(self.p_norm, [r.normaliser(targets) for r in chosen])
         for axis in self.axes:
             self._set_axis(plants, targets, axis)
         if hasattr(self, "p_phi_beta"):
