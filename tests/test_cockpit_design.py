@@ -270,3 +270,65 @@ def test_seed_fighter_combat_full_is_level1_on_every_graded_criterion_and_says_w
         want = rounds["pitch_dropback"]["prefilter_s"][c["name"]]
         assert (round(lead, 9), round(lag, 9)) == (want["lead_s"], want["lag_s"])
         assert lag > lead > 0
+
+
+# -- 6. the prefilter exported: gains.json, gains.csv, JSBSim computing it -------------------
+
+def _prefilter_schedule(kind="per_condition"):
+    from fcs_design.design.schedule import GainSchedule, ScheduledCondition
+    from fcs_design.laws.command import PilotAxis, PilotSide
+
+    c1 = ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {"K_q": 0.3}, {"elevator": 1.0}, {"elevator": (0.45, 1.0)})
+    c2 = ScheduledCondition("C2", 8000.0, 0.8, 15940.0, {"K_q": 0.4}, {"elevator": 1.0}, {"elevator": (0.5, 1.4)})
+    pilot = PilotSide((PilotAxis("pitch", "elevator", None, None, 1.0, False, (0.5, 4.0), "designed"),))
+    if kind == "fixed":
+        return GainSchedule("pre", "fixed", ("K_q",), (c1,), {"K_q": 0.3}, 24190.0, pilot=pilot)
+    return GainSchedule("pre", "per_condition", ("K_q",), (c1, c2), {}, 1.0, pilot=pilot)
+
+
+def test_gains_json_and_csv_carry_the_prefilter():
+    import json
+
+    from fcs_design.io.export import gains_csv, gains_json
+
+    d = json.loads(gains_json(_prefilter_schedule()))
+    assert [c["prefilters"] for c in d["conditions"]] == [{"elevator": {"lead_s": 0.45, "lag_s": 1.0}},
+                                                          {"elevator": {"lead_s": 0.5, "lag_s": 1.4}}]
+    assert "prefilter" in d["command_path"]
+    head, first, second = gains_csv(_prefilter_schedule()).splitlines()
+    assert head.endswith("Kc_elevator,Tlead_elevator,Tlag_elevator")
+    assert first.endswith("1.0,0.45,1.0") and second.endswith("1.0,0.5,1.4")
+
+
+def test_jsbsim_computes_the_exported_prefilter(tmp_path):
+    """A step of the pilot's pitch command through the exported fixed prefilter: JSBSim's output is the
+    Tustin discretisation of (0.45 s + 1)/(1.0 s + 1) at its own time step (the LeadLag element's, 1e-9);
+    on a q̄ schedule the time constants JSBSim reads are the table's at its q̄."""
+    import jsbsim
+    from test_export import load_in_jsbsim
+    from test_loop_elements_jsbsim import tustin_step
+
+    from fcs_design.io.export import jsbsim_system
+    from fcs_design.laws.elements import LeadLag
+
+    fdm = load_in_jsbsim(jsbsim, tmp_path / "fixed", jsbsim_system(_prefilter_schedule("fixed")))
+    fdm["ic/h-sl-ft"], fdm["ic/mach"] = 16404.0, 0.8
+    assert fdm.run_ic()
+    fdm["fcs/sas/engage"] = 0.0
+    seen = []
+    fdm["fcs/sas/elevator-pilot-rad"] = 0.01
+    for _ in range(60):
+        assert fdm.run()
+        seen.append(fdm["fcs/sas/elevator-command-rad"])
+    expected = tustin_step(LeadLag("pilot", 0.45, 1.0), fdm.get_delta_t(), 60, 0.01)
+    assert np.max(np.abs(np.array(seen) - expected)) < 1e-9
+    assert seen[0] > 0.0045 and seen[-1] < 0.01            # the lag's jump, then the approach to 1
+
+    fdm = load_in_jsbsim(jsbsim, tmp_path / "table", jsbsim_system(_prefilter_schedule()))
+    fdm["ic/h-sl-ft"], fdm["ic/mach"] = 16404.0, 0.8
+    assert fdm.run_ic()
+    assert fdm.run()
+    qbar = fdm["aero/qbar-psf"] * 47.88025898
+    for prop, values in (("lead", (0.5, 0.45)), ("lag", (1.4, 1.0))):
+        assert fdm[f"fcs/sas/elevator-prefilter-{prop}-s"] == pytest.approx(
+            float(np.interp(qbar, [15940.0, 24190.0], values)), rel=1e-6)

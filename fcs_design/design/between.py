@@ -87,7 +87,7 @@ def export_schedule(outcome):
     names = in_order(outcome.config.gains)
     conditions = tuple(ScheduledCondition(c.name, c.condition.altitude_m, c.condition.mach,
                                           c.condition.dynamic_pressure_pa, {g: float(check.gains[g]) for g in names},
-                                          outcome.command_gains.get(check.name))
+                                          outcome.command_gains.get(check.name), outcome.prefilters.get(check.name))
                        for c, check in zip(outcome.analysis.conditions, outcome.checks))
     d = outcome.design
     return GainSchedule(outcome.analysis.problem.name, d.schedule, names, conditions, dict(d.coefficients),

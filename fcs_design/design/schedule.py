@@ -188,6 +188,9 @@ class ScheduledCondition:
     command_gains : dict or None
         surface -> the command gain K_c of its pilot command path [rad/rad]
         (:mod:`fcs_design.laws.command`); None: no command path.
+    prefilters : dict or None
+        surface -> (T_lead, T_lag) [s] of the prefilter on its pilot command,
+        (T_lead s + 1)/(T_lag s + 1) (:mod:`fcs_design.design.prefilter`); None: none.
     """
 
     name: str
@@ -196,6 +199,7 @@ class ScheduledCondition:
     dynamic_pressure_pa: float
     gains: dict
     command_gains: dict | None = None
+    prefilters: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -247,6 +251,12 @@ class GainSchedule:
         given = condition.command_gains or {}
         return float(given[surface]) if surface in given else self.pilot.command_gain(surface)
 
+    @property
+    def prefilter_surfaces(self):
+        """The command surfaces whose pilot command goes through a prefilter at every condition."""
+        return tuple(s for s in self.command_surfaces
+                     if self.conditions and all(s in (c.prefilters or {}) for c in self.conditions))
+
 
 
 def command_name(surface):
@@ -254,18 +264,28 @@ def command_name(surface):
     return f"Kc_{surface}"
 
 
+def prefilter_names(surface):
+    """The names a surface's prefilter time constants take beside the gains (tables, gains.csv) [s]."""
+    return (f"Tlead_{surface}", f"Tlag_{surface}")
+
+
 def with_command_gains(schedule):
     """(the schedule with each condition's command gains among its gains, as :func:`command_name`,
-    those names): one table then schedules the feedback and the command gains alike."""
+    and its prefilters' time constants, as :func:`prefilter_names`; those names): one table then
+    schedules the feedback gains, the command gains and the prefilters alike."""
     import dataclasses
 
     surfaces = schedule.command_surfaces
     if not surfaces:
         return schedule, ()
+    filtered = schedule.prefilter_surfaces
+    extra = tuple(n for s in filtered for n in prefilter_names(s))
     conditions = tuple(dataclasses.replace(c, gains={**c.gains, **{command_name(s): schedule.command_gain(c, s)
-                                                                    for s in surfaces}})
+                                                                    for s in surfaces},
+                                                     **{n: float(v) for s in filtered
+                                                        for n, v in zip(prefilter_names(s), c.prefilters[s])}})
                        for c in schedule.conditions)
-    return dataclasses.replace(schedule, conditions=conditions), tuple(command_name(s) for s in surfaces)
+    return dataclasses.replace(schedule, conditions=conditions), tuple(command_name(s) for s in surfaces) + extra
 
 
 def _law(gain):

@@ -54,8 +54,8 @@ from dataclasses import dataclass
 from fcs_design.laws.registry import LAWS, LOOPS, SURFACE_COMMANDS, laws_of_loop
 
 from fcs_design.design.schedule import (SCHEDULES, GainSchedule, ScheduledCondition, _coefficient, _columns,
-                                       _law, _qbar_ref, _tables, check_exportable, command_name, schedule_function,
-                                       with_command_gains)
+                                       _law, _qbar_ref, _tables, check_exportable, command_name, prefilter_names,
+                                       schedule_function, with_command_gains)
 
 __all__ = [
     "SCHEDULES",
@@ -248,6 +248,10 @@ def gains_json(schedule):
             "units": "K_c rad of surface command per rad of pilot's command (full stick = full_deflection_deg)",
             "jsbsim": {s: {"input": pilot_property(s), "output": command_property(s)} for s in surfaces},
             "pilot": pilot_record(schedule.pilot)}
+        if schedule.prefilter_surfaces:
+            document["command_path"]["prefilter"] = (
+                "the pilot's command through (lead_s s + 1)/(lag_s s + 1) before K_c, per condition "
+                "(JSBSim: a lead_lag_filter whose coefficients are the scheduled time constants)")
     return json.dumps(document, indent=2, allow_nan=False) + "\n"
 
 
@@ -256,8 +260,14 @@ def _command_fields(schedule, condition):
     surfaces = schedule.command_surfaces
     if not surfaces:
         return {}
-    return {"command_gains": {s: _finite_gain(schedule.command_gain(condition, s), f"{condition.name}.command_gains.{s}")
-                              for s in surfaces}}
+    out = {"command_gains": {s: _finite_gain(schedule.command_gain(condition, s), f"{condition.name}.command_gains.{s}")
+                             for s in surfaces}}
+    filtered = schedule.prefilter_surfaces
+    if filtered:
+        out["prefilters"] = {s: {"lead_s": _finite_gain(condition.prefilters[s][0], f"{condition.name}.prefilters.{s}"),
+                                 "lag_s": _finite_gain(condition.prefilters[s][1], f"{condition.name}.prefilters.{s}")}
+                             for s in filtered}
+    return out
 
 
 def _finite_gain(value, where):
@@ -461,18 +471,64 @@ def _measurement(channel, axis, gain, elements, aircraft=None):
     return source
 
 
+# A declared property of value 1: the input of the scheduled gains that write the prefilter's
+# scheduled time constants (a scheduled_gain's output is its input times its table).
+UNIT_PROPERTY = "fcs/sas/unit"
+
+
+def _prefilter(system, channel, axis, surface, schedule, table, merged):
+    """The pilot's command through its prefilter (T_lead s + 1)/(T_lag s + 1): a ``<lead_lag_filter>``
+    (c1 = T_lead, c2 = 1, c3 = T_lag, c4 = 1) whose c1 and c3 are the scheduled time constants'
+    properties (JSBSim reads a filter coefficient given as a property at every frame), bypassed
+    while trimming as the second-order actuator is (its gain at zero frequency is 1: the trim is
+    exact). Returns the filtered command's property, or the pilot's without a prefilter."""
+    if surface not in schedule.prefilter_surfaces:
+        return pilot_property(surface)
+    from fcs_design.laws.elements.second_order_actuator import TRIMMING_PROPERTY, declare_trimming
+
+    properties = []
+    for name, what in zip(prefilter_names(surface), ("lead", "lag")):
+        prop = f"fcs/sas/{surface}-prefilter-{what}-s"
+        if table is not None:
+            if UNIT_PROPERTY not in [p.text for p in system.findall("property")]:
+                unit = ET.Element("property", value="1")
+                unit.text = UNIT_PROPERTY
+                system.insert(len(system.findall("property")), unit)
+            _scheduled_gain(channel, f"SAS {axis} {surface} prefilter T_{what}", None, prop, table, name, UNIT_PROPERTY)
+        else:
+            declared = ET.Element("property", value=_xml_number(float(merged.conditions[0].gains[name])))
+            declared.text = prop
+            system.insert(len(system.findall("property")), declared)
+        properties.append(prop)
+    declare_trimming(system)
+    filtered = f"fcs/sas/{surface}-prefilter-filtered-rad"
+    component = _sub(channel, "lead_lag_filter", name=f"SAS {axis} {surface} prefilter")
+    _sub(component, "input", pilot_property(surface))
+    for tag, value in zip(("c1", "c2", "c3", "c4"), (properties[0], "1", properties[1], "1")):
+        _sub(component, tag, value)
+    _sub(component, "output", filtered)
+    output = f"fcs/sas/{surface}-prefiltered-rad"
+    bypass = _sub(channel, "switch", name=f"SAS {axis} {surface} prefilter bypass while trimming")
+    _sub(bypass, "default", value=pilot_property(surface))
+    _sub(bypass, "test", f"{TRIMMING_PROPERTY} EQ 0", logic="AND", value=filtered)
+    _sub(bypass, "output", output)
+    return output
+
+
 def _command_gain(system, channel, axis, surface, schedule, table, merged):
-    """The pilot's command path: the pilot's command [rad] times the scheduled command gain K_c.
+    """The pilot's command path: the pilot's command [rad] (through its prefilter, if any) times the
+    scheduled command gain K_c.
 
     Scheduled as the feedback gains are (the same table, or a constant for a fixed or
     qbar schedule, whose command gain is one constant), written to :func:`command_property`."""
     name = command_name(surface)
     component_name = f"SAS {axis} {surface} command gain"
+    source = _prefilter(system, channel, axis, surface, schedule, table, merged)
     if table is not None:
-        _scheduled_gain(channel, component_name, None, command_property(surface), table, name, pilot_property(surface))
+        _scheduled_gain(channel, component_name, None, command_property(surface), table, name, source)
     else:
         component = _sub(channel, "pure_gain", name=component_name)
-        _sub(component, "input", pilot_property(surface))
+        _sub(component, "input", source)
         _sub(component, "gain", _xml_number(float(merged.conditions[0].gains[name])))
         _sub(component, "output", command_property(surface))
     if pilot_property(surface) not in [p.text for p in system.findall("property")]:

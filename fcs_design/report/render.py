@@ -256,7 +256,8 @@ def gain_schedule(outcome, record):
     conditions = tuple(ScheduledCondition(name=r["name"], altitude_m=r["altitude_m"], mach=r["mach"],
                                           dynamic_pressure_pa=c.condition.dynamic_pressure_pa,
                                           gains={g: float(check.gains[g]) for g in names},
-                                          command_gains=outcome.command_gains.get(check.name))
+                                          command_gains=outcome.command_gains.get(check.name),
+                                          prefilters=outcome.prefilters.get(check.name))
                        for r, c, check in zip(record["conditions"], outcome.analysis.conditions, outcome.checks))
     return GainSchedule(problem=record["problem"], schedule=d.schedule, gain_names=names,
                         conditions=conditions, coefficients=dict(d.coefficients), qbar_ref_pa=d.qbar_ref_pa,
