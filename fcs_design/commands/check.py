@@ -38,10 +38,13 @@ def main(argv=None):
     gains = load_gains(args.gains, [c.name for c in problem.conditions])
     from fcs_design.io.gains_input import recorded_command_gains
 
+    from fcs_design.io.gains_input import recorded_prefilters
+
     commands = recorded_command_gains(args.gains, [c.name for c in problem.conditions])   # refused before any work
+    prefilters = recorded_prefilters(args.gains, [c.name for c in problem.conditions])
     folder = Path(args.out) if args.out else Path("reports") / f"{problem.name}-check"
     check_output_folder(folder)                   # refused before any work or printing
-    outcome = check_gains(problem, gains, gains_file=args.gains, command_gains=commands)
+    outcome = check_gains(problem, gains, gains_file=args.gains, command_gains=commands, prefilters=prefilters)
     record = check_record(outcome, args.gains)
     files = check_files(outcome, record, with_report=not args.no_report)   # all rendered before writing
     cli.print_warnings(outcome.analysis.warnings)

@@ -50,11 +50,13 @@ class CheckOutcome:
         return self.loop_criteria is None or self.loop_criteria.criteria_ok
 
 
-def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, command_gains=None):
+def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, command_gains=None, prefilters=None):
     """Grade ``gains_by_condition`` ({condition: {gain: value}}) on ``problem``.
 
     ``command_gains`` ({condition: {surface: K_c}}, from a solve's gains.json) is the pilot's
     command path; without it, the problem's ``pilot:`` section's fixed gains (1 without one).
+    ``prefilters`` ({condition: {surface: (T_lead, T_lag)}}, from a solve's gains.json): the pilot's
+    prefilters in the pilot paths; without them, the problem's fixed ones (none where designed).
 
     Raises
     ------
@@ -91,7 +93,10 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
     if command_gains is None and pilot is not None and pilot.declared:
         command_gains = {c.name: {a.surface: a.command_gain for a in pilot.axes} for c in analysis.conditions}
     command_gains = command_gains or {}
-    criteria = grade_loop_criteria(problem, checks, margins, analysis, command_gains)
+    if prefilters is None and pilot is not None and pilot.declared:
+        fixed = {a.surface: a.prefilter for a in pilot.axes if isinstance(a.prefilter, tuple)}
+        prefilters = {c.name: fixed for c in analysis.conditions} if fixed else None
+    criteria = grade_loop_criteria(problem, checks, margins, analysis, command_gains, prefilters)
     ok = criteria.margins_ok
     diagnosis = [line for c in checks for line in c.failures]
     if not ok:

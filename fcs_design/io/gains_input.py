@@ -117,6 +117,41 @@ def recorded_command_gains(path, condition_names):
     return {n: out[n] for n in condition_names if n in out} if all(n in out for n in condition_names) else None
 
 
+def recorded_prefilters(path, condition_names):
+    """{condition: {surface: (T_lead, T_lag)}} of a ``solve`` gains.json's pilot prefilters, or None (none).
+
+    Each time constant is checked (finite, T_lead in [0, 10] s, T_lag in (0, 10] s), one line naming the field.
+    """
+    from fcs_design.fields import real_number
+    from fcs_design.io.pilot_config import PREFILTER_MAX_S
+    from fcs_design.laws.command import SURFACE_OF_AXIS
+
+    data = _parse(read_input(path, "file", limit=MAX_GAINS_FILE_BYTES), path)
+    rows = data.get("conditions") if isinstance(data, dict) else None
+    if not isinstance(rows, list) or not any(isinstance(r, dict) and "prefilters" in r for r in rows):
+        return None
+    surfaces = tuple(SURFACE_OF_AXIS.values())
+    out = {}
+    for i, row in enumerate(rows):
+        where = f"conditions[{i}].prefilters"
+        given = row.get("prefilters") if isinstance(row, dict) else None
+        if not isinstance(given, dict):
+            raise InputError("expected {surface: {lead_s, lag_s}} beside every condition's gains", file=path,
+                             field=where)
+        filters = {}
+        for surface, value in given.items():
+            if surface not in surfaces or not isinstance(value, dict):
+                raise InputError(f"expected {{surface: {{lead_s, lag_s}}}} with a surface of {', '.join(surfaces)}",
+                                 file=path, field=f"{where}.{_name(surface)}")
+            lead, lag = real_number(value.get("lead_s")), real_number(value.get("lag_s"))
+            if lead is None or lag is None or not (0.0 <= lead <= PREFILTER_MAX_S and 0.0 < lag <= PREFILTER_MAX_S):
+                raise InputError(f"expected lead_s in [0, {PREFILTER_MAX_S:g}] s and lag_s in (0, "
+                                 f"{PREFILTER_MAX_S:g}] s, got {excerpt(value)}", file=path, field=f"{where}.{surface}")
+            filters[surface] = (float(lead), float(lag))
+        out[row.get("name")] = filters
+    return {n: out[n] for n in condition_names if n in out} if all(n in out for n in condition_names) else None
+
+
 def per_condition_gains(data, condition_names, file):
     """Normalise any accepted form to {condition: {gain: value}}."""
     if not isinstance(data, dict):
