@@ -289,6 +289,7 @@ def _solve_once(problem, analysis=None, designer=None):
     first, plants = _with_roll_performance(problem, analysis, designer, plants, targets, config, first)
     first, plants = _with_bank_oscillation(problem, analysis, designer, plants, targets, config, first)
     first, plants = _with_pitch_command_path(problem, analysis, designer, plants, targets, config, first)
+    first, plants = _roll_performance_again(problem, analysis, designer, plants, targets, config, first)
     fallback = cannot + fallback + _round_warnings(first, targets)
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
@@ -792,6 +793,22 @@ def _with_bank_oscillation(problem, analysis, designer, plants, targets, config,
               "not_met": still}
     report = dict(first.report, bank_oscillation=record, roll_rate_oscillation=record)
     return dataclasses.replace(first, report=report), plants
+
+
+def _roll_performance_again(problem, analysis, designer, plants, targets, config, first):
+    """The roll performance flown (and re-solved for) again where the cockpit rounds re-solved the design:
+    their re-solves keep the tightened design times, but the flown time is the check's. The roll
+    record's rounds and history go on from the first pass; the cockpit records and prefilters stay."""
+    report = first.report or {}
+    resolved = any((report.get(k) or {}).get("rounds") for k in ("bank_oscillation", "pitch_bandwidth"))
+    old = report.get("roll_performance")
+    if not resolved or old is None:
+        return first, plants
+    again, plants = _with_roll_performance(problem, analysis, designer, plants, targets, config, first)
+    new = again.report.get("roll_performance") or old
+    merged = dict(new, rounds=old["rounds"] + new["rounds"], history=old["history"] + new["history"])
+    return dataclasses.replace(again, prefilters=first.prefilters,
+                               report={**report, **again.report, "roll_performance": merged}), plants
 
 
 def _round_warnings(design, targets):
