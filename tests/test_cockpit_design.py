@@ -332,3 +332,31 @@ def test_jsbsim_computes_the_exported_prefilter(tmp_path):
     for prop, values in (("lead", (0.5, 0.45)), ("lag", (1.4, 1.0))):
         assert fdm[f"fcs/sas/elevator-prefilter-{prop}-s"] == pytest.approx(
             float(np.interp(qbar, [15940.0, 24190.0], values)), rel=1e-6)
+
+
+@pytest.mark.slow
+def test_with_q_alone_posing_the_bandwidth_has_no_solution_and_the_solve_says_so(tmp_path, capsys):
+    """seed_fighter_combat_full with the pitch damper alone (no K_alpha): the posed problem is
+    infeasible, the design is made without it (the bandwidth checked only) and one warning line per
+    condition names the criterion, the checked omega_BW against 6.5 rad/s and why."""
+    from fcs_design.commands import cli, solve
+
+    data = yaml.safe_load(COMBAT_FULL.read_text())
+    data["aircraft"] = str((ROOT / "problems" / data["aircraft"]).resolve())
+    data["design"]["feedback"] = {"pitch": ["q"], "roll": ["p"], "yaw": ["r"]}
+    path = tmp_path / "qonly.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(SystemExit) as info:
+        cli.run(solve.main, [str(path), "--out", str(tmp_path / "out"), "--no-report"])
+    captured = capsys.readouterr()
+    err = captured.out + captured.err
+    assert info.value.code == 0               # the bandwidth's boundaries are unverified: it does not gate
+    assert "the design with the pitch-attitude bandwidth posed has no solution" in err
+    lines = [line for line in err.splitlines() if "pitch_bandwidth not Level 1" in line]
+    assert len(lines) >= 2 and all("against 6.5 rad/s" in line for line in lines)
+    import json
+
+    record = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert record["design"]["pilot_criteria"]["pitch_bandwidth"]["designed"].startswith("checked only")
+    for c in record["conditions"][:2]:
+        assert c["criteria"]["pitch_bandwidth"]["omega_bw_radps"] < 6.5

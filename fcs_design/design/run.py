@@ -286,7 +286,10 @@ def _solve_once(problem, analysis=None, designer=None):
     models_s = time.perf_counter() - t0
     designer, cannot = _designer(designer, config, problem)
     first, fallback, plants = _design_posing_bandwidth(designer, plants, targets, config)
+    note = first.report.get("pitch_bandwidth")
     first, plants = _with_roll_performance(problem, analysis, designer, plants, targets, config, first)
+    if note and "pitch_bandwidth" not in first.report:      # a re-solve of the roll rounds keeps the note
+        first = dataclasses.replace(first, report=dict(first.report, pitch_bandwidth=note))
     first, plants = _with_bank_oscillation(problem, analysis, designer, plants, targets, config, first)
     first, plants = _with_pitch_command_path(problem, analysis, designer, plants, targets, config, first)
     first, plants = _roll_performance_again(problem, analysis, designer, plants, targets, config, first)
@@ -570,7 +573,8 @@ def _with_pitch_command_path(problem, analysis, designer, plants, targets, confi
     bw = plants.bandwidth
     pilot = getattr(problem, "pilot", None)
     designed_prefilter = pilot is not None and pilot.prefilter("elevator") == "designed"
-    if (bw is None and not designed_prefilter) or not first.success:
+    fallback = bw is None and "failed" in (first.report.get("pitch_bandwidth") or {})
+    if (bw is None and not designed_prefilter and not fallback) or not first.success:
         return first, plants
     posed = bw is not None and bool(first.report.get("pitch_bandwidth_posed"))
     names = tuple(c.name for c in analysis.conditions)
@@ -632,6 +636,8 @@ def _with_pitch_command_path(problem, analysis, designer, plants, targets, confi
             break
         first = _resolved(first, again)
     report = dict(first.report)
+    if fallback:      # posing it had no solution: the check's figures of the design without it, the best reached
+        report["pitch_bandwidth"] = dict(report["pitch_bandwidth"], goal_radps=goal, rounds=0, history=history)
     if bw is not None:
         report["pitch_bandwidth"] = {
             "designed": ("posed: the phase of theta per pilot input (prefilter included) at the design frequency "
@@ -832,9 +838,10 @@ def _round_warnings(design, targets):
     last = (bw.get("history") or [{}])[-1] if bw else {}
     for n, w in (last.get("omega_bw_radps") or {}).items():
         if bw.get("goal_radps") and (w is None or w < bw["goal_radps"]):
+            why = ("posing it has no solution with these laws and limits (e.g. q fed back alone): the design "
+                   "without it" if "failed" in bw else "the best reached with the laws and limits given")
             lines.append(f"{n}: pitch_bandwidth not Level 1 after {bw['rounds']} re-solves: omega_BW "
-                         f"{'none' if w is None else f'{w:.4g}'} rad/s against {bw['goal_radps']:g} rad/s (the best "
-                         "reached with the laws and limits given)")
+                         f"{'none' if w is None else f'{w:.4g}'} rad/s against {bw['goal_radps']:g} rad/s ({why})")
     return tuple(lines)
 
 
