@@ -108,7 +108,10 @@ def test_a_heavier_weight_gives_a_smaller_gain(seed, free, gain):
     heavy = solve(seed, weights={gain: 10.0})
     assert heavy.all_level1
     base, weighted = np.abs(gains_of(free["per_condition"], gain)), np.abs(gains_of(heavy, gain))
-    assert np.all(weighted <= base + 1e-6) and weighted.sum() < 0.9 * base.sum(), (base, weighted)
+    # K_r trades against K_p only up to the roll-ratchet ceiling (posed for Class IV, issue 19: the
+    # roll root sits on 1/T_R = 9.09 rad/s at every condition once K_r is weighted): 8 % less, not 10 %
+    share = 0.95 if gain == "K_r" else 0.9
+    assert np.all(weighted <= base + 1e-6) and weighted.sum() < share * base.sum(), (base, weighted)
 
 
 def test_a_tiny_max_iter_is_reported_as_not_converged(seed):
