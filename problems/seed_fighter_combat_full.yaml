@@ -2,8 +2,8 @@
 # (seed_fighter_combat.yaml's Table VI row: zeta_d >= 0.4, zeta_d*omega_d >= 0.4,
 # omega_d >= 1.0 rad/s at Level 1) on the loops of seed_fighter_full.yaml: first-order
 # 20 rad/s actuators with their position and rate limits and a 1 s yaw-rate washout.
-# Every criterion is graded, the cockpit criteria included; the pilot command path that
-# would let the design keep full-stick roll performance is not built yet (issue 19).
+# Every criterion is graded, the cockpit criteria included; the roll command gain of the
+# pilot: section below is designed with the dampers for MIL-F-8785C 3.3.4's roll performance.
 name: seed_fighter_combat_full
 aircraft: ../data/seed_fighter/aircraft.yaml
 atmosphere: report

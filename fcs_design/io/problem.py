@@ -17,6 +17,8 @@ A problem file (YAML)::
           longitudinal: {states: [u, w, q, theta], A: [[...]], B: [[...]], inputs: [elevator],
                          n_alpha: 20.1, speed_unit: ft/s}
     design: {...}               # read by the designer
+    loop: {...}                 # actuators, filters, delay (io.loop_config)
+    pilot: {...}                # full deflection, stick-force gradient, command path per axis (io.pilot_config)
 
 Everything is validated here, before any computation or output, so that bad input
 gives one line naming the file, field and valid range.
