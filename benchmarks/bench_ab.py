@@ -27,16 +27,23 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "benchmarks"))
 
 
-def _problem_file(folder, case, n):
+# case -> the shipped problem it spreads over N points; "command": seed_fighter_combat_full with its
+# pilot: section (the command gain designed with the dampers) in the new tree, without it in the old
+SOURCES = {"ideal": "seed_fighter.yaml", "full": "seed_fighter_full.yaml", "command": "seed_fighter_combat_full.yaml"}
+
+
+def _problem_file(folder, case, n, label=None):
     from bench_problems import halton_points
 
-    source = REPO / "problems" / ("seed_fighter.yaml" if case == "ideal" else "seed_fighter_full.yaml")
+    source = REPO / "problems" / SOURCES[case]
     data = yaml.safe_load(source.read_text())
+    if case == "command" and label == "old":
+        data.pop("pilot", None)
     data["aircraft"] = str((source.parent / data["aircraft"]).resolve())
     data["name"] = f"ab_{case}_{n}"
     data["conditions"] = [{"name": f"P{i}", "altitude_m": round(h, 3), "mach": round(m, 5)}
                           for i, (h, m) in enumerate(halton_points(n))]
-    path = Path(folder) / f"{case}_{n}.yaml"
+    path = Path(folder) / f"{case}_{n}{'' if label is None else '_' + label}.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     return path
 
@@ -70,11 +77,11 @@ def main(argv=None):
     with tempfile.TemporaryDirectory() as tmp:
         for case in args.cases:
             for n in args.sizes:
-                problem = _problem_file(tmp, case, n)
+                problems = {label: _problem_file(tmp, case, n, label) for label in ("old", "new")}
                 runs = {"old": [], "new": []}
                 for k in range(args.repeats):
                     for label, tree in (("old", args.old), ("new", args.new))[::1 if k % 2 == 0 else -1]:
-                        runs[label].append(_run(tree, problem, Path(tmp) / f"out_{label}"))
+                        runs[label].append(_run(tree, problems[label], Path(tmp) / f"out_{label}"))
                 med = {label: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs))
                        for label, rs in runs.items()}
                 print(f"| {case} | {n} | {med['old'][0]:.2f} | {med['new'][0]:.2f} | {med['old'][1]:.2f} | "
