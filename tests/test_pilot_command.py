@@ -349,3 +349,18 @@ def test_without_the_guard_the_separation_cap_stays():
 
     assert "roll_ratchet" in requirements_table(FlyingQualitiesSpec("IV", "A"))
     assert "roll_ratchet" not in requirements_table(FlyingQualitiesSpec("II-L", "A"))
+
+
+def test_composed_and_plain_steps_agree_with_command_gains_on_the_limits():
+    """The composed integrator takes the pilot's input matrix as the plain one does (saturating rows too)."""
+    from fcs_design.qualities.time_response import simulate_many
+
+    loop, elements = _pitch_loop(limits=True)
+    step = Manoeuvre("step", "longitudinal", "elevator", "step", 0.05, 0.0, 2.0)
+    gains = [{"K_q": 0.05}, {"K_q": 0.05}, {"K_q": 0.0}]
+    pilot = [{"elevator": 0.5}, {"elevator": 4.0}, {}]
+    plain = simulate_many([loop] * 3, gains, (step,), elements, method="plain", pilot_gains=pilot)[0]
+    composed = simulate_many([loop] * 3, gains, (step,), elements, method="composed", pilot_gains=pilot)[0]
+    assert np.allclose(plain.states["q"], composed.states["q"], rtol=0, atol=1e-12)
+    peaks = plain.surfaces["elevator"].peak_rad
+    assert peaks[1] == pytest.approx(0.1, rel=1e-12) and peaks[0] < 0.05    # 4 x 0.05 saturates, 0.5 x does not
