@@ -553,6 +553,22 @@ def _prefilter_at(prefilter, omega):
     return (1j * omega * lead + 1.0) / (1j * omega * lag + 1.0)
 
 
+def raised_frequency(omega, reached, goal, margin):
+    """The next design frequency [rad/s] of a condition whose checked ω_BW ``reached`` (None: no
+    crossing) fell short of ``goal``: raised by goal (1 + margin)/reached, between 1.05 and 1.5 times,
+    and at most :data:`BANDWIDTH_CEILING` x goal.
+
+    >>> round(raised_frequency(7.15, 6.0, 6.5, 0.10), 6)       # 7.15 x 7.15 / 6.0
+    8.520417
+    >>> round(raised_frequency(7.15, 7.0, 6.5, 0.10), 6), round(raised_frequency(7.15, None, 6.5, 0.10), 6)
+    (7.5075, 10.725)
+    >>> raised_frequency(19.0, 3.0, 6.5, 0.10)                 # the ceiling, 3 x 6.5
+    19.5
+    """
+    step = float(np.clip(goal * (1.0 + margin) / (reached or 0.5 * goal), 1.05, 1.5))
+    return min(omega * step, BANDWIDTH_CEILING * goal)
+
+
 def _with_pitch_command_path(problem, analysis, designer, plants, targets, config, first):
     """The design whose pitch command path meets the pitch bandwidth and Gibson's dropback, by rounds.
 
@@ -615,9 +631,7 @@ def _with_pitch_command_path(problem, analysis, designer, plants, targets, confi
             if np.any(moved[group == i]):
                 raised = True                 # the prefilter's factor is posed first, ω_req kept
                 continue
-            reached = checked[names[i]]["omega_bw_radps"] or 0.5 * goal
-            step = float(np.clip(goal * (1.0 + config.margin) / reached, 1.05, 1.5))
-            new = min(omega[i] * step, BANDWIDTH_CEILING * goal)
+            new = raised_frequency(float(omega[i]), checked[names[i]]["omega_bw_radps"], goal, config.margin)
             raised = raised or new > omega[i]
             omega[group == i] = new
         if not raised:
