@@ -364,3 +364,23 @@ def test_composed_and_plain_steps_agree_with_command_gains_on_the_limits():
     assert np.allclose(plain.states["q"], composed.states["q"], rtol=0, atol=1e-12)
     peaks = plain.surfaces["elevator"].peak_rad
     assert peaks[1] == pytest.approx(0.1, rel=1e-12) and peaks[0] < 0.05    # 4 x 0.05 saturates, 0.5 x does not
+
+
+def test_the_derivative_box_rolls_through_the_same_command_path(tmp_path):
+    """full_stick_roll_on_plants (the robustness check's batch) with a command gain and a pilot side
+    gives the condition's own saturating time (flown_time_to_bank) on its nominal model."""
+    import fcs_design as fd
+    from fcs_design.design.run import flown_time_to_bank
+    from fcs_design.qualities.analysis import analyze_problem
+    from fcs_design.qualities.authority import full_stick_roll_on_plants
+
+    p = fd.load_problem(problem_file(tmp_path, {"roll": {"full_deflection_deg": 10.0}}, name="box"))
+    analysis = analyze_problem(p)
+    gains = {"K_q": 0.2, "K_p": 0.15, "K_r": 0.9}
+    c3 = next(c for c in analysis.conditions if c.name == "C3")
+    roll, [t_box] = full_stick_roll_on_plants([c3.open_loop.lateral], gains, p.loop, 90.0, 1.6, p.pilot)
+    own = flown_time_to_bank(p, analysis, ("C3",), {c.name: gains for c in analysis.conditions},
+                             {c.name: {"aileron": 1.6} for c in analysis.conditions}, 90.0)["C3"]
+    assert math.degrees(roll.amplitude_rad) == pytest.approx(10.0) and t_box == pytest.approx(own, rel=1e-9)
+    _, [t_unit] = full_stick_roll_on_plants([c3.open_loop.lateral], gains, p.loop, 90.0, 1.0, p.pilot)
+    assert t_unit > t_box * 1.1          # 10 deg of stick at K_c = 1 rolls slower

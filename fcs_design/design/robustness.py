@@ -240,12 +240,13 @@ def _worst_margins(margins):
     return out
 
 
-def _grade_set(method, derivatives, factors, plants, cspec, gains, spec, elements):
+def _grade_set(method, derivatives, factors, plants, cspec, gains, spec, elements, command=None):
     """A :class:`PlantSet` of one condition's plants (rows of ``factors``)."""
     checks = check_plants(cspec.name, plants, gains, spec, elements)
     margins = _plant_margins(plants, gains, elements)
     extra = [[fn(lon, lat, gains, elements, spec) for fn in PLANT_EVALUATORS.values()] for lon, lat in plants]
-    roll, roll_met, roll_lines = _roll_performance(plants, gains, spec, elements, derivatives, factors, cspec.name)
+    roll, roll_met, roll_lines = _roll_performance(plants, gains, spec, elements, derivatives, factors, cspec.name,
+                                                   command)
     ok_margins = [all(m.ok for m in loops.values()) for loops in margins]
     ok_extra = [all(met for met, _, _ in e) and ok for e, ok in zip(extra, roll_met)]
     ok_all = [c.level1 and a and b for c, a, b in zip(checks, ok_margins, ok_extra)]
@@ -267,7 +268,7 @@ def _grade_set(method, derivatives, factors, plants, cspec, gains, spec, element
                     worst_margins=_worst_margins(margins), roll_performance=roll)
 
 
-def _roll_performance(plants, gains, spec, elements, derivatives, factors, name):
+def _roll_performance(plants, gains, spec, elements, derivatives, factors, name, command=None):
     """The full-stick roll of MIL-F-8785C 3.3.4 on every plant, as one batch.
 
     Returns (summary dict or None, per plant whether it meets Level 1 where the criterion gates
@@ -289,7 +290,9 @@ def _roll_performance(plants, gains, spec, elements, derivatives, factors, name)
                                   for lat in laterals):
         return unchanged
     bank, times, note = requirement
-    roll, flown = full_stick_roll_on_plants(laterals, gains, elements, bank)
+    # command: (the condition's aileron command gain, the pilot side) of a command path, else none
+    kc, pilot = command if command is not None else (1.0, None)
+    roll, flown = full_stick_roll_on_plants(laterals, gains, elements, bank, kc, pilot)
     command_deg = round(math.degrees(roll.amplitude_rad), 6)
     grades = [grade_roll_performance({"surface": roll.surface, "command_deg": command_deg, "duration_s": roll.end_s,
                                       "closed_loop": {"time_to_bank_s": {f"{bank:g}": t}}}, spec) for t in flown]
@@ -316,7 +319,8 @@ def _models(problem, cspec, derivatives, factors):
     return out
 
 
-def robustness(problem, gains_by_condition, spec=PerturbationSpec(), conditions=None, elements=None, vertices=False):
+def robustness(problem, gains_by_condition, spec=PerturbationSpec(), conditions=None, elements=None, vertices=False,
+               command_gains=None):
     """Per condition, how the gains fare on every vertex of the derivative box and on the samples.
 
     Parameters
@@ -365,12 +369,16 @@ def robustness(problem, gains_by_condition, spec=PerturbationSpec(), conditions=
     for cspec in _progress(chosen, len(chosen), "robustness"):
         t0 = time.perf_counter()
         gains = gains_by_condition[cspec.name]
+        command = None
+        if command_gains and cspec.name in command_gains:
+            command = (float(command_gains[cspec.name].get("aileron", 1.0)), getattr(problem, "pilot", None))
         sampled = _grade_set(spec.method, spec.derivatives, factors,
-                             _models(problem, cspec, spec.derivatives, factors), cspec, gains, fq, elements)
+                             _models(problem, cspec, spec.derivatives, factors), cspec, gains, fq, elements, command)
         at_vertices = sampled if spec.method == "vertices" else None
         if corners is not None:
             at_vertices = _grade_set("vertices", spec.derivatives, corners,
-                                     _models(problem, cspec, spec.derivatives, corners), cspec, gains, fq, elements)
+                                     _models(problem, cspec, spec.derivatives, corners), cspec, gains, fq, elements,
+                                     command)
         # fraction_level1 keeps its meaning (the modal check on the sampled set); the worst plant is
         # the modal check's unless a plant fails only its margins (then that one: it is worse)
         out.append(ConditionRobustness(

@@ -214,7 +214,8 @@ def solve_problem(problem, analysis=None, designer=None):
     gains = {c.name: c.gains for c in outcome.checks}
     from fcs_design.design.certificate import certificates
 
-    fresh = robustness(problem, gains, robust.check_spec(), elements=problem.loop, vertices=robust.check_vertices)
+    fresh = robustness(problem, gains, robust.check_spec(), elements=problem.loop, vertices=robust.check_vertices,
+                       command_gains=outcome.command_gains)
     t3 = time.perf_counter()
     certified = certificates(problem, outcome.checks, robust, problem.loop)
     t4 = time.perf_counter()

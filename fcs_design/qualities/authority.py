@@ -196,22 +196,24 @@ def authority_record(authority, condition):
     return rec
 
 
-def full_stick_roll_on_plants(laterals, gains, elements, bank_deg):
+def full_stick_roll_on_plants(laterals, gains, elements, bank_deg, command_gain=1.0, pilot=None):
     """The closed loop's time to bank ``bank_deg`` [s] with full stick on each lateral model (None: not reached).
 
     The ``full_stick_roll`` of :data:`AUTHORITY_MANOEUVRES` with ``gains`` closed on every model
     of ``laterals`` (one condition's perturbed plants, one state layout), flown as one batch with
     the actuators' limits: what the roll-performance criterion times at the condition itself,
-    on each plant. Returns ``(manoeuvre, times)``.
+    on each plant, through the condition's ``command_gain`` (full stick from ``pilot``, the
+    problem's pilot side). Returns ``(manoeuvre, times)``.
     """
     from fcs_design.laws.closed_loop import build
     from fcs_design.laws.registry import LAWS
     from fcs_design.qualities.time_response import simulate_many
 
-    [roll] = manoeuvres_for(elements, tuple(m for m in AUTHORITY_MANOEUVRES if m.name == "full_stick_roll"))
+    [roll] = manoeuvres_for(elements, tuple(m for m in AUTHORITY_MANOEUVRES if m.name == "full_stick_roll"), pilot)
     names = tuple(g for g in LAWS if g in gains and LAWS[g].axis == "lateral")
     loops = [build(lat, names, elements) for lat in laterals]
     with np.errstate(over="ignore", invalid="ignore"):
-        [flown] = simulate_many(loops, [gains] * len(loops), (roll,), elements)
+        [flown] = simulate_many(loops, [gains] * len(loops), (roll,), elements,
+                                pilot_gains=None if command_gain == 1.0 else [{roll.surface: command_gain}] * len(loops))
     phi = flown.states["phi"]
     return roll, [time_to_bank_s(flown.time_s, phi[k], bank_deg) for k in range(len(loops))]
