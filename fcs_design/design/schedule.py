@@ -49,7 +49,7 @@ import numpy as np
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["SAME_BREAKPOINT", "SCHEDULES", "group_rows", "AltitudeMachSchedule", "ScheduledCondition", "GainSchedule",
-           "schedule_function", "check_exportable"]
+           "schedule_function", "check_exportable", "command_name", "with_command_gains"]
 
 SCHEDULES = ("per_condition", "fixed", "qbar")
 
@@ -185,6 +185,12 @@ class ScheduledCondition:
         q̄ [Pa].
     gains : dict
         gain name -> value [rad per rad/s or rad/rad], e.g. ``{"K_q": 0.21}``.
+    command_gains : dict or None
+        surface -> the command gain K_c of its pilot command path [rad/rad]
+        (:mod:`fcs_design.laws.command`); None: no command path.
+    prefilters : dict or None
+        surface -> (T_lead, T_lag) [s] of the prefilter on its pilot command,
+        (T_lead s + 1)/(T_lag s + 1) (:mod:`fcs_design.design.prefilter`); None: none.
     """
 
     name: str
@@ -192,6 +198,8 @@ class ScheduledCondition:
     mach: float
     dynamic_pressure_pa: float
     gains: dict
+    command_gains: dict | None = None
+    prefilters: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -229,7 +237,55 @@ class GainSchedule:
     interpolation: str = "qbar"
     loop: object = None        # fcs_design.laws.closed_loop.LoopElements; None: ideal loops, not recorded
     aircraft: object = None    # ExportAircraft: the problem's own aircraft text and signals; None: the generic text
+    pilot: object = None       # fcs_design.laws.command.PilotSide: the command paths; None or empty: none
 
+    @property
+    def command_surfaces(self):
+        """The surfaces with a pilot command path (a command gain per condition), in the pilot side's order."""
+        if self.pilot is None or not self.pilot.declared:
+            return ()
+        return tuple(a.surface for a in self.pilot.axes)
+
+    def command_gain(self, condition, surface):
+        """A condition's command gain of ``surface`` (the pilot side's fixed gain where none was designed)."""
+        given = condition.command_gains or {}
+        return float(given[surface]) if surface in given else self.pilot.command_gain(surface)
+
+    @property
+    def prefilter_surfaces(self):
+        """The command surfaces whose pilot command goes through a prefilter at every condition."""
+        return tuple(s for s in self.command_surfaces
+                     if self.conditions and all(s in (c.prefilters or {}) for c in self.conditions))
+
+
+
+def command_name(surface):
+    """The name a surface's command gain takes beside the feedback gains (tables, gains.csv)."""
+    return f"Kc_{surface}"
+
+
+def prefilter_names(surface):
+    """The names a surface's prefilter time constants take beside the gains (tables, gains.csv) [s]."""
+    return (f"Tlead_{surface}", f"Tlag_{surface}")
+
+
+def with_command_gains(schedule):
+    """(the schedule with each condition's command gains among its gains, as :func:`command_name`,
+    and its prefilters' time constants, as :func:`prefilter_names`; those names): one table then
+    schedules the feedback gains, the command gains and the prefilters alike."""
+    import dataclasses
+
+    surfaces = schedule.command_surfaces
+    if not surfaces:
+        return schedule, ()
+    filtered = schedule.prefilter_surfaces
+    extra = tuple(n for s in filtered for n in prefilter_names(s))
+    conditions = tuple(dataclasses.replace(c, gains={**c.gains, **{command_name(s): schedule.command_gain(c, s)
+                                                                    for s in surfaces},
+                                                     **{n: float(v) for s in filtered
+                                                        for n, v in zip(prefilter_names(s), c.prefilters[s])}})
+                       for c in schedule.conditions)
+    return dataclasses.replace(schedule, conditions=conditions), tuple(command_name(s) for s in surfaces) + extra
 
 
 def _law(gain):

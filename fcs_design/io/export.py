@@ -54,7 +54,8 @@ from dataclasses import dataclass
 from fcs_design.laws.registry import LAWS, LOOPS, SURFACE_COMMANDS, laws_of_loop
 
 from fcs_design.design.schedule import (SCHEDULES, GainSchedule, ScheduledCondition, _coefficient, _columns,
-                                       _law, _qbar_ref, _tables, check_exportable, schedule_function)
+                                       _law, _qbar_ref, _tables, check_exportable, command_name, prefilter_names,
+                                       schedule_function, with_command_gains)
 
 __all__ = [
     "SCHEDULES",
@@ -235,10 +236,45 @@ def gains_json(schedule):
         "qbar_ref_pa": _json_number(schedule.qbar_ref_pa),
         "conditions": [{"name": c.name, "altitude_m": float(c.altitude_m), "mach": float(c.mach),
                         "dynamic_pressure_pa": float(c.dynamic_pressure_pa),
-                        "gains": {g: float(c.gains[g]) for g in names}, **loop,
+                        "gains": {g: float(c.gains[g]) for g in names}, **_command_fields(schedule, c), **loop,
                         **_compensator_fields(schedule.loop, c.name)} for c in schedule.conditions],
     }
+    surfaces = schedule.command_surfaces
+    if surfaces:
+        from fcs_design.io.pilot_config import pilot_record
+
+        document["command_path"] = {
+            "law": "surface command = K_c * pilot's command + the feedback laws' sum, into the actuator",
+            "units": "K_c rad of surface command per rad of pilot's command (full stick = full_deflection_deg)",
+            "jsbsim": {s: {"input": pilot_property(s), "output": command_property(s)} for s in surfaces},
+            "pilot": pilot_record(schedule.pilot)}
+        if schedule.prefilter_surfaces:
+            document["command_path"]["prefilter"] = (
+                "the pilot's command through (lead_s s + 1)/(lag_s s + 1) before K_c, per condition "
+                "(JSBSim: a lead_lag_filter whose coefficients are the scheduled time constants)")
     return json.dumps(document, indent=2, allow_nan=False) + "\n"
+
+
+def _command_fields(schedule, condition):
+    """A condition's ``command_gains`` for gains.json (nothing without a command path)."""
+    surfaces = schedule.command_surfaces
+    if not surfaces:
+        return {}
+    out = {"command_gains": {s: _finite_gain(schedule.command_gain(condition, s), f"{condition.name}.command_gains.{s}")
+                             for s in surfaces}}
+    filtered = schedule.prefilter_surfaces
+    if filtered:
+        out["prefilters"] = {s: {"lead_s": _finite_gain(condition.prefilters[s][0], f"{condition.name}.prefilters.{s}"),
+                                 "lag_s": _finite_gain(condition.prefilters[s][1], f"{condition.name}.prefilters.{s}")}
+                             for s in filtered}
+    return out
+
+
+def _finite_gain(value, where):
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{where}: expected a finite number, got {value!r}")
+    return value
 
 
 def _loop_fields(elements):
@@ -318,14 +354,16 @@ def gains_csv(schedule):
     """
     names = _columns(schedule)
     extra = _compensator_columns(schedule.loop)      # a dynamic compensator's entries, one column each
+    merged, commands = with_command_gains(schedule)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names + tuple(n for n, _ in extra))
-    for c in schedule.conditions:
+    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names + commands
+                    + tuple(n for n, _ in extra))
+    for c in merged.conditions:
         entries = [c_.at(c.name).statespace()[k][i, j] for _, (c_, k, i, j) in extra]
         writer.writerow([c.name] + [repr(float(v)) for v in
-                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa, *(c.gains[g] for g in names),
-                                     *entries)])
+                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa,
+                                     *(c.gains[g] for g in names + commands), *entries)])
     return out.getvalue()
 
 
@@ -385,6 +423,11 @@ def _scheduled_gain(channel, name, feedback, output, table, gain, source=None):
 def pilot_property(surface):
     """Where the exported actuator reads the pilot's (or autopilot's) command [rad]."""
     return f"fcs/sas/{surface}-pilot-rad"
+
+
+def command_property(surface):
+    """Where the exported command path writes the pilot's command times its command gain [rad]."""
+    return f"fcs/sas/{surface}-command-rad"
 
 
 def position_property(surface):
@@ -468,7 +511,74 @@ def _measurement(channel, axis, gain, elements, aircraft=None):
     return source
 
 
-def _actuator(system, channel, axis, surface, elements):
+# A declared property of value 1: the input of the scheduled gains that write the prefilter's
+# scheduled time constants (a scheduled_gain's output is its input times its table).
+UNIT_PROPERTY = "fcs/sas/unit"
+
+
+def _prefilter(system, channel, axis, surface, schedule, table, merged):
+    """The pilot's command through its prefilter (T_lead s + 1)/(T_lag s + 1): a ``<lead_lag_filter>``
+    (c1 = T_lead, c2 = 1, c3 = T_lag, c4 = 1) whose c1 and c3 are the scheduled time constants'
+    properties (JSBSim reads a filter coefficient given as a property at every frame), bypassed
+    while trimming as the second-order actuator is (its gain at zero frequency is 1: the trim is
+    exact). Returns the filtered command's property, or the pilot's without a prefilter."""
+    if surface not in schedule.prefilter_surfaces:
+        return pilot_property(surface)
+    from fcs_design.laws.elements.second_order_actuator import TRIMMING_PROPERTY, declare_trimming
+
+    properties = []
+    for name, what in zip(prefilter_names(surface), ("lead", "lag")):
+        prop = f"fcs/sas/{surface}-prefilter-{what}-s"
+        if table is not None:
+            if UNIT_PROPERTY not in [p.text for p in system.findall("property")]:
+                unit = ET.Element("property", value="1")
+                unit.text = UNIT_PROPERTY
+                system.insert(len(system.findall("property")), unit)
+            _scheduled_gain(channel, f"SAS {axis} {surface} prefilter T_{what}", None, prop, table, name, UNIT_PROPERTY)
+        else:
+            declared = ET.Element("property", value=_xml_number(float(merged.conditions[0].gains[name])))
+            declared.text = prop
+            system.insert(len(system.findall("property")), declared)
+        properties.append(prop)
+    declare_trimming(system)
+    filtered = f"fcs/sas/{surface}-prefilter-filtered-rad"
+    component = _sub(channel, "lead_lag_filter", name=f"SAS {axis} {surface} prefilter")
+    _sub(component, "input", pilot_property(surface))
+    for tag, value in zip(("c1", "c2", "c3", "c4"), (properties[0], "1", properties[1], "1")):
+        _sub(component, tag, value)
+    _sub(component, "output", filtered)
+    output = f"fcs/sas/{surface}-prefiltered-rad"
+    bypass = _sub(channel, "switch", name=f"SAS {axis} {surface} prefilter bypass while trimming")
+    _sub(bypass, "default", value=pilot_property(surface))
+    _sub(bypass, "test", f"{TRIMMING_PROPERTY} EQ 0", logic="AND", value=filtered)
+    _sub(bypass, "output", output)
+    return output
+
+
+def _command_gain(system, channel, axis, surface, schedule, table, merged):
+    """The pilot's command path: the pilot's command [rad] (through its prefilter, if any) times the
+    scheduled command gain K_c.
+
+    Scheduled as the feedback gains are (the same table, or a constant for a fixed or
+    qbar schedule, whose command gain is one constant), written to :func:`command_property`."""
+    name = command_name(surface)
+    component_name = f"SAS {axis} {surface} command gain"
+    source = _prefilter(system, channel, axis, surface, schedule, table, merged)
+    if table is not None:
+        _scheduled_gain(channel, component_name, None, command_property(surface), table, name, source)
+    else:
+        component = _sub(channel, "pure_gain", name=component_name)
+        _sub(component, "input", source)
+        _sub(component, "gain", _xml_number(float(merged.conditions[0].gains[name])))
+        _sub(component, "output", command_property(surface))
+    if pilot_property(surface) not in [p.text for p in system.findall("property")]:
+        declared = ET.Element("property", value="0")
+        declared.text = pilot_property(surface)
+        system.insert(len(system.findall("property")), declared)
+    return command_property(surface)
+
+
+def _actuator(system, channel, axis, surface, elements, pilot_source=None):
     """The command path: pilot + engaged SAS command, transport delay, actuator with its limits.
 
     The SAS command is multiplied by :data:`ENGAGE_PROPERTY` (declared 1) before it
@@ -487,9 +597,10 @@ def _actuator(system, channel, axis, surface, elements):
     if actuator is None and delay is None:
         return
     # declared, so that the file loads with nothing connected to it; the aircraft's FCS sets it
-    declared = ET.Element("property", value="0")
-    declared.text = pilot_property(surface)
-    system.insert(len(system.findall("property")), declared)
+    if pilot_property(surface) not in [p.text for p in system.findall("property")]:
+        declared = ET.Element("property", value="0")
+        declared.text = pilot_property(surface)
+        system.insert(len(system.findall("property")), declared)
     if ENGAGE_PROPERTY not in [p.text for p in system.findall("property")]:
         engage = ET.Element("property", value="1")
         engage.text = ENGAGE_PROPERTY
@@ -504,7 +615,7 @@ def _actuator(system, channel, axis, surface, elements):
     engaged = f"fcs/sas/{surface}-engaged-rad"
     _sub(switch, "output", engaged)
     demand = _sub(channel, "summer", name=f"SAS {axis} {surface} demand")
-    _sub(demand, "input", pilot_property(surface))
+    _sub(demand, "input", pilot_source or pilot_property(surface))
     _sub(demand, "input", engaged)
     source = f"fcs/sas/{surface}-demand-rad"
     _sub(demand, "output", source)
@@ -555,7 +666,8 @@ def jsbsim_system(schedule):
     """
     names = _columns(schedule)
     kind = schedule.schedule
-    table = _tables(schedule, names) if kind == "per_condition" else None
+    merged, commands = with_command_gains(schedule)
+    table = _tables(merged, names + commands) if kind == "per_condition" else None
     if table is not None and len(table.rows) == 1:
         table = None           # one breakpoint: a constant gain says the same, plainly
     qbar = [float(c.dynamic_pressure_pa) for c in schedule.conditions]
@@ -676,7 +788,10 @@ def jsbsim_system(schedule):
             for output in outputs:
                 _sub(summer, "input", output)
             _sub(summer, "output", JSBSIM_OUTPUTS[surface])
-        _actuator(system, channel, axis, surface, schedule.loop)
+        pilot_source = None
+        if surface in schedule.command_surfaces:
+            pilot_source = _command_gain(system, channel, axis, surface, schedule, table, merged)
+        _actuator(system, channel, axis, surface, schedule.loop, pilot_source)
     for c in compensators:
         _compensator(system, c, measured, compensated, schedule)
 

@@ -367,9 +367,12 @@ def solve_record(outcome):
     checks = {c.name: c for c in outcome.checks}
     robust = {r.name: r for r in outcome.robustness}
     names = in_order(outcome.config.gains)
+    commands = outcome.command_gains
     for rec in record["conditions"]:
         check = checks[rec["name"]]
         rec["gains"] = {g: _rounded(check.gains[g], 10) for g in names}
+        if commands:
+            rec["command_gains"] = {s: _rounded(k, 10) for s, k in commands[rec["name"]].items()}
         rec["closed_loop"] = modal_record(check.closed_loop)
         rec["closed_loop"]["level1"] = check.level1
         rec["closed_loop"]["failures"] = list(check.failures)
@@ -383,6 +386,8 @@ def solve_record(outcome):
 
             rec["responses"] = responses_record(outcome.responses, rec["name"])
         _add_loop_criteria(rec, outcome.loop_criteria)
+        _designed_roll_performance(rec, outcome.design)
+        _designed_pilot_criteria(rec, outcome.design)
     _add_equivalents_fitted(record, outcome.loop_criteria)
     d, cfg, t = outcome.design, outcome.config, outcome.targets
     record["all_level1"] = outcome.all_level1
@@ -429,6 +434,15 @@ def solve_record(outcome):
                          "structured_vertices_in_region": c.structured_in_region} for c in outcome.certificates],
         "total_time_s": _rounded(outcome.total_time_s, 3),
     }
+    if getattr(outcome.analysis.problem, "pilot", None) is not None and outcome.analysis.problem.pilot.declared:
+        from fcs_design.io.pilot_config import pilot_record
+
+        record["design"]["pilot"] = pilot_record(outcome.analysis.problem.pilot)
+        record["design"]["command_path"] = d.report.get("roll_performance") or {
+            "designed": "not designed: the command gains are the problem's fixed ones"}
+    rounds = _pilot_criteria_rounds(d)
+    if rounds:
+        record["design"]["pilot_criteria"] = rounds
     if cfg.interpolation == "altitude_mach":
         record["design"]["interpolation"] = cfg.interpolation
         record["envelope"] = envelope_record(outcome)
@@ -516,6 +530,33 @@ def _gain_units(names=()):
         "; surfaces in the tables' sign convention"
 
 
+def _designed_roll_performance(rec, design):
+    """Roll performance says it was designed for where the command gain was (the designer posed it)."""
+    posed = (design.report or {}).get("roll_performance")
+    criteria = rec.get("criteria") or {}
+    if posed and "roll_performance" in criteria:
+        criteria["roll_performance"]["designed"] = ("posed (the command gain and the dampers, through the linear "
+                                                    "closed-loop response); checked by the saturating simulation")
+
+
+# the cockpit criteria a design can pose or re-solve for (issue 19), by the design report's key
+_POSED_PILOT_CRITERIA = ("pitch_bandwidth", "pitch_dropback", "roll_rate_oscillation", "bank_oscillation")
+
+
+def _designed_pilot_criteria(rec, design):
+    """Each cockpit criterion the design posed or re-solved for says how, in its ``designed``."""
+    criteria = rec.get("criteria") or {}
+    for name in _POSED_PILOT_CRITERIA:
+        posed = (design.report or {}).get(name)
+        if posed and name in criteria:
+            criteria[name]["designed"] = posed["designed"]
+
+
+def _pilot_criteria_rounds(d):
+    """{criterion: how it was designed for, its rounds}: the cockpit criteria the design posed or re-solved for."""
+    return {name: d.report[name] for name in _POSED_PILOT_CRITERIA if (d.report or {}).get(name)}
+
+
 def _solver_record(d):
     return {"name": d.report.get("name", d.designer), "status": d.report.get("status"), "success": d.success,
             "iterations": d.report.get("iterations"), "solve_time_s": _rounded(d.solve_time_s, 4),
@@ -531,6 +572,8 @@ def check_record(outcome, gains_file):
     for rec in record["conditions"]:
         check = checks[rec["name"]]
         rec["gains"] = {g: _rounded(v, 10) for g, v in outcome.gains[rec["name"]].items()}
+        if getattr(outcome, "command_gains", None):
+            rec["command_gains"] = {s: _rounded(k, 10) for s, k in outcome.command_gains[rec["name"]].items()}
         rec["closed_loop"] = modal_record(check.closed_loop)
         rec["closed_loop"]["level1"] = check.level1
         rec["closed_loop"]["failures"] = list(check.failures)
