@@ -21,5 +21,10 @@ loop:
   washout: {yaw: {time_constant_s: 1.0}}
 design:
   feedback: {pitch: [q], roll: [p, phi], yaw: [r, beta]}
+  # the bank-angle loop's stiffness: at least 0.1 rad of aileron per rad of bank error (pole
+  # matching, which poses the modes' bounds at least effort, would otherwise leave K_phi near
+  # 0.02 once the roll mode is placed by the roll-ratchet guard: phi/phi_c then reaches only
+  # 0.81 in 20 s; nothing in MIL-F-8785C asks for attitude tracking)
+  limits: {K_phi: [0.1, 5.0]}
   # the LQG/LTR with seed_fighter_lqg.yaml's Bryson maxima of q and alpha
   lqg_ltr: {q_max_degps: 50.0, alpha_max_deg: 7.0}
