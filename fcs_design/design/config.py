@@ -17,8 +17,9 @@ __all__ = ["DESIGN_KEYS", "design_keys", "SCHEDULES", "OBJECTIVES", "INTERPOLATI
 
 DESIGN_KEYS = ("schedule", "objective", "margin", "feedback", "limits", "smoothness", "weights", "max_iter",
                "signs", "roll_time_constant_min_s", "robust", "interpolation",
-               "max_added_points", "stability_margins", "designer")
+               "max_added_points", "stability_margins", "designer", "pitch_bandwidth", "lateral_response")
 MARGIN_KEYS = ("designed", "frequencies")
+BANDWIDTH_KEYS = ("designed",)
 
 
 def design_keys():
@@ -153,6 +154,17 @@ class DesignConfig:
         ``designer`` (default ``pole_matching``): a name of :mod:`fcs_design.design.designers`.
         Its own settings come from the section named after it (``pole_matching: {max_iter:
         300}``; the top-level ``max_iter`` is the same setting, kept for older files).
+    bandwidth_designed : bool
+        ``pitch_bandwidth.designed`` (default false): MIL-STD-1797A 4.2.1.2's pitch-attitude
+        phase bandwidth is a constraint of the design problem (the phase of θ per pilot input
+        at the Level 1 bandwidth plus ``margin`` above −135 deg, re-solved with a raised
+        frequency where the independent check falls short: :mod:`fcs_design.design.bandwidth_constraints`),
+        where the criterion is graded and the category has a boundary; false: checked only.
+        Off by default: the shipped dampers of q alone cannot reach Category A's 6.5 rad/s.
+    lateral_response_designed : bool
+        ``lateral_response.designed`` (default false): where MIL-F-8785C 3.3.2.2's p_osc/p_av or
+        3.3.2.3's φ_osc/φ_av fails the check, the Dutch-roll damping target is raised at that
+        condition and the design re-solved (:func:`fcs_design.design.run._with_bank_oscillation`).
     """
 
     schedule: str = "per_condition"
@@ -172,6 +184,11 @@ class DesignConfig:
     margin_frequencies: int = 40
     designer: str = "pole_matching"    # fcs_design.design.designers: the registry entry that designs
     designer_settings: dict = field(default_factory=dict)   # the designer's own section, as given
+    # every registered designer's section the file has (name -> sorted (setting, value) pairs):
+    # what a designer named in place of ``designer`` (compare, fd.solve(p, designer=...)) reads
+    designer_sections: dict = field(default_factory=dict)
+    bandwidth_designed: bool = False   # pitch_bandwidth.designed: the pitch-attitude bandwidth posed
+    lateral_response_designed: bool = False   # lateral_response.designed: re-solved for 3.3.2.2 / 3.3.2.3
 
     def structure_key(self):
         """Every field, hashable: what keys a designer's cached problem built for this config."""
@@ -232,7 +249,7 @@ def parse_design(f):
         if w.has(gain):
             weights[gain] = w.number(gain, low=0.0, low_inclusive=False)
     smoothness = f.number("smoothness", default=1.0, low=0.0)
-    designer, settings = _parse_designer(f)
+    designer, settings, sections = _parse_designer(f)
     max_iter = settings.get("max_iter", f.integer("max_iter", default=500, low=1, high=100000))
     signs = f.string("signs", default="damping", choices=SIGN_RULES)
     t_roll_min = f.number("roll_time_constant_min_s", default=None, low=0.0, low_inclusive=False, high=10.0,
@@ -245,12 +262,15 @@ def parse_design(f):
     if added != int(added):
         raise f.error("max_added_points", f"expected a whole number in [0, {MAX_ADDED_POINTS}], got {added:g}")
     designed, frequencies = _parse_margins(f.mapping("stability_margins", MARGIN_KEYS, default=None))
+    bandwidth = _parse_bandwidth(f.mapping("pitch_bandwidth", BANDWIDTH_KEYS, default=None))
+    lateral = _parse_bandwidth(f.mapping("lateral_response", BANDWIDTH_KEYS, default=None))
     return DesignConfig(schedule=schedule, objective=objective, margin=margin, gains=tuple(gains),
                         limits=limits, smoothness=smoothness, weights=weights, max_iter=int(max_iter),
                         signs=signs, roll_time_constant_min_s=t_roll_min, robust=robust,
                         interpolation=interpolation, max_added_points=int(added),
                         margins_designed=designed, margin_frequencies=frequencies, designer=designer,
-                        designer_settings=settings)
+                        designer_settings=settings, designer_sections=sections, bandwidth_designed=bandwidth,
+                        lateral_response_designed=lateral)
 
 
 def _parse_designer(f):
@@ -258,17 +278,29 @@ def _parse_designer(f):
     from fcs_design.design.designers import designer_entry, designers
 
     name = f.string("designer", default="pole_matching", choices=tuple(d.name for d in designers()))
-    entry = designer_entry(name)
+    settings = _designer_section(f, designer_entry(name)) or {}
+    sections = {}
+    for entry in designers():
+        if entry.name != name and isinstance(f.data, dict) and f.data.get(entry.name) is not None:
+            sections[entry.name] = tuple(sorted(_designer_section(f, entry).items()))
+    if settings:
+        sections[name] = tuple(sorted(settings.items()))
+    return name, settings, sections
+
+
+def _designer_section(f, entry):
+    """The settings of ``entry``'s own section ``NAME: {setting: value}``, checked; None where absent."""
+    own = f.data.get(entry.name) if isinstance(f.data, dict) else None
+    if own is None:
+        return None
     settings = {}
-    own = f.data.get(name) if isinstance(f.data, dict) else None
-    if own is not None:
-        section = f.mapping(name, tuple(entry.settings))
-        for key, (default, low, high) in entry.settings.items():
-            if section.has(key) and isinstance(default, float):   # a real-valued setting
-                settings[key] = float(section.number(key, low=low, high=high))
-            elif section.has(key):
-                settings[key] = int(section.integer(key, low=low, high=high))
-    return name, settings
+    section = f.mapping(entry.name, tuple(entry.settings))
+    for key, (default, low, high) in entry.settings.items():
+        if section.has(key) and isinstance(default, float):   # a real-valued setting
+            settings[key] = float(section.number(key, low=low, high=high))
+        elif section.has(key):
+            settings[key] = int(section.integer(key, low=low, high=high))
+    return settings
 
 
 def _parse_margins(f):
@@ -281,6 +313,16 @@ def _parse_margins(f):
         raise f.error("designed", "expected true or false")
     frequencies = f.integer("frequencies", default=default.margin_frequencies, low=4, high=400)
     return designed, int(frequencies)
+
+
+def _parse_bandwidth(f):
+    """``pitch_bandwidth: {designed: true}`` (and ``lateral_response``, alike)."""
+    if f is None:
+        return DesignConfig().bandwidth_designed
+    designed = f.raw("designed", default=DesignConfig().bandwidth_designed)
+    if not isinstance(designed, bool):
+        raise f.error("designed", "expected true or false")
+    return designed
 
 
 def _parse_robust(f):

@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["Designer", "AxisPlants", "Plants", "DesignResult"]
+__all__ = ["Designer", "AxisPlants", "Plants", "DesignResult", "CommandDesign", "BandwidthDesign"]
 
 
 @dataclass(frozen=True)
@@ -66,6 +66,94 @@ class AxisPlants:
 
 
 @dataclass(frozen=True)
+class CommandDesign:
+    """A command gain to design with the dampers: full stick on ``surface`` must bank ``bank_rad``
+    by ``time_s`` (per plant) in the linear closed-loop response (MIL-F-8785C 3.3.4).
+
+    Attributes
+    ----------
+    surface : str
+        The surface the command gain drives (the aileron).
+    full_deflection_rad : float
+        Full stick's surface command at a command gain of 1 [rad].
+    bank_rad : float
+        The requirement's bank angle [rad].
+    time_s : numpy.ndarray (N,)
+        Per plant, the time by which the linear response must reach it [s]: the Level 1
+        time less the design margin, tightened where the saturating simulation was slower.
+    initial : float
+        The initial guess of the gain (the problem's ``command.gain``).
+    limits : tuple of float
+        [low, high] of the gain.
+    """
+
+    surface: str
+    full_deflection_rad: float
+    bank_rad: float
+    time_s: np.ndarray
+    initial: float = 1.0
+    limits: tuple = (0.5, 4.0)
+
+    @property
+    def key(self):
+        """What the design problem's structure depends on (the times are parameters)."""
+        return (self.surface, self.limits)
+
+    def take(self, order):
+        return CommandDesign(self.surface, self.full_deflection_rad, self.bank_rad,
+                             np.asarray(self.time_s)[np.asarray(order)], self.initial, self.limits)
+
+
+@dataclass(frozen=True)
+class TightenedTargets:
+    """Per-plant design targets moved where a check failed (the bank oscillation's Dutch-roll
+    damping): requirement name -> (N,) target, posed instead of the common target."""
+
+    targets: tuple = ()            # ((requirement name, (N,) array), ...)
+
+    def take(self, order):
+        order = np.asarray(order)
+        return TightenedTargets(tuple((name, np.asarray(v)[order]) for name, v in self.targets))
+
+
+@dataclass(frozen=True)
+class BandwidthDesign:
+    """The pitch-attitude phase bandwidth to pose (MIL-STD-1797A 4.2.1.2): the phase of σ·θ/δe
+    at ``omega_radps`` above −135 deg (:mod:`fcs_design.design.bandwidth_constraints`).
+
+    Attributes
+    ----------
+    surface, attitude, rate : str
+        The pilot's surface (elevator), the attitude (theta) and the rate that orients it (q).
+    omega_radps : numpy.ndarray (N,)
+        Per plant, the frequency at which the phase is posed [rad/s]: the Level 1 bandwidth
+        plus the design margin, raised where the independent check fell short.
+    sign : numpy.ndarray (N,)
+        σ = ±1 per plant: the orientation the check reads (the rate's sign at 0.3 rad/s).
+    path_factor : numpy.ndarray (N,) complex or None
+        The pilot-side factor at ω (command gain, prefilter); None: 1.
+    """
+
+    surface: str
+    attitude: str
+    rate: str
+    omega_radps: np.ndarray
+    sign: np.ndarray
+    path_factor: np.ndarray | None = None
+
+    @property
+    def key(self):
+        """What the design problem's structure depends on (the numbers are parameters)."""
+        return (self.surface, self.attitude)
+
+    def take(self, order):
+        order = np.asarray(order)
+        return BandwidthDesign(self.surface, self.attitude, self.rate, np.asarray(self.omega_radps)[order],
+                               np.asarray(self.sign)[order],
+                               None if self.path_factor is None else np.asarray(self.path_factor)[order])
+
+
+@dataclass(frozen=True)
 class Plants:
     """What a designer designs for: N conditions' loops, stacked (SI, canonical states).
 
@@ -94,6 +182,9 @@ class Plants:
     lateral: AxisPlants | None = None
     group: tuple | None = None
     surface_limits_rad: tuple = ()
+    command: CommandDesign | None = None      # a command gain designed with the dampers (roll performance)
+    bandwidth: BandwidthDesign | None = None  # the pitch-attitude phase bandwidth posed (MIL-STD-1797A 4.2.1.2)
+    tightened: TightenedTargets | None = None  # per-plant targets tightened by a check's rounds
 
     @property
     def size(self):
@@ -111,7 +202,7 @@ class Plants:
                 values[f.name] = None
             elif f.name in ("group", "surface_limits_rad"):
                 values[f.name] = v          # indices of conditions: the caller renumbers them
-            elif isinstance(v, AxisPlants):
+            elif isinstance(v, (AxisPlants, CommandDesign, BandwidthDesign, TightenedTargets)):
                 values[f.name] = v.take(order)
             elif isinstance(v, tuple):
                 values[f.name] = tuple(v[i] for i in order)
@@ -142,6 +233,9 @@ class DesignResult:
         For a relaxed solve: the normalised violation of each requirement not met.
     report : dict
         Solver-specific fields (status, iterations, problem size, ...), JSON-ready.
+    compensators : tuple
+        Dynamic compensators the design adds to the problem's loop (see
+        :mod:`fcs_design.laws.elements.state_space`); empty for gain designers.
     """
 
     designer: str
@@ -157,6 +251,15 @@ class DesignResult:
     solve_time_s: float
     violations: tuple = ()
     report: dict = field(default_factory=dict)
+    # dynamic compensators (laws.elements.state_space.StateSpace, one per axis, scheduled over the
+    # conditions) the design adds to the loop: the LQG/LTR designer's; the check closes them too
+    compensators: tuple = ()
+    # surface -> (N,) command gains designed with the dampers ({}: none designed); per condition
+    # with a per_condition schedule, one constant with a fixed or qbar one
+    command_gains: dict = field(default_factory=dict)
+    # surface -> (N, 2) [T_lead, T_lag] [s] of the pilot's prefilter set by the design run
+    # ({}: none designed; fcs_design.design.prefilter)
+    prefilters: dict = field(default_factory=dict)
 
 
 class Designer(Protocol):

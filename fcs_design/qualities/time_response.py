@@ -254,7 +254,7 @@ class _Limits:
         return x
 
 
-def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed"):
+def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed", pilot_gains=None):
     """Fly ``manoeuvre`` with every loop (one per condition, all of one structure).
 
     Parameters
@@ -269,18 +269,21 @@ def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed
         RK4 step (default: 0.02 s or 0.4/|fastest element pole|, the smaller; RK4 is then accurate to about 1e-5 per step).
     method : {"composed", "plain"}
         How the RK4 steps are taken (the same steps either way, see :func:`simulate_many`).
+    pilot_gains : sequence of dict, optional
+        Per loop, surface -> the command gain between the pilot's input and that surface
+        (:mod:`fcs_design.laws.command`; default 1: the input is the surface command).
 
     Returns
     -------
     Response
     """
-    return simulate_many(loops, gains, (manoeuvre,), elements, dt_s, method)[0]
+    return simulate_many(loops, gains, (manoeuvre,), elements, dt_s, method, pilot_gains)[0]
 
 
 METHODS = ("composed", "plain")
 
 
-def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="composed"):
+def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="composed", pilot_gains=None):
     """Fly several manoeuvres of one axis with every loop, in one integration.
 
     Each manoeuvre's rows are its own copy of the loops; the step is the one
@@ -297,6 +300,10 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
       or where its command switches, is taken stage by stage for that row. The two agree
       to round-off (tested on saturating and non-saturating loops).
 
+    The manoeuvre is the pilot's input: it reaches its surface's command through that
+    loop's command gain (``pilot_gains``, per loop {surface: K_c}, default 1), a column of
+    its own beside the feedback, which the laws close inside A.
+
     Returns
     -------
     list of Response
@@ -304,7 +311,7 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
-    rk4, t, steps, slots = _setup(loops, gains, manoeuvres, elements, dt_s)
+    rk4, t, steps, slots = _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains)
     n, n_steps = len(loops), max(steps)
     with np.errstate(over="ignore", invalid="ignore"):   # an unstable loop may diverge: its peaks become None
         if method == "plain":
@@ -312,10 +319,18 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
         else:
             H, rates = _integrate_composed(rk4, n_steps)
         return [_response(m, t[:k + 1], H[i * n:(i + 1) * n, :, :k + 1], rates[i * n:(i + 1) * n, :, :k + 1],
-                          loops, gains, slots) for i, (m, k) in enumerate(zip(manoeuvres, steps))]
+                          loops, gains, slots, _pilot_gain(pilot_gains, m.surface, n))
+                for i, (m, k) in enumerate(zip(manoeuvres, steps))]
 
 
-def _setup(loops, gains, manoeuvres, elements, dt_s):
+def _pilot_gain(pilot_gains, surface, n):
+    """(n,) command gains of ``surface``, one per loop (1 where none is given)."""
+    if pilot_gains is None:
+        return np.ones(n)
+    return np.array([float((g or {}).get(surface, 1.0)) for g in pilot_gains])
+
+
+def _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains=None):
     """(the RK4 step of every row, sample times, steps per manoeuvre, actuator slots)."""
     first, n, M = loops[0], len(loops), len(manoeuvres)
     A1 = np.stack([loop.matrix(g) for loop, g in zip(loops, gains)])
@@ -325,7 +340,9 @@ def _setup(loops, gains, manoeuvres, elements, dt_s):
     t = np.arange(n_steps + 1) * dt
     slots = _actuator_slots(first, elements)
     limits = _Limits(slots)
-    b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops]) for m in manoeuvres])
+    # the pilot's input matrix: each row's command column times its loop's command gain
+    b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops])
+                        * _pilot_gain(pilot_gains, m.surface, n)[:, None] for m in manoeuvres])
     rk4 = _RK4(np.tile(A1, (M, 1, 1)), b, _Commands(manoeuvres, t, dt, n), dt, limits)
     return rk4, t, steps, slots
 
@@ -593,7 +610,7 @@ def _signal(H, C):
     return out
 
 
-def _response(manoeuvre, t, H, rates, loops, gains, slots):
+def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None):
     first = loops[0]
     states = {s: H[:, i] for i, s in enumerate(first.states[:first.n_airframe])}
     signals = {g: _signal(H, np.stack([loop.signal[g] for loop in loops])) for g in first.gains}
@@ -607,10 +624,15 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots):
         # an ideal surface deflects as commanded: pilot + Σ K y (no limits to apply)
         pilot = _command_values(manoeuvre, t) if surface == manoeuvre.surface else np.zeros(len(t))
         u = np.tile(pilot, (len(loops), 1))
+        if pilot_gain is not None and surface == manoeuvre.surface:
+            u = u * pilot_gain[:, None]
         for g in first.gains:
             k = np.array([gg.get(g, 0.0) for gg in gains])
             if LAWS[g].surface == surface and np.any(k != 0.0):
                 u = u + k[:, None] * np.where(k[:, None] != 0.0, signals[g], 0.0)   # 0 x a diverged signal is 0
+        if any(loop.compensator_rows for loop in loops):         # + a dynamic compensator's command
+            u = u + _signal(H, np.stack([dict(loop.compensator_rows).get(surface, np.zeros(H.shape[1]))
+                                         for loop in loops]))
         surfaces[surface] = SurfaceHistory(surface, u, None, None, None)
     return Response(manoeuvre, t, states, signals, surfaces)
 
@@ -624,16 +646,20 @@ BLOCK_CONDITIONS = 256
 
 
 def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOEUVRES, method="composed",
-                        histories=KEPT_HISTORIES, per_row=None):
+                        command_gains=None, histories=KEPT_HISTORIES, per_row=None):
     """Every manoeuvre, open and closed loop, over the conditions that model its axis.
 
-    ``method`` is :func:`simulate_many`'s. The conditions are flown
-    :data:`BLOCK_CONDITIONS` at a time (the same step for all, so the same numbers as
-    flying them together); each response keeps the whole histories of its first
-    ``histories`` conditions (None: all) and, for every condition, the summaries the
-    results read (:attr:`SurfaceHistory.summary`, :attr:`Response.summary`).
-    ``per_row(response, k)``, if given, is called for every row k of every block's
-    responses and its values kept, in condition order, in ``"records"``.
+    ``method`` is :func:`simulate_many`'s. ``command_gains`` (condition -> {surface: K_c},
+    default none: 1) is the closed loop's command path; the open loop (the bare
+    airframe with its actuators) flies the pilot's input on the surface itself.
+
+    The conditions are flown :data:`BLOCK_CONDITIONS` at a time (the same step for all,
+    so the same numbers as flying them together); each response keeps the whole
+    histories of its first ``histories`` conditions (None: all) and, for every
+    condition, the summaries the results read (:attr:`SurfaceHistory.summary`,
+    :attr:`Response.summary`). ``per_row(response, k)``, if given, is called for every
+    row k of every block's responses and its values kept, in condition order, in
+    ``"records"``.
 
     Returns
     -------
@@ -658,27 +684,32 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
     built = {}
     for (axis, names, which, _), (conditions, flown) in groups.items():
         if (axis, names, which) not in built:      # built once per axis
-            built[axis, names, which] = [build(getattr(c.open_loop, axis), names, elements) for c in conditions]
+            built[axis, names, which] = [build(getattr(c.open_loop, axis), names, elements.at(c.name))
+                                         for c in conditions]
         loops = built[axis, names, which]
         if len({loop.states for loop in loops}) != 1:
             continue      # differently built models: not flown together (not expected)
         gains = [gains_by_condition[c.name] for c in conditions]
         n = len(loops)
         keep = n if histories is None else min(int(histories), n)
+        # the open loop: every gain zero and any dynamic compensator's command not applied
+        opened = [loop.disengaged() for loop in loops]
+        pilot = (None if not command_gains else [command_gains.get(c.name, {}) for c in conditions])
         # the step of all the loops flown together, whichever block a loop is flown in
-        dt = _step_s(np.stack([loop.matrix(g) for loop, g in zip(loops + loops, [{} for _ in loops] + gains)]))
+        dt = _step_s(np.stack([loop.matrix(g) for loop, g in zip(opened + loops, [{} for _ in loops] + gains)]))
         parts = {m.name: {"open_loop": [], "closed_loop": []} for m in flown}
         records = {m.name: {"open_loop": [], "closed_loop": []} for m in flown}
         for lo in range(0, n, BLOCK_CONDITIONS):
             hi = min(n, lo + BLOCK_CONDITIONS)
-            block, nb = loops[lo:hi], hi - lo
-            responses = simulate_many(block + block, [{} for _ in block] + gains[lo:hi], flown, elements, dt_s=dt,
-                                      method=method)
+            nb = hi - lo
+            responses = simulate_many(opened[lo:hi] + loops[lo:hi], [{} for _ in range(nb)] + gains[lo:hi], flown,
+                                      elements, dt_s=dt, method=method,
+                                      pilot_gains=None if pilot is None else [{} for _ in range(nb)] + pilot[lo:hi])
             for m, both in zip(flown, responses):
                 for which, rows in (("open_loop", slice(0, nb)), ("closed_loop", slice(nb, 2 * nb))):
                     r = _rows(both, rows)
                     parts[m.name][which].append(_kept(r, max(0, min(nb, keep - lo)), gains[lo:hi]
-                                                      if which == "closed_loop" else [{} for _ in block]))
+                                                      if which == "closed_loop" else [{} for _ in range(nb)]))
                     if per_row is not None:
                         records[m.name][which].extend(per_row(r, k) for k in range(nb))
             del responses, both, r        # the block's histories go before the next block is flown
@@ -700,9 +731,14 @@ def _rows(r, rows):
                     {k: v[rows] for k, v in r.signals.items()}, surfaces)
 
 
-def _surface_summary(h):
-    """Every row's peaks and shares of the samples on the limits (what :class:`SurfaceHistory` reads)."""
-    return {"peak_rad": h.peak_rad, "peak_rate_radps": h.peak_rate_radps, "held": h.held()}
+def _surface_summary(h, manoeuvre, time_s):
+    """Every row's peaks and shares of the samples on the limits (what :class:`SurfaceHistory` reads),
+    and its peak |deflection − the pilot's command| (what a compensator adds on an ideal surface)."""
+    pilot = _command_values(manoeuvre, time_s) if manoeuvre.surface == h.surface else 0.0
+    with np.errstate(invalid="ignore"):
+        less = np.max(np.abs(np.asarray(h.deflection_rad, dtype=float) - pilot), axis=1)
+    return {"peak_rad": h.peak_rad, "peak_rate_radps": h.peak_rate_radps, "held": h.held(),
+            "peak_less_command_rad": less}
 
 
 def _kept(r, keep, gains):
@@ -717,7 +753,7 @@ def _kept(r, keep, gains):
     summary = {"final_states": {k: np.array(v[:, -1]) for k, v in r.states.items()},
                "final_signals": {k: np.array(v[:, -1]) for k, v in r.signals.items()},
                "feedback_peak_rad": peaks}
-    surfaces = {s: _surface_summary(h) for s, h in r.surfaces.items()}
+    surfaces = {s: _surface_summary(h, r.manoeuvre, r.time_s) for s, h in r.surfaces.items()}
     kept = _rows(r, slice(0, keep)) if keep else None
     if kept is not None:          # copies: the block's arrays are freed once it is summarised
         kept = Response(kept.manoeuvre, kept.time_s, {k: np.array(v) for k, v in kept.states.items()},
@@ -756,7 +792,8 @@ def _joined(parts):
                                     else np.zeros((0, n_samples)))
         surfaces[s] = SurfaceHistory(s, deflection, rates, position, rate,
                                      {"peak_rad": cat([g["peak_rad"] for g in got]), "peak_rate_radps": peak_rate,
-                                      "held": held})
+                                      "held": held,
+                                      "peak_less_command_rad": cat([g["peak_less_command_rad"] for g in got])})
     states = {k: (cat([r.states[k] for r in kept]) if kept else np.zeros((0, n_samples)))
               for k in summary["final_states"]}
     signals = {k: (cat([r.signals[k] for r in kept]) if kept else np.zeros((0, n_samples)))

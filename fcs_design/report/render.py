@@ -173,7 +173,9 @@ def criteria_markdown(record):
             m = r.get("criteria", {}).get(n) or r.get("closed_loop", {}).get(n)
             levels.append("–" if not m or m.get("modelled") is False else
                           _level(m.get("level")) + ("" if m.get("margin") is None else f" ({m['margin']:+.3f})"))
-        design = c.designed + ("" if c.gating or n in MODAL else ", not gating")
+        recorded = next((r.get("criteria", {}).get(n, {}).get("designed") for r in record["conditions"]
+                         if r.get("criteria", {}).get(n, {}).get("designed")), None)
+        design = (recorded or c.designed) + ("" if c.gating or n in MODAL else ", not gating")
         rows.append(f"| {c.title} | {c.source} | {design} | " + " | ".join(levels) + " |")
     return "\n".join(rows + ["", "Level (margin to the Level 1 boundary, normalised; positive inside). "
                               "`posed`: the designer constrains it; `checked only`: the independent check grades it."])
@@ -253,12 +255,15 @@ def gain_schedule(outcome, record):
     names = tuple(record["design"]["gains"])
     conditions = tuple(ScheduledCondition(name=r["name"], altitude_m=r["altitude_m"], mach=r["mach"],
                                           dynamic_pressure_pa=c.condition.dynamic_pressure_pa,
-                                          gains={g: float(check.gains[g]) for g in names})
+                                          gains={g: float(check.gains[g]) for g in names},
+                                          command_gains=outcome.command_gains.get(check.name),
+                                          prefilters=outcome.prefilters.get(check.name))
                        for r, c, check in zip(record["conditions"], outcome.analysis.conditions, outcome.checks))
     return GainSchedule(problem=record["problem"], schedule=d.schedule, gain_names=names,
                         conditions=conditions, coefficients=dict(d.coefficients), qbar_ref_pa=d.qbar_ref_pa,
                         interpolation=outcome.config.interpolation, loop=outcome.analysis.problem.loop,
-                        aircraft=export_aircraft(outcome.analysis))
+                        aircraft=export_aircraft(outcome.analysis),
+                        pilot=getattr(outcome.analysis.problem, "pilot", None))
 
 
 def solve_files(outcome, record, with_report=True):
@@ -390,9 +395,11 @@ def margins_markdown(record):
 
 def loop_markdown(loop):
     """The actuators, filters and delay between the laws and the airframe, in the problem file's names."""
+    compensators = _compensator_lines((loop or {}).get("compensators"))
     if not loop or not (loop["actuators"] or loop["washout"] or loop["sensors"] or loop["delay_s"]
                         or loop.get("filters")):
-        return "Ideal loops: no actuator, filter, sensor lag or delay (the laws drive the surfaces directly)."
+        return "\n".join(["Ideal loops: no actuator, filter, sensor lag or delay (the laws drive the surfaces "
+                          "directly)."] + compensators)
     lines = []
     for surface, a in loop["actuators"].items():
         dyn = (f"first order, {a['bandwidth_radps']:g} rad/s" if "bandwidth_radps" in a else
@@ -410,7 +417,14 @@ def loop_markdown(loop):
     from fcs_design.io.loop_config import filter_lines
 
     lines += [f"- {line}" for line in filter_lines(loop)]     # each filter kind describes itself
-    return "\n".join(lines)
+    return "\n".join(lines + compensators)
+
+
+def _compensator_lines(records):
+    """A line per dynamic compensator (LQG/LTR) of a loop record: what it reads and drives, its order."""
+    return [f"- {r['axis']} dynamic compensator (x' = A x + B y, u = C x + D y, per condition; matrices in "
+            f"results.json and gains.json): order {r['order']}, reads {', '.join(r['inputs'])}'s measured "
+            f"signals, adds its command to {', '.join(r['outputs'])}'s" for r in records or ()]
 
 
 def responses_markdown(record):
