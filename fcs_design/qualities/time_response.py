@@ -741,8 +741,18 @@ def _surface_summary(h, manoeuvre, time_s):
             "peak_less_command_rad": less}
 
 
+@dataclass(frozen=True)
+class _Block:
+    """What one block of conditions leaves of a response once it is summarised."""
+
+    response: Response          # the block's response: its manoeuvre, times, surfaces' limits
+    kept: Response | None       # copies of the first rows' whole histories, or None
+    summary: dict               # every row's final states and signals, the laws' peak command
+    surfaces: dict              # surface -> every row's :func:`_surface_summary`
+
+
 def _kept(r, keep, gains):
-    """(copies of the first ``keep`` rows' histories, or None; every row's summaries) of a block's response."""
+    """The :class:`_Block` of a block's response ``r``: summaries of every row, histories of the first ``keep``."""
     feedback = {}
     for g, y in r.signals.items():
         k = np.array([gg.get(g, 0.0) for gg in gains])
@@ -754,51 +764,48 @@ def _kept(r, keep, gains):
                "final_signals": {k: np.array(v[:, -1]) for k, v in r.signals.items()},
                "feedback_peak_rad": peaks}
     surfaces = {s: _surface_summary(h, r.manoeuvre, r.time_s) for s, h in r.surfaces.items()}
-    kept = _rows(r, slice(0, keep)) if keep else None
-    if kept is not None:          # copies: the block's arrays are freed once it is summarised
-        kept = Response(kept.manoeuvre, kept.time_s, {k: np.array(v) for k, v in kept.states.items()},
-                        {k: np.array(v) for k, v in kept.signals.items()},
-                        {s: SurfaceHistory(s, np.array(h.deflection_rad), None if h.rate_radps is None
+    kept = None
+    if keep:              # copies: the block's arrays are freed once it is summarised
+        k = _rows(r, slice(0, keep))
+        kept = Response(k.manoeuvre, k.time_s, {n: np.array(v) for n, v in k.states.items()},
+                        {n: np.array(v) for n, v in k.signals.items()},
+                        {n: SurfaceHistory(n, np.array(h.deflection_rad), None if h.rate_radps is None
                                            else np.array(h.rate_radps), h.position_limit_rad, h.rate_limit_radps)
-                         for s, h in kept.surfaces.items()})
-    return r.manoeuvre, r.time_s, kept, summary, surfaces, {s: (h.position_limit_rad, h.rate_limit_radps, h.rate_radps is None)
-                                                             for s, h in r.surfaces.items()}
+                         for n, h in k.surfaces.items()})
+    # the block's own arrays are not kept: only its manoeuvre, times and limits are read from it
+    head = Response(r.manoeuvre, r.time_s, {}, {},
+                    {n: SurfaceHistory(n, np.zeros((0, 0)), None if h.rate_radps is None else np.zeros((0, 0)),
+                                       h.position_limit_rad, h.rate_limit_radps) for n, h in r.surfaces.items()})
+    return _Block(head, kept, summary, surfaces)
 
 
-def _joined(parts):
+def _joined(blocks):
     """One Response from the blocks' kept histories and summaries, rows in order."""
-    manoeuvre, time_s = parts[0][0], parts[0][1]
-    kept = [p[2] for p in parts if p[2] is not None]
-    limits = parts[0][5]
+    first = blocks[0].response
+    kept = [b.kept for b in blocks if b.kept is not None]
+    empty = np.zeros((0, len(first.time_s)))
 
     def cat(arrays):
-        return np.concatenate(arrays) if arrays else None
+        return np.concatenate(arrays) if arrays else empty
 
-    def join(key, inner=None):
-        keys = parts[0][3][key]
-        return {k: cat([p[3][key][k] for p in parts]) for k in keys}
+    def join(key):
+        return {k: cat([b.summary[key][k] for b in blocks]) for k in blocks[0].summary[key]}
 
-    summary = {"final_states": join("final_states"), "final_signals": join("final_signals"),
-               "feedback_peak_rad": join("feedback_peak_rad")}
-    n_samples = len(time_s)
+    summary = {key: join(key) for key in ("final_states", "final_signals", "feedback_peak_rad")}
     surfaces = {}
-    for s, (position, rate, ideal) in limits.items():
-        got = [p[4][s] for p in parts]
-        held = tuple(cat([g["held"][i] for g in got]) for i in range(3))
-        peak_rate = None if ideal else cat([g["peak_rate_radps"] for g in got])
-        deflection = (cat([k.surfaces[s].deflection_rad for k in kept]) if kept
-                      else np.zeros((0, n_samples)))
-        rates = None if ideal else (cat([k.surfaces[s].rate_radps for k in kept]) if kept
-                                    else np.zeros((0, n_samples)))
-        surfaces[s] = SurfaceHistory(s, deflection, rates, position, rate,
-                                     {"peak_rad": cat([g["peak_rad"] for g in got]), "peak_rate_radps": peak_rate,
-                                      "held": held,
-                                      "peak_less_command_rad": cat([g["peak_less_command_rad"] for g in got])})
-    states = {k: (cat([r.states[k] for r in kept]) if kept else np.zeros((0, n_samples)))
-              for k in summary["final_states"]}
-    signals = {k: (cat([r.signals[k] for r in kept]) if kept else np.zeros((0, n_samples)))
-               for k in summary["final_signals"]}
-    return Response(manoeuvre, time_s, states, signals, surfaces, summary)
+    for s, h in first.surfaces.items():
+        got = [b.surfaces[s] for b in blocks]
+        ideal = h.rate_radps is None
+        surfaces[s] = SurfaceHistory(
+            s, cat([k.surfaces[s].deflection_rad for k in kept]),
+            None if ideal else cat([k.surfaces[s].rate_radps for k in kept]), h.position_limit_rad, h.rate_limit_radps,
+            {"peak_rad": cat([g["peak_rad"] for g in got]),
+             "peak_rate_radps": None if ideal else cat([g["peak_rate_radps"] for g in got]),
+             "held": tuple(cat([g["held"][i] for g in got]) for i in range(3)),
+             "peak_less_command_rad": cat([g["peak_less_command_rad"] for g in got])})
+    states = {k: cat([r.states[k] for r in kept]) for k in summary["final_states"]}
+    signals = {k: cat([r.signals[k] for r in kept]) for k in summary["final_signals"]}
+    return Response(first.manoeuvre, first.time_s, states, signals, surfaces, summary)
 
 
 def saturation_lines(responses):
