@@ -182,6 +182,9 @@ class DesignResult:
         For a relaxed solve: the normalised violation of each requirement not met.
     report : dict
         Solver-specific fields (status, iterations, problem size, ...), JSON-ready.
+    compensators : tuple
+        Dynamic compensators the design adds to the problem's loop (see
+        :mod:`fcs_design.laws.elements.state_space`); empty for gain designers.
     """
 
     designer: str
@@ -200,6 +203,9 @@ class DesignResult:
     # surface -> (N,) command gains designed with the dampers ({}: none designed); per condition
     # with a per_condition schedule, one constant with a fixed or qbar one
     command_gains: dict = field(default_factory=dict)
+    # dynamic compensators (laws.elements.state_space.StateSpace, one per axis, scheduled over the
+    # conditions) the design adds to the loop: the LQG/LTR designer's; the check closes them too
+    compensators: tuple = ()
 
 
 class Designer(Protocol):

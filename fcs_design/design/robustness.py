@@ -194,7 +194,7 @@ def check_plants(name, plants, gains, spec, elements):
 
     closed = []
     for k in range(2):
-        pairs = [closed_and_open(p[k], gains, elements) for p in plants]
+        pairs = [closed_and_open(p[k], gains, elements.at(name)) for p in plants]
         models = [m for m, _ in pairs]
         if any(m is None for m in models) or len({m.A.shape for m in models}) != 1:
             closed.append([(m, None, A0) for m, A0 in pairs])
@@ -242,6 +242,7 @@ def _worst_margins(margins):
 
 def _grade_set(method, derivatives, factors, plants, cspec, gains, spec, elements, command=None):
     """A :class:`PlantSet` of one condition's plants (rows of ``factors``)."""
+    elements = elements.at(cspec.name)          # a dynamic compensator's matrices of this condition
     checks = check_plants(cspec.name, plants, gains, spec, elements)
     margins = _plant_margins(plants, gains, elements)
     extra = [[fn(lon, lat, gains, elements, spec) for fn in PLANT_EVALUATORS.values()] for lon, lat in plants]

@@ -180,21 +180,23 @@ def per_condition(result, names):
 def _designer(designer, config, problem):
     """The designer to run: the one given (an object, or a registry name), else the problem's ``design.designer``.
 
-    Returns (designer, warnings): a designer that cannot pose the stability margins has
-    them checked only, and says so.
+    Returns (designer, warnings, config): a designer that cannot pose the stability margins
+    has them checked only, and says so; a designer named in place of the file's reads its
+    own section of the file (``config.designer_sections``), not the file's designer's.
     """
     from fcs_design.design.designers import designer_entry, make_designer
 
     if designer is not None and not isinstance(designer, str):
-        return designer, ()
-    if isinstance(designer, str):
-        config = dataclasses.replace(config, designer=designer_entry(designer).name)
+        return designer, (), config
+    if isinstance(designer, str) and designer_entry(designer).name != config.designer:
+        config = dataclasses.replace(config, designer=designer_entry(designer).name,
+                                     designer_settings=dict(config.designer_sections.get(designer, ())))
     made, entry = make_designer(config, problem.path)
     warnings = ()
     if config.margins_designed and "margins" not in entry.capabilities:
         warnings = (f"the {entry.name} designer cannot pose the stability margins: they are checked, "
                     "not designed for",)
-    return made, warnings
+    return made, warnings, config
 
 
 def solve_problem(problem, analysis=None, designer=None):
@@ -203,7 +205,7 @@ def solve_problem(problem, analysis=None, designer=None):
     t0 = time.perf_counter()
     outcome = _solve(problem, analysis, designer)
     t1 = time.perf_counter()
-    outcome = _with_loop_checks(outcome, problem)
+    outcome = _with_loop_checks(outcome, outcome.analysis.problem)     # a designer's compensators included
     t2 = time.perf_counter()
     phases = (("design and check", t1 - t0), ("margins and responses", t2 - t1))
     robust = outcome.config.robust
@@ -264,10 +266,11 @@ def _solve_once(problem, analysis=None, designer=None):
               else build_plants(analysis, config))
     plants = dataclasses.replace(plants, command=command_design(problem, config, plants))
     models_s = time.perf_counter() - t0
-    designer, cannot = _designer(designer, config, problem)
+    designer, cannot, config = _designer(designer, config, problem)
     first, fallback = _design_with_margins(designer, plants, targets, config)
     first, plants = _with_roll_performance(problem, analysis, designer, plants, targets, config, first)
     fallback = cannot + fallback
+    problem, analysis = with_compensators(problem, analysis, first)
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
     checks = check_design(analysis, per_condition(first, names), spec, problem.loop)
@@ -413,6 +416,19 @@ def _tightened(history, name, goal):
         if abs(f1 - f0) > 1e-9 and abs(t1 - t0) > 1e-9 and (f1 - f0) / (t1 - t0) > 0.05:
             step = t1 - (f1 - goal) * (t1 - t0) / (f1 - f0)
     return float(min(max(step, 0.5 * t1), t1))
+
+
+def with_compensators(problem, analysis, result):
+    """(problem, analysis) whose loop holds the dynamic compensators a design adds (LQG/LTR), else as given.
+
+    Everything after the design (check, margins, responses, exports, report) reads the
+    loop from ``analysis.problem``, so the compensator is closed wherever the laws are.
+    """
+    if not getattr(result, "compensators", ()):
+        return problem, analysis
+    loop = dataclasses.replace(problem.loop, compensators=tuple(result.compensators))
+    problem = dataclasses.replace(problem, loop=loop)
+    return problem, dataclasses.replace(analysis, problem=problem)
 
 
 def _design_with_margins(designer, plants, targets, config):

@@ -236,8 +236,8 @@ def gains_json(schedule):
         "qbar_ref_pa": _json_number(schedule.qbar_ref_pa),
         "conditions": [{"name": c.name, "altitude_m": float(c.altitude_m), "mach": float(c.mach),
                         "dynamic_pressure_pa": float(c.dynamic_pressure_pa),
-                        "gains": {g: float(c.gains[g]) for g in names}, **_command_fields(schedule, c), **loop}
-                       for c in schedule.conditions],
+                        "gains": {g: float(c.gains[g]) for g in names}, **_command_fields(schedule, c), **loop,
+                        **_compensator_fields(schedule.loop, c.name)} for c in schedule.conditions],
     }
     surfaces = schedule.command_surfaces
     if surfaces:
@@ -284,6 +284,38 @@ def _loop_fields(elements):
             "pade_order": rec["pade_order"], **({"filters": rec["filters"]} if "filters" in rec else {})}
 
 
+def _compensators(elements):
+    return () if elements is None else tuple(getattr(elements, "compensators", ()))
+
+
+def _compensator_fields(elements, condition):
+    """A condition's dynamic compensators (LQG/LTR) for gains.json: its matrices (SI), or nothing."""
+    found = _compensators(elements)
+    if not found:
+        return {}
+    out = []
+    for c in found:
+        rec = c.at(condition).record()
+        out.append({"axis": rec["axis"], "inputs": rec["inputs"], "outputs": rec["outputs"],
+                    "order": rec["order"], **rec["conditions"][condition],
+                    "form": "x' = A x + B y, u = C x + D y (y: the input laws' measured signals, u: added to "
+                            "the outputs' surface commands; rad, rad/s)"})
+    return {"compensators": out}
+
+
+def _compensator_columns(elements):
+    """(column name, (compensator, matrix index, row, column)) of every compensator entry, for gains.csv."""
+    columns = []
+    for c in _compensators(elements):
+        tag = {"longitudinal": "lon", "lateral": "lat"}.get(c.axis, c.axis)
+        n, m, p = c.order, len(c.inputs), len(c.outputs)
+        for k, (letter, rows, cols) in enumerate((("A", n, n), ("B", n, m), ("C", p, n), ("D", p, m))):
+            for i in range(rows):
+                for j in range(cols):
+                    columns.append((f"compensator_{tag}_{letter}{i + 1}{j + 1}", (c, k, i, j)))
+    return columns
+
+
 def gains_csv(schedule):
     """The schedule as CSV text, one row per condition.
 
@@ -312,12 +344,16 @@ def gains_csv(schedule):
     """
     names = _columns(schedule)
     merged, commands = with_command_gains(schedule)
+    extra = _compensator_columns(schedule.loop)      # a dynamic compensator's entries, one column each
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names + commands)
+    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names + commands
+                    + tuple(n for n, _ in extra))
     for c in merged.conditions:
+        entries = [c_.at(c.name).statespace()[k][i, j] for _, (c_, k, i, j) in extra]
         writer.writerow([c.name] + [repr(float(v)) for v in
-                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa, *(c.gains[g] for g in names + commands))])
+                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa,
+                                     *(c.gains[g] for g in names + commands), *entries)])
     return out.getvalue()
 
 
@@ -395,6 +431,10 @@ ENGAGE_PROPERTY = "fcs/sas/engage"
 
 
 STABILITY_RATES = {"p": "fcs/sas/p-stability-rad_sec", "r": "fcs/sas/r-stability-rad_sec"}
+# the angles fed back as their change since engagement: the linear models' α, β, θ and φ are
+# perturbations from trim (θ and φ the autopilot examples' outer loops: the attitude held is the
+# one at engagement, plus the reference)
+_FROM_TRIM = ("alpha", "beta", "theta", "phi")
 
 
 def _signal(channel, axis, law, aircraft):
@@ -403,7 +443,7 @@ def _signal(channel, axis, law, aircraft):
         return law.jsbsim_signal
     if aircraft.stability_rates and law.signal in STABILITY_RATES:
         return STABILITY_RATES[law.signal]
-    if aircraft.trim_referenced and law.signal in ("alpha", "beta"):
+    if aircraft.trim_referenced and law.signal in _FROM_TRIM:
         reference = f"fcs/sas/{law.signal}-reference-rad"
         hold = _sub(channel, "switch", name=f"SAS {axis} {law.signal} reference")
         _sub(hold, "default", value=law.jsbsim_signal)       # tracks while disengaged
@@ -590,7 +630,7 @@ def jsbsim_system(schedule):
     _comment(system, "Units: commands written in rad to " + ", ".join(
         JSBSIM_OUTPUTS[s] for s, gains in _channels().values() if set(gains) & set(names))
         + "; rates read in rad/s, angles in rad. " + installation)
-    if aircraft is not None and aircraft.trim_referenced and {"K_alpha", "K_beta"} & set(names):
+    if aircraft is not None and aircraft.trim_referenced and {f"K_{a}" for a in _FROM_TRIM} & set(names):
         declared_engage = _xml_number(aircraft.engage_default)
         _comment(system, f"alpha and beta are fed back as their change since engagement: {ENGAGE_PROPERTY} from 0 "
                          f"to 1 in trimmed flight latches their reference (tracked while it is 0, held while it is "
@@ -598,10 +638,13 @@ def jsbsim_system(schedule):
                          + (": left at 1 from the start, the reference stays 0 and alpha and beta are fed back "
                             "absolutely, as for an aircraft that trims at alpha = beta = 0."
                             if aircraft.engage_default else "."))
+        if {"K_theta", "K_phi"} & set(names):
+            _comment(system, "theta and phi (the outer loops) likewise: the attitude held is the one at engagement "
+                             "(a reference attitude, theta_c or phi_c, is not exported).")
         engage = ET.Element("property", value=declared_engage)
         engage.text = ENGAGE_PROPERTY
         system.insert(0, engage)
-        for signal in ("alpha", "beta"):
+        for signal in _FROM_TRIM:
             if f"K_{signal}" in names:
                 declared = ET.Element("property", value="0")
                 declared.text = f"fcs/sas/{signal}-reference-rad"
@@ -639,17 +682,20 @@ def jsbsim_system(schedule):
     else:
         _comment(system, "Constant gains: the same at every flight condition.")
 
+    compensators = _compensators(schedule.loop)
+    compensated = {s: f"fcs/sas/{s}-compensator-rad" for c in compensators for s in c.outputs}
+    measured = {}
     for axis, (surface, gains) in _channels().items():
         present = [g for g in gains if g in names]
         if not present:
             continue
         channel = _sub(system, "channel", name=f"SAS {axis}")
-        outputs = []
+        outputs = [compensated[surface]] if surface in compensated else []
         for g in present:
             feedback = LAWS[g].signal
-            source = _measurement(channel, axis, g, schedule.loop, schedule.aircraft)
+            source = measured[g] = _measurement(channel, axis, g, schedule.loop, schedule.aircraft)
             name = f"SAS {axis} {feedback} feedback"
-            output = (JSBSIM_OUTPUTS[surface] if len(present) == 1
+            output = (JSBSIM_OUTPUTS[surface] if len(present) == 1 and not outputs
                       else f"fcs/sas/{surface}-{feedback}-rad")
             outputs.append(output)
             if table is not None:
@@ -690,9 +736,53 @@ def jsbsim_system(schedule):
         if surface in schedule.command_surfaces:
             pilot_source = _command_gain(system, channel, axis, surface, schedule, table, merged)
         _actuator(system, channel, axis, surface, schedule.loop, pilot_source)
+    for c in compensators:
+        _compensator(system, c, measured, compensated, schedule)
 
     ET.indent(system, space="  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(system, encoding="unicode") + "\n"
+
+
+def _compensator(system, compensator, measured, outputs, schedule):
+    """A dynamic compensator's channel (:meth:`~fcs_design.laws.elements.state_space.StateSpace.jsbsim`).
+
+    It runs after the laws' channels, which compute the measured signals it reads; their
+    summers add its output of the previous frame (one frame of delay, 1 ms at fly's 1 kHz).
+    Each coefficient is a constant where it is the same at every condition, else a table
+    over aero/qbar-psf like the laws' gains (exact at the design points, linear between
+    them; a state space's entries interpolated are not a designed compensator between the
+    points, and the check grades the points only).
+    """
+    order = [c.name for c in schedule.conditions]
+    qbar = {c.name: float(c.dynamic_pressure_pa) for c in schedule.conditions}
+    names = compensator.conditions
+    by_qbar = sorted(range(len(names)), key=lambda i: qbar[names[i]])
+
+    def coefficient(channel, name, source, values, output):
+        if len(set(values)) == 1:
+            component = _sub(channel, "pure_gain", name=name)
+            _sub(component, "input", source)
+            _sub(component, "gain", _xml_number(values[0]))
+        else:
+            rows = [(qbar[names[i]], values[i]) for i in by_qbar]
+            if any(a[0] == b[0] and a[1] != b[1] for a, b in zip(rows, rows[1:])):
+                raise ValueError("a dynamic compensator is scheduled over aero/qbar-psf only: two conditions "
+                                 "share a dynamic pressure with different matrices")
+            component = _sub(channel, "scheduled_gain", name=name)
+            _sub(component, "input", source)
+            table = _sub(component, "table")
+            _sub(table, "independentVar", "aero/qbar-psf")
+            _table_data(_sub(table, "tableData"), [[_xml_number(_psf(q)), _xml_number(v)] for q, v in rows],
+                        depth=4)
+        _sub(component, "output", output)
+
+    if set(names) != set(order):
+        raise ValueError(f"the {compensator.axis} compensator's conditions {list(names)} are not the schedule's")
+    channel = _sub(system, "channel", name=f"SAS {compensator.axis} compensator")
+    _comment(channel, f"{compensator.describe()}: x' = A x + B y, u = C x + D y, realised per state by a "
+                      "summer of gained signals feeding an integrator (JSBSim has no state-space component).")
+    compensator.jsbsim(channel, {g: measured[g] for g in compensator.inputs},
+                       {s: outputs[s] for s in compensator.outputs}, coefficient)
 
 
 def export_files(schedule):

@@ -600,6 +600,9 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None):
             k = np.array([gg.get(g, 0.0) for gg in gains])
             if LAWS[g].surface == surface and np.any(k != 0.0):
                 u = u + k[:, None] * np.where(k[:, None] != 0.0, signals[g], 0.0)   # 0 x a diverged signal is 0
+        if any(loop.compensator_rows for loop in loops):         # + a dynamic compensator's command
+            u = u + _signal(H, np.stack([dict(loop.compensator_rows).get(surface, np.zeros(H.shape[1]))
+                                         for loop in loops]))
         surfaces[surface] = SurfaceHistory(surface, u, None, None, None)
     return Response(manoeuvre, t, states, signals, surfaces)
 
@@ -634,15 +637,18 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
     built = {}
     for (axis, names, which, _), (conditions, flown) in groups.items():
         if (axis, names, which) not in built:      # built once per axis
-            built[axis, names, which] = [build(getattr(c.open_loop, axis), names, elements) for c in conditions]
+            built[axis, names, which] = [build(getattr(c.open_loop, axis), names, elements.at(c.name))
+                                         for c in conditions]
         loops = built[axis, names, which]
         if len({loop.states for loop in loops}) != 1:
             continue      # differently built models: not flown together (not expected)
         gains = [gains_by_condition[c.name] for c in conditions]
         n = len(loops)
+        # the open loop: every gain zero and any dynamic compensator's command not applied
+        opened = [loop.disengaged() for loop in loops]
         pilot = (None if not command_gains else
                  [{} for _ in loops] + [command_gains.get(c.name, {}) for c in conditions])
-        responses = simulate_many(loops + loops, [{} for _ in loops] + gains, flown, elements, method=method,
+        responses = simulate_many(opened + loops, [{} for _ in loops] + gains, flown, elements, method=method,
                                   pilot_gains=pilot)
         for m, both in zip(flown, responses):
             out[m.name] = {"conditions": tuple(c.name for c in conditions),
