@@ -205,3 +205,24 @@ def test_fly_flies_the_exported_washout_as_designed(tmp_path, capsys):
     assert closed["within"]
     xml = (tmp_path / "fly" / "aircraft" / "seed_fighter" / "Systems" / "fcs_jsbsim.xml").read_text()
     assert "<washout_filter" in xml
+
+
+def test_an_overdamped_short_period_is_fitted_as_its_two_real_roots():
+    """A Level 1 short period may be overdamped (zeta up to 1.3, Category A): its pair is two real
+    roots, fitted as such, with wn = sqrt(r1 r2) and zeta = -(r1 + r2)/(2 wn) (fly crashed on it,
+    fitting an oscillation of zero frequency)."""
+    from fcs_design.sim import campaign, flight
+
+    r1, r2 = -2.0, -5.0
+    wn, zeta = math.sqrt(r1 * r2), -(r1 + r2) / (2.0 * math.sqrt(r1 * r2))
+    m = flight.MANEUVERS["elevator_pulse"]
+    t = np.arange(0.0, m.duration_s, 0.01)
+    after = np.maximum(t - m.input_end_s, 0.0)
+    q = 0.02 * np.exp(r1 * after) - 0.05 * np.exp(r2 * after) + 1e-4 * after   # with a slow drift
+    history = flight.TimeHistory("C1", m.name, True, 0.01, t, {"q_radps": q}, np.zeros_like(t))
+    predicted = {"short_period": {"damping_ratio": zeta * 1.05, "natural_frequency_radps": wn * 0.95,
+                                  "eigenvalue": complex(r1 * 0.9), "eigenvalues": (complex(r1 * 0.9), complex(r2 * 1.1))}}
+    (fitted, rms), = campaign._fit_history(history, m, predicted).values()
+    assert fitted["natural_frequency_radps"] == pytest.approx(wn, rel=1e-6)
+    assert fitted["damping_ratio"] == pytest.approx(zeta, rel=1e-6) and zeta > 1.0
+    assert rms < 1e-6

@@ -85,7 +85,8 @@ def _predicted(modal):
         if mode is not None and mode.damping_ratio is not None:
             out[name] = {"damping_ratio": float(mode.damping_ratio),
                          "natural_frequency_radps": float(mode.natural_frequency_radps),
-                         "eigenvalue": complex(mode.eigenvalues[0])}
+                         "eigenvalue": complex(mode.eigenvalues[0]),
+                         "eigenvalues": tuple(complex(v) for v in mode.eigenvalues)}
     roll = lat and lat.roll_subsidence
     if roll is not None and roll.time_constant_s:
         out["roll_subsidence"] = {"time_constant_s": float(roll.time_constant_s)}
@@ -207,6 +208,28 @@ def _fit(t, y, mode_osc, loop_osc, mode_real, loop_real, degree):
                      decaying_real=range(m, m + len(loop_real)))
 
 
+def _pair_fit(t, y, mode, loop_osc, loop_real):
+    """({damping_ratio, natural_frequency_radps}, rms) of a second-order mode fitted in ``y``.
+
+    An oscillatory mode is fitted as one damped oscillation. A Level 1 short period may be
+    overdamped (ζ up to 1.3 in Category A), its pair two real roots r1, r2: those are fitted
+    as two real roots, and ωn = √(r1 r2), ζ = −(r1 + r2)/(2 ωn), the pair's own definitions.
+    """
+    ev = mode["eigenvalue"]
+    roots = mode.get("eigenvalues", (ev,))
+    if abs(ev.imag) > 0.0 or len(roots) < 2:
+        fit = _fit(t, y, [(ev.real, abs(ev.imag))], loop_osc, [], loop_real, 2)
+        o = fit.oscillatory[0]
+        return {"damping_ratio": o.damping_ratio, "natural_frequency_radps": o.natural_frequency_radps}, fit.rms_residual
+    guesses = sorted(r.real for r in roots[:2])
+    fit = _fit(t, y, [], loop_osc, guesses, loop_real, 2)
+    r1, r2 = fit.real[:2]
+    if r1 >= 0.0 or r2 >= 0.0:        # a pair that does not decay was not fitted as the mode
+        return {"damping_ratio": math.nan, "natural_frequency_radps": math.nan}, fit.rms_residual
+    wn = math.sqrt(r1 * r2)
+    return {"damping_ratio": -(r1 + r2) / (2.0 * wn), "natural_frequency_radps": wn}, fit.rms_residual
+
+
 def _fit_history(history, maneuver, predicted, flown=None):
     """ModeComparison inputs {mode: (fitted, rms)} from one flight.
 
@@ -218,10 +241,7 @@ def _fit_history(history, maneuver, predicted, flown=None):
         ev = predicted["short_period"]["eigenvalue"]
         w = t >= maneuver.input_end_s
         osc, real = _loop_guesses(flown, "longitudinal", "elevator", "q", 0.0)
-        fit = _fit(t[w], c["q_radps"][w], [(ev.real, abs(ev.imag))], osc, [], real, 2)
-        o = fit.oscillatory[0]
-        return {"short_period": ({"damping_ratio": o.damping_ratio,
-                                  "natural_frequency_radps": o.natural_frequency_radps}, fit.rms_residual)}
+        return {"short_period": _pair_fit(t[w], c["q_radps"][w], predicted["short_period"], osc, real)}
     if maneuver.name == "rudder_doublet" and "dutch_roll" in predicted:
         ev = predicted["dutch_roll"]["eigenvalue"]
         w = t >= maneuver.input_end_s + _DR_WINDOW_DELAY_S
