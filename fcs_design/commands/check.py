@@ -36,9 +36,15 @@ def main(argv=None):
 
     problem = cli.load(args)
     gains = load_gains(args.gains, [c.name for c in problem.conditions])
+    from fcs_design.io.gains_input import recorded_command_gains
+
+    from fcs_design.io.gains_input import recorded_prefilters
+
+    commands = recorded_command_gains(args.gains, [c.name for c in problem.conditions])   # refused before any work
+    prefilters = recorded_prefilters(args.gains, [c.name for c in problem.conditions])
     folder = Path(args.out) if args.out else Path("reports") / f"{problem.name}-check"
     check_output_folder(folder)                   # refused before any work or printing
-    outcome = check_gains(problem, gains, gains_file=args.gains)
+    outcome = check_gains(problem, gains, gains_file=args.gains, command_gains=commands, prefilters=prefilters)
     record = check_record(outcome, args.gains)
     files = check_files(outcome, record, with_report=not args.no_report)   # all rendered before writing
     cli.print_warnings(outcome.analysis.warnings)
@@ -50,6 +56,7 @@ def main(argv=None):
         print("note: the gains file was designed with other loop elements than this problem's; they are "
               "graded on the problem's (its loop section)", file=sys.stderr)
     cli.print_warnings([f"{g} dropped at {c}: no model of its axis" for c, g in outcome.dropped], "note: ")
+    cli.print_warnings(outcome.loop_criteria.unverified, "warning: ")   # as solve says them
     write_all(folder, files)
     return cli.print_verdict(outcome, files, folder)
 

@@ -8,7 +8,10 @@ printed), its numbers (``comparison.json``) and one figure (``figures/comparison
 * control effort: the largest Euclidean norm of a condition's gains, and per surface the
   peak of the laws' own command Σ K_g y_g [deg] in the standard manoeuvres
   (:data:`fcs_design.qualities.time_response.MANOEUVRES`, closed loop; the pilot's
-  command, the same for every designer, left out);
+  command, the same for every designer, left out). For a design with a dynamic
+  compensator (LQG/LTR) the norm is the largest ‖[C D]‖ of its compensators at a condition
+  (its static gains are zero), the command its surfaces' deflection less the pilot's
+  command where the surface is ideal (with an actuator: not measured, "-");
 * the Level of each criterion, the worst over the conditions;
 * the worst gain and phase margins over conditions and loops (MIL-F-9490D: 6 dB, 45°);
 * the ±20 % robustness fraction: the independent check on fresh Monte Carlo plants
@@ -16,7 +19,11 @@ printed), its numbers (``comparison.json``) and one figure (``figures/comparison
   derivatives of :mod:`fcs_design.plant.perturbation`) and the worst plant's limiting
   requirement;
   (not for a problem whose conditions bring their own state-space models: "-");
-* the solve time (models, design, check, margins and responses).
+* the solve time (models, design, check, margins and responses);
+* for the autopilot examples (an outer loop on θ or φ), the reference responses of
+  :mod:`fcs_design.qualities.command_tracking`: the worst θ/θc or φ/φc 20 s after a step of
+  the reference (1 is perfect tracking), the slowest 90 % rise time and, in the turn, the
+  largest sideslip per unit φc.
 
 Exit 0 when the comparison is written (whatever the designers reach), 2 on bad input,
 3 when the outputs cannot be written.
@@ -34,8 +41,6 @@ from fcs_design.commands import cli
 __all__ = ["main", "compare", "DEFAULT_DESIGNERS", "ROBUSTNESS_SAMPLES", "ROBUSTNESS_SEED"]
 
 DEFAULT_DESIGNERS = ("pole_matching", "lqr", "eigenstructure")
-LQG = "lqg_ltr"            # not a registered designer (a compensator, not law gains): compared on its own loop
-LQG_RECOVERY = 100.0       # q of the fictitious process noise q² B Bᵀ
 ROBUSTNESS_SAMPLES = 24
 ROBUSTNESS_SEED = 2021     # not any design set's seed: fresh plants
 EXIT_CODES = "0 the comparison written; 2 bad input (one line, nothing written); 3 the outputs could not be written."
@@ -51,8 +56,8 @@ def _worst_margins(margins):
         for m in loops.values():
             if m.gain_margin_db is not None:
                 gm = min(gm, m.gain_margin_db)
-            if m.phase_margin_deg is not None:
-                pm = min(pm, m.phase_margin_deg)
+            if m.phase_margin_deg is not None:         # signed as python-control gives it: its size counts
+                pm = min(pm, abs(m.phase_margin_deg))
     return gm, pm
 
 
@@ -68,6 +73,12 @@ def _peak_feedback(responses, gains):
     peaks = {}
     for flown in (responses or {}).values():
         closed = flown["closed_loop"]
+        if closed.summary is not None:
+            # every condition's peak per surface, made as its block was flown (the histories are not kept)
+            for surface, per_row in closed.summary["feedback_peak_rad"].items():
+                if per_row.size and np.all(np.isfinite(per_row)):
+                    peaks[surface] = max(peaks.get(surface, 0.0), float(np.degrees(np.max(per_row))))
+            continue
         by_surface = {}
         for g, y in closed.signals.items():
             k = np.array([gains[c].get(g, 0.0) for c in flown["conditions"]])
@@ -102,14 +113,12 @@ def compare(problem, designers):
     spec = PerturbationSpec(fraction=0.20, max_vertices=1, samples=ROBUSTNESS_SAMPLES, seed=ROBUSTNESS_SEED)
     rows = {}
     for name in designers:
-        if name == LQG:
-            rows[name] = _lqg_row(problem, analysis, spec)
-            continue
         t0 = time.perf_counter()
         outcome = solve_problem(problem, analysis, designer=name)
         solve_s = time.perf_counter() - t0
         gains = {c.name: c.gains for c in outcome.checks}
-        fresh = _perturbable(lambda: robustness(problem, gains, spec, elements=problem.loop))
+        loop = outcome.analysis.problem.loop          # with a design's compensators
+        fresh = _perturbable(lambda: robustness(problem, gains, spec, elements=loop))
         worst = None if fresh is None else min(fresh, key=lambda r: (r.fraction_level1, r.worst.margin))
         gm, pm = _worst_margins(outcome.margins)
         n_level1 = sum(c.level1 for c in outcome.checks)
@@ -118,8 +127,10 @@ def compare(problem, designers):
             "level1_conditions": f"{n_level1}/{len(outcome.checks)}", "ready": bool(outcome.ready),
             "levels": _levels(outcome.checks),
             "gains": gains,
-            "gain_norm_max": max(_norm(g.values()) for g in gains.values()),
-            "peak_feedback_deg": _peak_feedback(outcome.responses, gains),
+            "gain_norm_max": (max(_norm(g.values()) for g in gains.values()) if not loop.compensators
+                              else _compensator_norm(loop, gains)),
+            "peak_feedback_deg": (_peak_feedback(outcome.responses, gains) if not loop.compensators
+                                  else _peak_compensated(outcome.responses, loop)),
             "gain_margin_min_db": None if gm == math.inf else gm,
             "phase_margin_min_deg": None if pm == math.inf else pm,
             "robust_fraction": None if fresh is None else
@@ -129,8 +140,28 @@ def compare(problem, designers):
             "designer_report": outcome.design.report,     # e.g. the LQR's guaranteed margins, the eigenvectors
             "misses": sorted({line.split(": ", 1)[1].split(" = ")[0].split(" is Level")[0]
                               for c in outcome.checks for line in c.failures}),
+            "tracking": _tracking(outcome, gains, loop),
         }
     return rows
+
+
+def _tracking(outcome, gains, loop):
+    """{law: {worst_final, slowest_rise_s, beta_peak_per_phi}} over the conditions (the outer loops only)."""
+    from fcs_design.qualities.command_tracking import tracking
+
+    per = tracking(outcome.analysis, gains, loop)
+    out = {}
+    for rows in per.values():
+        for law, f in rows.items():
+            w = out.setdefault(law, {"worst_final": None, "slowest_rise_s": None, "beta_peak_per_phi": None})
+            if w["worst_final"] is None or abs(f["final"] - 1.0) > abs(w["worst_final"] - 1.0):
+                w["worst_final"] = f["final"]
+            rise = f["rise_time_s"]
+            w["slowest_rise_s"] = rise if w["slowest_rise_s"] is None or (rise or math.inf) > w["slowest_rise_s"] \
+                else w["slowest_rise_s"]
+            if "beta_peak_per_phi" in f:
+                w["beta_peak_per_phi"] = max(w["beta_peak_per_phi"] or 0.0, f["beta_peak_per_phi"])
+    return out
 
 
 def _perturbable(run):
@@ -143,37 +174,39 @@ def _perturbable(run):
         return None
 
 
-def _lqg_row(problem, analysis, spec):
-    """The LQG/LTR compensators' row: their own closed loops, graded by the same criteria.
+def _compensator_norm(loop, gains):
+    """The largest over the conditions of ‖[C D]‖ (Frobenius) of its compensators together."""
+    import numpy as np
 
-    Not through ``solve`` (a dynamic compensator is not a set of law gains): the gain
-    norm is the full-state regulator's ‖K‖, the time responses are not flown (the
-    manoeuvres fly the laws' gains), the margins are the recovered loop's at the plant input.
-    """
-    from fcs_design.design import lqg_ltr
+    def norm(name):
+        return math.sqrt(sum(float(np.sum(M ** 2)) for c in loop.compensators for M in c.at(name).statespace()[2:]))
+    return max(norm(name) for name in gains)
 
-    t0 = time.perf_counter()
-    designed = lqg_ltr.design_problem(problem, LQG_RECOVERY, analysis)
-    solve_s = time.perf_counter() - t0
-    checks = [d["check"] for d in designed]
-    fresh = _perturbable(lambda: lqg_ltr.robustness(problem, designed, spec))
-    gm, pm = _worst_margins({d["name"]: d["margins"] for d in designed})
-    worst = None if fresh is None else min(fresh.items(), key=lambda kv: kv[1][0])
-    n_level1 = sum(c.level1 for c in checks)
-    return {"designer": LQG, "success": True, "relaxed": False,
-            "level1_conditions": f"{n_level1}/{len(checks)}", "ready": None, "levels": _levels(checks),
-            "gains": {d["name"]: {axis: {"order": comp.order, "regulator_norm": float(math.sqrt(
-                (comp.regulator ** 2).sum()))} for axis, comp in d["compensators"].items()} for d in designed},
-            "gain_norm_max": max(math.sqrt(sum(float((comp.regulator ** 2).sum())
-                                               for comp in d["compensators"].values())) for d in designed),
-            "peak_feedback_deg": {}, "gain_margin_min_db": None if gm == math.inf else gm,
-            "phase_margin_min_deg": None if pm == math.inf else pm,
-            "robust_fraction": None if fresh is None else sum(f for f, _ in fresh.values()) / len(fresh),
-            "robust_worst": "-" if worst is None else f"{worst[0]}: " + (
-                worst[1][1][0].split(": ", 1)[1].split(" is Level")[0] if worst[1][1] else "all Level 1"),
-            "solve_time_s": solve_s, "designer_report": {"recovery_q": LQG_RECOVERY},
-            "misses": sorted({line.split(": ", 1)[1].split(" = ")[0].split(" is Level")[0]
-                              for c in checks for line in c.failures})}
+
+def _peak_compensated(responses, loop):
+    """surface -> peak |deflection − pilot's command| [deg] of the ideal surfaces a compensator drives."""
+    import numpy as np
+
+    from fcs_design.qualities.time_response import MANOEUVRES, _command_values
+
+    by_name = {m.name: m for m in MANOEUVRES}
+    driven = {s for c in loop.compensators for s in c.outputs}
+    peaks = {}
+    for name, flown in (responses or {}).items():
+        closed = flown["closed_loop"]
+        for surface, h in closed.surfaces.items():
+            if surface not in driven or loop.actuator(surface) is not None:
+                continue
+            m = by_name.get(name)
+            if h.summary is not None and m is not None:
+                # every condition's peak, made as its block was flown (only a few histories are kept)
+                u = h.summary["peak_less_command_rad"]
+            else:
+                pilot = _command_values(m, closed.time_s) if m is not None and m.surface == surface else 0.0
+                u = np.asarray(h.deflection_rad, dtype=float) - pilot
+            if u.size and np.all(np.isfinite(u)):
+                peaks[surface] = max(peaks.get(surface, 0.0), float(np.degrees(np.max(np.abs(u)))))
+    return peaks
 
 
 def _fmt(x, digits=2, unit=""):
@@ -204,6 +237,15 @@ def table(problem_name, rows):
     add(f"Level 1 on ±20 % plants ({ROBUSTNESS_SAMPLES}/condition)",
         ["-" if rows[n]["robust_fraction"] is None else f"{rows[n]['robust_fraction']:.0%}" for n in names])
     add("worst perturbed plant", [rows[n]["robust_worst"] for n in names])
+    tracked = list(dict.fromkeys(law for r in rows.values() for law in r.get("tracking", {})))
+    for law in tracked:
+        what = {"K_theta": "θ/θc", "K_phi": "φ/φc"}.get(law, law)
+        cells = [rows[n].get("tracking", {}).get(law) for n in names]
+        add(f"worst {what} 20 s after a reference step", ["-" if c is None else _fmt(c["worst_final"], 3) for c in cells])
+        add(f"slowest 90 % rise of {what} [s]", ["-" if c is None else _fmt(c["slowest_rise_s"], 2) for c in cells])
+        if any(c is not None and c["beta_peak_per_phi"] is not None for c in cells):
+            add("largest sideslip per unit φc in the turn [rad/rad]", ["-" if c is None or c["beta_peak_per_phi"] is None
+                                                        else _fmt(c["beta_peak_per_phi"], 3) for c in cells])
     add("solve time [s]", [_fmt(rows[n]["solve_time_s"], 2) for n in names])
     return "\n".join(lines) + "\n"
 
@@ -240,7 +282,7 @@ def main(argv=None):
                    "Design the same problem with several designers and compare effort, Levels, margins, "
                    "robustness and time.", EXIT_CODES)
     p.add_argument("--designers", nargs="+", metavar="NAME", default=list(DEFAULT_DESIGNERS),
-                   help=f"registered designers, or {LQG} (default: {' '.join(DEFAULT_DESIGNERS)})")
+                   help=f"registered designers (default: {' '.join(DEFAULT_DESIGNERS)})")
     args = p.parse_args(argv)
     from fcs_design.design.designers import designer_entry
     from fcs_design.io.outputs import check_output_folder, write_all
@@ -248,8 +290,7 @@ def main(argv=None):
 
     problem = load_problem(args.problem)
     for name in args.designers:
-        if name != LQG:
-            designer_entry(name)           # an unknown name is bad input, before any work
+        designer_entry(name)               # an unknown name is bad input, before any work
     folder = Path(args.out) if args.out else Path("reports") / f"{problem.name}_compare"
     check_output_folder(folder)            # refused before any work
 

@@ -49,7 +49,7 @@ import numpy as np
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["SAME_BREAKPOINT", "SCHEDULES", "group_rows", "AltitudeMachSchedule", "ScheduledCondition", "GainSchedule",
-           "schedule_function", "check_exportable"]
+           "schedule_function", "check_exportable", "command_name", "with_command_gains"]
 
 SCHEDULES = ("per_condition", "fixed", "qbar")
 
@@ -165,6 +165,14 @@ class AltitudeMachSchedule:
 # Two q̄ (or altitudes, Mach numbers) closer than this, relative, are one
 # breakpoint: JSBSim tables need strictly increasing breakpoints.
 _SAME_BREAKPOINT = 1e-6
+# q̄ closer than this, relative, cannot be two breakpoints of a table over q̄ (a few
+# units of round-off of the pascal -> psf conversion, the rest written in full by repr).
+_DISTINCT_QBAR = 1e-12
+# Conditions sharing a q̄ with different gains are scheduled on altitude x Mach while that
+# table has at most this many cells per condition (a full grid has one, ragged rows a few),
+# or at most _MAX_CELLS_ANYWAY; beyond, they keep their own q̄ breakpoints (see _tables)
+_MAX_CELLS_PER_CONDITION = 16
+_MAX_CELLS_ANYWAY = 4096
 # Gains at one breakpoint, or a condition's gains against the law's
 # coefficients, agree when within this: far above round-off, far below any
 # difference that matters to a damper.
@@ -185,6 +193,12 @@ class ScheduledCondition:
         q̄ [Pa].
     gains : dict
         gain name -> value [rad per rad/s or rad/rad], e.g. ``{"K_q": 0.21}``.
+    command_gains : dict or None
+        surface -> the command gain K_c of its pilot command path [rad/rad]
+        (:mod:`fcs_design.laws.command`); None: no command path.
+    prefilters : dict or None
+        surface -> (T_lead, T_lag) [s] of the prefilter on its pilot command,
+        (T_lead s + 1)/(T_lag s + 1) (:mod:`fcs_design.design.prefilter`); None: none.
     """
 
     name: str
@@ -192,6 +206,8 @@ class ScheduledCondition:
     mach: float
     dynamic_pressure_pa: float
     gains: dict
+    command_gains: dict | None = None
+    prefilters: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -229,7 +245,55 @@ class GainSchedule:
     interpolation: str = "qbar"
     loop: object = None        # fcs_design.laws.closed_loop.LoopElements; None: ideal loops, not recorded
     aircraft: object = None    # ExportAircraft: the problem's own aircraft text and signals; None: the generic text
+    pilot: object = None       # fcs_design.laws.command.PilotSide: the command paths; None or empty: none
 
+    @property
+    def command_surfaces(self):
+        """The surfaces with a pilot command path (a command gain per condition), in the pilot side's order."""
+        if self.pilot is None or not self.pilot.declared:
+            return ()
+        return tuple(a.surface for a in self.pilot.axes)
+
+    def command_gain(self, condition, surface):
+        """A condition's command gain of ``surface`` (the pilot side's fixed gain where none was designed)."""
+        given = condition.command_gains or {}
+        return float(given[surface]) if surface in given else self.pilot.command_gain(surface)
+
+    @property
+    def prefilter_surfaces(self):
+        """The command surfaces whose pilot command goes through a prefilter at every condition."""
+        return tuple(s for s in self.command_surfaces
+                     if self.conditions and all(s in (c.prefilters or {}) for c in self.conditions))
+
+
+
+def command_name(surface):
+    """The name a surface's command gain takes beside the feedback gains (tables, gains.csv)."""
+    return f"Kc_{surface}"
+
+
+def prefilter_names(surface):
+    """The names a surface's prefilter time constants take beside the gains (tables, gains.csv) [s]."""
+    return (f"Tlead_{surface}", f"Tlag_{surface}")
+
+
+def with_command_gains(schedule):
+    """(the schedule with each condition's command gains among its gains, as :func:`command_name`,
+    and its prefilters' time constants, as :func:`prefilter_names`; those names): one table then
+    schedules the feedback gains, the command gains and the prefilters alike."""
+    import dataclasses
+
+    surfaces = schedule.command_surfaces
+    if not surfaces:
+        return schedule, ()
+    filtered = schedule.prefilter_surfaces
+    extra = tuple(n for s in filtered for n in prefilter_names(s))
+    conditions = tuple(dataclasses.replace(c, gains={**c.gains, **{command_name(s): schedule.command_gain(c, s)
+                                                                    for s in surfaces},
+                                                     **{n: float(v) for s in filtered
+                                                        for n, v in zip(prefilter_names(s), c.prefilters[s])}})
+                       for c in schedule.conditions)
+    return dataclasses.replace(schedule, conditions=conditions), tuple(command_name(s) for s in surfaces) + extra
 
 
 def _law(gain):
@@ -343,6 +407,7 @@ class _Table:
     labels: tuple          # condition names at each breakpoint, for the comments
     shared: str = ""       # why altitude x Mach when not asked: the conditions that share a q̄
     schedule: object = None  # the AltitudeMachSchedule it computes
+    split: str = ""        # q̄ table: conditions within the merge tolerance kept as two breakpoints
 
 
 def _tables(schedule, names):
@@ -352,14 +417,33 @@ def _tables(schedule, names):
     qbar = [float(c.dynamic_pressure_pa) for c in conditions]
     groups = _group(qbar)
     conflicts = [pair for pair in (_conflict(conditions, m, names) for m in groups) if pair]
+    split = ""
+    if conflicts and _altitude_mach_cells(conditions) > max(_MAX_CELLS_PER_CONDITION * len(conditions),
+                                                           _MAX_CELLS_ANYWAY):
+        # scattered conditions (each at its own altitude and Mach) would need an N x N altitude
+        # x Mach table (two of ~1000 Halton points closer than 1e-6 in q̄ made it: 12 s at
+        # 1000 conditions, 167 s at 2000, issue 24): the conditions that only the merge
+        # tolerance made one keep their own q̄ breakpoints where a table can tell them apart
+        # (written at full precision), and the file says so
+        groups = [[members[i] for i in part] for members in groups
+                  for part in (_group([qbar[i] for i in members], _DISTINCT_QBAR)
+                               if _conflict(conditions, members, names) else [range(len(members))])]
+        a, b = conflicts[0]
+        split, conflicts = f"{a.name} and {b.name}", [p for p in (_conflict(conditions, m, names) for m in groups) if p]
     if not conflicts:
         # a merged breakpoint takes the q̄ and gains of its first condition in problem order
         firsts = [min(m) for m in groups]
         return _Table(kind="qbar", rows=tuple(qbar[i] for i in firsts), columns=(),
                       values={g: tuple(float(conditions[i].gains[g]) for i in firsts) for g in names},
-                      labels=tuple("+".join(conditions[i].name for i in sorted(m)) for m in groups))
+                      labels=tuple("+".join(conditions[i].name for i in sorted(m)) for m in groups), split=split)
     a, b = conflicts[0]
     return _altitude_mach_table(schedule, names, f"{a.name} and {b.name}")
+
+
+def _altitude_mach_cells(conditions):
+    """Cells of the altitude x Mach table of these conditions: design altitudes x distinct Mach numbers."""
+    return (len(group_rows([float(c.altitude_m) for c in conditions]))
+            * len(_group([float(c.mach) for c in conditions])))
 
 
 def _altitude_mach_table(schedule, names, shared):

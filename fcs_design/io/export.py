@@ -54,7 +54,8 @@ from dataclasses import dataclass
 from fcs_design.laws.registry import LAWS, LOOPS, SURFACE_COMMANDS, laws_of_loop
 
 from fcs_design.design.schedule import (SCHEDULES, GainSchedule, ScheduledCondition, _coefficient, _columns,
-                                       _law, _qbar_ref, _tables, check_exportable, schedule_function)
+                                       _law, _qbar_ref, _tables, check_exportable, command_name, prefilter_names,
+                                       schedule_function, with_command_gains)
 
 __all__ = [
     "SCHEDULES",
@@ -235,9 +236,45 @@ def gains_json(schedule):
         "qbar_ref_pa": _json_number(schedule.qbar_ref_pa),
         "conditions": [{"name": c.name, "altitude_m": float(c.altitude_m), "mach": float(c.mach),
                         "dynamic_pressure_pa": float(c.dynamic_pressure_pa),
-                        "gains": {g: float(c.gains[g]) for g in names}, **loop} for c in schedule.conditions],
+                        "gains": {g: float(c.gains[g]) for g in names}, **_command_fields(schedule, c), **loop,
+                        **_compensator_fields(schedule.loop, c.name)} for c in schedule.conditions],
     }
+    surfaces = schedule.command_surfaces
+    if surfaces:
+        from fcs_design.io.pilot_config import pilot_record
+
+        document["command_path"] = {
+            "law": "surface command = K_c * pilot's command + the feedback laws' sum, into the actuator",
+            "units": "K_c rad of surface command per rad of pilot's command (full stick = full_deflection_deg)",
+            "jsbsim": {s: {"input": pilot_property(s), "output": command_property(s)} for s in surfaces},
+            "pilot": pilot_record(schedule.pilot)}
+        if schedule.prefilter_surfaces:
+            document["command_path"]["prefilter"] = (
+                "the pilot's command through (lead_s s + 1)/(lag_s s + 1) before K_c, per condition "
+                "(JSBSim: a lead_lag_filter whose coefficients are the scheduled time constants)")
     return json.dumps(document, indent=2, allow_nan=False) + "\n"
+
+
+def _command_fields(schedule, condition):
+    """A condition's ``command_gains`` for gains.json (nothing without a command path)."""
+    surfaces = schedule.command_surfaces
+    if not surfaces:
+        return {}
+    out = {"command_gains": {s: _finite_gain(schedule.command_gain(condition, s), f"{condition.name}.command_gains.{s}")
+                             for s in surfaces}}
+    filtered = schedule.prefilter_surfaces
+    if filtered:
+        out["prefilters"] = {s: {"lead_s": _finite_gain(condition.prefilters[s][0], f"{condition.name}.prefilters.{s}"),
+                                 "lag_s": _finite_gain(condition.prefilters[s][1], f"{condition.name}.prefilters.{s}")}
+                             for s in filtered}
+    return out
+
+
+def _finite_gain(value, where):
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{where}: expected a finite number, got {value!r}")
+    return value
 
 
 def _loop_fields(elements):
@@ -255,6 +292,38 @@ def _loop_fields(elements):
     return {"actuators": rec["actuators"], "washout_time_constant_s": None if yaw is None else yaw["time_constant_s"],
             "washout": rec["washout"], "sensors": rec["sensors"], "delay_s": rec["delay_s"],
             "pade_order": rec["pade_order"], **({"filters": rec["filters"]} if "filters" in rec else {})}
+
+
+def _compensators(elements):
+    return () if elements is None else tuple(getattr(elements, "compensators", ()))
+
+
+def _compensator_fields(elements, condition):
+    """A condition's dynamic compensators (LQG/LTR) for gains.json: its matrices (SI), or nothing."""
+    found = _compensators(elements)
+    if not found:
+        return {}
+    out = []
+    for c in found:
+        rec = c.at(condition).record()
+        out.append({"axis": rec["axis"], "inputs": rec["inputs"], "outputs": rec["outputs"],
+                    "order": rec["order"], **rec["conditions"][condition],
+                    "form": "x' = A x + B y, u = C x + D y (y: the input laws' measured signals, u: added to "
+                            "the outputs' surface commands; rad, rad/s)"})
+    return {"compensators": out}
+
+
+def _compensator_columns(elements):
+    """(column name, (compensator, matrix index, row, column)) of every compensator entry, for gains.csv."""
+    columns = []
+    for c in _compensators(elements):
+        tag = {"longitudinal": "lon", "lateral": "lat"}.get(c.axis, c.axis)
+        n, m, p = c.order, len(c.inputs), len(c.outputs)
+        for k, (letter, rows, cols) in enumerate((("A", n, n), ("B", n, m), ("C", p, n), ("D", p, m))):
+            for i in range(rows):
+                for j in range(cols):
+                    columns.append((f"compensator_{tag}_{letter}{i + 1}{j + 1}", (c, k, i, j)))
+    return columns
 
 
 def gains_csv(schedule):
@@ -284,12 +353,17 @@ def gains_csv(schedule):
     'name,altitude_m,mach,dynamic_pressure_pa,K_q,K_r,K_beta'
     """
     names = _columns(schedule)
+    extra = _compensator_columns(schedule.loop)      # a dynamic compensator's entries, one column each
+    merged, commands = with_command_gains(schedule)
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names)
-    for c in schedule.conditions:
+    writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names + commands
+                    + tuple(n for n, _ in extra))
+    for c in merged.conditions:
+        entries = [c_.at(c.name).statespace()[k][i, j] for _, (c_, k, i, j) in extra]
         writer.writerow([c.name] + [repr(float(v)) for v in
-                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa, *(c.gains[g] for g in names))])
+                                    (c.altitude_m, c.mach, c.dynamic_pressure_pa,
+                                     *(c.gains[g] for g in names + commands), *entries)])
     return out.getvalue()
 
 
@@ -351,6 +425,11 @@ def pilot_property(surface):
     return f"fcs/sas/{surface}-pilot-rad"
 
 
+def command_property(surface):
+    """Where the exported command path writes the pilot's command times its command gain [rad]."""
+    return f"fcs/sas/{surface}-command-rad"
+
+
 def position_property(surface):
     """Where the exported actuator writes the surface position [rad]."""
     return f"fcs/sas/{surface}-pos-rad"
@@ -362,6 +441,10 @@ ENGAGE_PROPERTY = "fcs/sas/engage"
 
 
 STABILITY_RATES = {"p": "fcs/sas/p-stability-rad_sec", "r": "fcs/sas/r-stability-rad_sec"}
+# the angles fed back as their change since engagement: the linear models' α, β, θ and φ are
+# perturbations from trim (θ and φ the autopilot examples' outer loops: the attitude held is the
+# one at engagement, plus the reference)
+_FROM_TRIM = ("alpha", "beta", "theta", "phi")
 
 
 def _signal(channel, axis, law, aircraft):
@@ -370,7 +453,7 @@ def _signal(channel, axis, law, aircraft):
         return law.jsbsim_signal
     if aircraft.stability_rates and law.signal in STABILITY_RATES:
         return STABILITY_RATES[law.signal]
-    if aircraft.trim_referenced and law.signal in ("alpha", "beta"):
+    if aircraft.trim_referenced and law.signal in _FROM_TRIM:
         reference = f"fcs/sas/{law.signal}-reference-rad"
         hold = _sub(channel, "switch", name=f"SAS {axis} {law.signal} reference")
         _sub(hold, "default", value=law.jsbsim_signal)       # tracks while disengaged
@@ -428,7 +511,74 @@ def _measurement(channel, axis, gain, elements, aircraft=None):
     return source
 
 
-def _actuator(system, channel, axis, surface, elements):
+# A declared property of value 1: the input of the scheduled gains that write the prefilter's
+# scheduled time constants (a scheduled_gain's output is its input times its table).
+UNIT_PROPERTY = "fcs/sas/unit"
+
+
+def _prefilter(system, channel, axis, surface, schedule, table, merged):
+    """The pilot's command through its prefilter (T_lead s + 1)/(T_lag s + 1): a ``<lead_lag_filter>``
+    (c1 = T_lead, c2 = 1, c3 = T_lag, c4 = 1) whose c1 and c3 are the scheduled time constants'
+    properties (JSBSim reads a filter coefficient given as a property at every frame), bypassed
+    while trimming as the second-order actuator is (its gain at zero frequency is 1: the trim is
+    exact). Returns the filtered command's property, or the pilot's without a prefilter."""
+    if surface not in schedule.prefilter_surfaces:
+        return pilot_property(surface)
+    from fcs_design.laws.elements.second_order_actuator import TRIMMING_PROPERTY, declare_trimming
+
+    properties = []
+    for name, what in zip(prefilter_names(surface), ("lead", "lag")):
+        prop = f"fcs/sas/{surface}-prefilter-{what}-s"
+        if table is not None:
+            if UNIT_PROPERTY not in [p.text for p in system.findall("property")]:
+                unit = ET.Element("property", value="1")
+                unit.text = UNIT_PROPERTY
+                system.insert(len(system.findall("property")), unit)
+            _scheduled_gain(channel, f"SAS {axis} {surface} prefilter T_{what}", None, prop, table, name, UNIT_PROPERTY)
+        else:
+            declared = ET.Element("property", value=_xml_number(float(merged.conditions[0].gains[name])))
+            declared.text = prop
+            system.insert(len(system.findall("property")), declared)
+        properties.append(prop)
+    declare_trimming(system)
+    filtered = f"fcs/sas/{surface}-prefilter-filtered-rad"
+    component = _sub(channel, "lead_lag_filter", name=f"SAS {axis} {surface} prefilter")
+    _sub(component, "input", pilot_property(surface))
+    for tag, value in zip(("c1", "c2", "c3", "c4"), (properties[0], "1", properties[1], "1")):
+        _sub(component, tag, value)
+    _sub(component, "output", filtered)
+    output = f"fcs/sas/{surface}-prefiltered-rad"
+    bypass = _sub(channel, "switch", name=f"SAS {axis} {surface} prefilter bypass while trimming")
+    _sub(bypass, "default", value=pilot_property(surface))
+    _sub(bypass, "test", f"{TRIMMING_PROPERTY} EQ 0", logic="AND", value=filtered)
+    _sub(bypass, "output", output)
+    return output
+
+
+def _command_gain(system, channel, axis, surface, schedule, table, merged):
+    """The pilot's command path: the pilot's command [rad] (through its prefilter, if any) times the
+    scheduled command gain K_c.
+
+    Scheduled as the feedback gains are (the same table, or a constant for a fixed or
+    qbar schedule, whose command gain is one constant), written to :func:`command_property`."""
+    name = command_name(surface)
+    component_name = f"SAS {axis} {surface} command gain"
+    source = _prefilter(system, channel, axis, surface, schedule, table, merged)
+    if table is not None:
+        _scheduled_gain(channel, component_name, None, command_property(surface), table, name, source)
+    else:
+        component = _sub(channel, "pure_gain", name=component_name)
+        _sub(component, "input", source)
+        _sub(component, "gain", _xml_number(float(merged.conditions[0].gains[name])))
+        _sub(component, "output", command_property(surface))
+    if pilot_property(surface) not in [p.text for p in system.findall("property")]:
+        declared = ET.Element("property", value="0")
+        declared.text = pilot_property(surface)
+        system.insert(len(system.findall("property")), declared)
+    return command_property(surface)
+
+
+def _actuator(system, channel, axis, surface, elements, pilot_source=None):
     """The command path: pilot + engaged SAS command, transport delay, actuator with its limits.
 
     The SAS command is multiplied by :data:`ENGAGE_PROPERTY` (declared 1) before it
@@ -447,20 +597,25 @@ def _actuator(system, channel, axis, surface, elements):
     if actuator is None and delay is None:
         return
     # declared, so that the file loads with nothing connected to it; the aircraft's FCS sets it
-    declared = ET.Element("property", value="0")
-    declared.text = pilot_property(surface)
-    system.insert(len(system.findall("property")), declared)
+    if pilot_property(surface) not in [p.text for p in system.findall("property")]:
+        declared = ET.Element("property", value="0")
+        declared.text = pilot_property(surface)
+        system.insert(len(system.findall("property")), declared)
     if ENGAGE_PROPERTY not in [p.text for p in system.findall("property")]:
         engage = ET.Element("property", value="1")
         engage.text = ENGAGE_PROPERTY
         system.insert(len(system.findall("property")), engage)
+    if actuator is not None and actuator.kind == "second_order_actuator":
+        from fcs_design.laws.elements.second_order_actuator import declare_trimming
+
+        declare_trimming(system)
     switch = _sub(channel, "pure_gain", name=f"SAS {axis} {surface} engage")
     _sub(switch, "input", JSBSIM_OUTPUTS[surface])
     _sub(switch, "gain", ENGAGE_PROPERTY)
     engaged = f"fcs/sas/{surface}-engaged-rad"
     _sub(switch, "output", engaged)
     demand = _sub(channel, "summer", name=f"SAS {axis} {surface} demand")
-    _sub(demand, "input", pilot_property(surface))
+    _sub(demand, "input", pilot_source or pilot_property(surface))
     _sub(demand, "input", engaged)
     source = f"fcs/sas/{surface}-demand-rad"
     _sub(demand, "output", source)
@@ -511,7 +666,8 @@ def jsbsim_system(schedule):
     """
     names = _columns(schedule)
     kind = schedule.schedule
-    table = _tables(schedule, names) if kind == "per_condition" else None
+    merged, commands = with_command_gains(schedule)
+    table = _tables(merged, names + commands) if kind == "per_condition" else None
     if table is not None and len(table.rows) == 1:
         table = None           # one breakpoint: a constant gain says the same, plainly
     qbar = [float(c.dynamic_pressure_pa) for c in schedule.conditions]
@@ -530,7 +686,7 @@ def jsbsim_system(schedule):
     _comment(system, "Units: commands written in rad to " + ", ".join(
         JSBSIM_OUTPUTS[s] for s, gains in _channels().values() if set(gains) & set(names))
         + "; rates read in rad/s, angles in rad. " + installation)
-    if aircraft is not None and aircraft.trim_referenced and {"K_alpha", "K_beta"} & set(names):
+    if aircraft is not None and aircraft.trim_referenced and {f"K_{a}" for a in _FROM_TRIM} & set(names):
         declared_engage = _xml_number(aircraft.engage_default)
         _comment(system, f"alpha and beta are fed back as their change since engagement: {ENGAGE_PROPERTY} from 0 "
                          f"to 1 in trimmed flight latches their reference (tracked while it is 0, held while it is "
@@ -538,10 +694,13 @@ def jsbsim_system(schedule):
                          + (": left at 1 from the start, the reference stays 0 and alpha and beta are fed back "
                             "absolutely, as for an aircraft that trims at alpha = beta = 0."
                             if aircraft.engage_default else "."))
+        if {"K_theta", "K_phi"} & set(names):
+            _comment(system, "theta and phi (the outer loops) likewise: the attitude held is the one at engagement "
+                             "(a reference attitude, theta_c or phi_c, is not exported).")
         engage = ET.Element("property", value=declared_engage)
         engage.text = ENGAGE_PROPERTY
         system.insert(0, engage)
-        for signal in ("alpha", "beta"):
+        for signal in _FROM_TRIM:
             if f"K_{signal}" in names:
                 declared = ET.Element("property", value="0")
                 declared.text = f"fcs/sas/{signal}-reference-rad"
@@ -567,6 +726,10 @@ def jsbsim_system(schedule):
                          "per condition, interpolated linearly. JSBSim clamps tables at their ends: below "
                          "the first or above the last breakpoint the end gain is held, never "
                          "extrapolated.")
+        if table.split:
+            _comment(system, f"Conditions {table.split} (and any others so close) are within 1e-6 in dynamic "
+                             "pressure with different gains: each keeps its own breakpoint, as an altitude x Mach "
+                             "table of these scattered conditions would need a row and a column per condition.")
         _comment(system, "Breakpoints, by condition: " + "; ".join(
             f"{label} {q:.6g} Pa = {_psf(q):.6g} psf" for label, q in zip(table.labels, table.rows)))
     elif kind == "qbar":
@@ -579,17 +742,20 @@ def jsbsim_system(schedule):
     else:
         _comment(system, "Constant gains: the same at every flight condition.")
 
+    compensators = _compensators(schedule.loop)
+    compensated = {s: f"fcs/sas/{s}-compensator-rad" for c in compensators for s in c.outputs}
+    measured = {}
     for axis, (surface, gains) in _channels().items():
         present = [g for g in gains if g in names]
         if not present:
             continue
         channel = _sub(system, "channel", name=f"SAS {axis}")
-        outputs = []
+        outputs = [compensated[surface]] if surface in compensated else []
         for g in present:
             feedback = LAWS[g].signal
-            source = _measurement(channel, axis, g, schedule.loop, schedule.aircraft)
+            source = measured[g] = _measurement(channel, axis, g, schedule.loop, schedule.aircraft)
             name = f"SAS {axis} {feedback} feedback"
-            output = (JSBSIM_OUTPUTS[surface] if len(present) == 1
+            output = (JSBSIM_OUTPUTS[surface] if len(present) == 1 and not outputs
                       else f"fcs/sas/{surface}-{feedback}-rad")
             outputs.append(output)
             if table is not None:
@@ -626,10 +792,57 @@ def jsbsim_system(schedule):
             for output in outputs:
                 _sub(summer, "input", output)
             _sub(summer, "output", JSBSIM_OUTPUTS[surface])
-        _actuator(system, channel, axis, surface, schedule.loop)
+        pilot_source = None
+        if surface in schedule.command_surfaces:
+            pilot_source = _command_gain(system, channel, axis, surface, schedule, table, merged)
+        _actuator(system, channel, axis, surface, schedule.loop, pilot_source)
+    for c in compensators:
+        _compensator(system, c, measured, compensated, schedule)
 
     ET.indent(system, space="  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(system, encoding="unicode") + "\n"
+
+
+def _compensator(system, compensator, measured, outputs, schedule):
+    """A dynamic compensator's channel (:meth:`~fcs_design.laws.elements.state_space.StateSpace.jsbsim`).
+
+    It runs after the laws' channels, which compute the measured signals it reads; their
+    summers add its output of the previous frame (one frame of delay, 1 ms at fly's 1 kHz).
+    Each coefficient is a constant where it is the same at every condition, else a table
+    over aero/qbar-psf like the laws' gains (exact at the design points, linear between
+    them; a state space's entries interpolated are not a designed compensator between the
+    points, and the check grades the points only).
+    """
+    order = [c.name for c in schedule.conditions]
+    qbar = {c.name: float(c.dynamic_pressure_pa) for c in schedule.conditions}
+    names = compensator.conditions
+    by_qbar = sorted(range(len(names)), key=lambda i: qbar[names[i]])
+
+    def coefficient(channel, name, source, values, output):
+        if len(set(values)) == 1:
+            component = _sub(channel, "pure_gain", name=name)
+            _sub(component, "input", source)
+            _sub(component, "gain", _xml_number(values[0]))
+        else:
+            rows = [(qbar[names[i]], values[i]) for i in by_qbar]
+            if any(a[0] == b[0] and a[1] != b[1] for a, b in zip(rows, rows[1:])):
+                raise ValueError("a dynamic compensator is scheduled over aero/qbar-psf only: two conditions "
+                                 "share a dynamic pressure with different matrices")
+            component = _sub(channel, "scheduled_gain", name=name)
+            _sub(component, "input", source)
+            table = _sub(component, "table")
+            _sub(table, "independentVar", "aero/qbar-psf")
+            _table_data(_sub(table, "tableData"), [[_xml_number(_psf(q)), _xml_number(v)] for q, v in rows],
+                        depth=4)
+        _sub(component, "output", output)
+
+    if set(names) != set(order):
+        raise ValueError(f"the {compensator.axis} compensator's conditions {list(names)} are not the schedule's")
+    channel = _sub(system, "channel", name=f"SAS {compensator.axis} compensator")
+    _comment(channel, f"{compensator.describe()}: x' = A x + B y, u = C x + D y, realised per state by a "
+                      "summer of gained signals feeding an integrator (JSBSim has no state-space component).")
+    compensator.jsbsim(channel, {g: measured[g] for g in compensator.inputs},
+                       {s: outputs[s] for s in compensator.outputs}, coefficient)
 
 
 def export_files(schedule):

@@ -50,13 +50,22 @@ def margins_record(loops):
             for name, m in loops.items()}
 
 
+def row_of(flown, condition):
+    """The row of ``condition`` in a manoeuvre's responses, or None (a name -> row map where there is one:
+    looking each condition up in the list made the records quadratic in the conditions)."""
+    rows = flown.get("row")
+    if rows is not None:
+        return rows.get(condition)
+    return flown["conditions"].index(condition) if condition in flown["conditions"] else None
+
+
 def responses_record(responses, condition):
     """{manoeuvre: {"open_loop"|"closed_loop": {surface: peaks}}} of one condition for results.json."""
     rec = {}
     for name, flown in responses.items():
-        if condition not in flown["conditions"]:
+        k = row_of(flown, condition)
+        if k is None:
             continue
-        k = flown["conditions"].index(condition)
         entry = {}
         for which in ("open_loop", "closed_loop"):
             r = flown[which]
@@ -67,8 +76,8 @@ def responses_record(responses, condition):
                             for s, h in r.surfaces.items()}
         closed = flown["closed_loop"]
         if name == "turn_entry" and "r" in closed.states and "K_r" in closed.signals:
-            r_end = float(closed.states["r"][k, -1])
-            measured = float(closed.signals["K_r"][k, -1])
+            r_end = float(closed.final_state("r")[k])
+            measured = float(closed.final_signal("K_r")[k])
             finite = math.isfinite(r_end) and math.isfinite(measured)
             entry["final_yaw_rate_radps"] = round(r_end, 8) if finite else None
             # the share of the turn's yaw rate the damper still feeds back (1 without washout)
@@ -141,7 +150,8 @@ def modal_record(modal, approximations=None):
         phi_beta = dr.phi_beta_ratio
         if dr.natural_frequency_radps is not None:
             omega2_phi_beta = dr.natural_frequency_radps ** 2 * phi_beta
-    zeta_omega_check = next((c for c in g.dutch_roll.checks if c.parameter == "zeta_omega"), None)
+    zeta_omega_check = next((c for c in (g.dutch_roll.checks if g.dutch_roll else ()) if c.parameter == "zeta_omega"),
+                            None)    # None where the Dutch-roll criterion is not selected
     spiral = lat.spiral if lat else None
     a = approximations
     rec = {
@@ -366,9 +376,12 @@ def solve_record(outcome):
     checks = {c.name: c for c in outcome.checks}
     robust = {r.name: r for r in outcome.robustness}
     names = in_order(outcome.config.gains)
+    commands = outcome.command_gains
     for rec in record["conditions"]:
         check = checks[rec["name"]]
         rec["gains"] = {g: _rounded(check.gains[g], 10) for g in names}
+        if commands:
+            rec["command_gains"] = {s: _rounded(k, 10) for s, k in commands[rec["name"]].items()}
         rec["closed_loop"] = modal_record(check.closed_loop)
         rec["closed_loop"]["level1"] = check.level1
         rec["closed_loop"]["failures"] = list(check.failures)
@@ -382,6 +395,8 @@ def solve_record(outcome):
 
             rec["responses"] = responses_record(outcome.responses, rec["name"])
         _add_loop_criteria(rec, outcome.loop_criteria)
+        _designed_roll_performance(rec, outcome.design)
+        _designed_pilot_criteria(rec, outcome.design)
     _add_equivalents_fitted(record, outcome.loop_criteria)
     d, cfg, t = outcome.design, outcome.config, outcome.targets
     record["all_level1"] = outcome.all_level1
@@ -391,9 +406,9 @@ def solve_record(outcome):
 
     record["loop"] = loop_record(outcome.analysis.problem.loop)
     record["design"] = {
-        "control_laws": {g: law.law for g, law in LAWS.items()},
+        "control_laws": {g: law.law for g, law in LAWS.items() if not law.outer or g in names},
         "gains": list(names),
-        "gain_units": _gain_units(),
+        "gain_units": _gain_units(names),
         "designer": d.designer,
         "schedule": cfg.schedule,
         "objective": cfg.objective,
@@ -428,6 +443,15 @@ def solve_record(outcome):
                          "structured_vertices_in_region": c.structured_in_region} for c in outcome.certificates],
         "total_time_s": _rounded(outcome.total_time_s, 3),
     }
+    if getattr(outcome.analysis.problem, "pilot", None) is not None and outcome.analysis.problem.pilot.declared:
+        from fcs_design.io.pilot_config import pilot_record
+
+        record["design"]["pilot"] = pilot_record(outcome.analysis.problem.pilot)
+        record["design"]["command_path"] = d.report.get("roll_performance") or {
+            "designed": "not designed: the command gains are the problem's fixed ones"}
+    rounds = _pilot_criteria_rounds(d)
+    if rounds:
+        record["design"]["pilot_criteria"] = rounds
     if cfg.interpolation == "altitude_mach":
         record["design"]["interpolation"] = cfg.interpolation
         record["envelope"] = envelope_record(outcome)
@@ -461,7 +485,15 @@ def _plant_set_record(s):
                       "margin": _rounded(w.margin, 6), "failures": list(w.failures),
                       "margins": None if w.margins is None else margins_record(w.margins)},
             "worst_margins": {loop: {k: (_rounded(v, 6) if isinstance(v, float) else v) for k, v in m.items()}
-                              for loop, m in s.worst_margins.items()}}
+                              for loop, m in s.worst_margins.items()},
+            "roll_performance": None if s.roll_performance is None else _roll_set_record(s.roll_performance)}
+
+
+def _roll_set_record(r):
+    w = r["worst"]
+    return {**{k: v for k, v in r.items() if k != "worst"}, "fraction_level1": _rounded(r["fraction_level1"], 6),
+            "worst": {"time_s": _rounded(w["time_s"], 6), "level": w["level"],
+                      "factors": {k: _rounded(v, 6) for k, v in w["factors"].items()}}}
 
 
 def _between_record(b, names):
@@ -496,12 +528,42 @@ def envelope_record(outcome):
     }
 
 
-def _gain_units():
+def _gain_units(names=()):
+    """The gains' units, every law's but the outer loops' a problem does not close (its records stay as they were)."""
     by_unit = {}
     for g, law in LAWS.items():
+        if law.outer and g not in names:
+            continue
         by_unit.setdefault(law.gain_unit, []).append(g)
     return "; ".join(f"{', '.join(gs)}: {unit}" for unit, gs in by_unit.items()) + \
         "; surfaces in the tables' sign convention"
+
+
+def _designed_roll_performance(rec, design):
+    """Roll performance says it was designed for where the command gain was (the designer posed it)."""
+    posed = (design.report or {}).get("roll_performance")
+    criteria = rec.get("criteria") or {}
+    if posed and "roll_performance" in criteria:
+        criteria["roll_performance"]["designed"] = ("posed (the command gain and the dampers, through the linear "
+                                                    "closed-loop response); checked by the saturating simulation")
+
+
+# the cockpit criteria a design can pose or re-solve for (issue 19), by the design report's key
+_POSED_PILOT_CRITERIA = ("pitch_bandwidth", "pitch_dropback", "roll_rate_oscillation", "bank_oscillation")
+
+
+def _designed_pilot_criteria(rec, design):
+    """Each cockpit criterion the design posed or re-solved for says how, in its ``designed``."""
+    criteria = rec.get("criteria") or {}
+    for name in _POSED_PILOT_CRITERIA:
+        posed = (design.report or {}).get(name)
+        if posed and name in criteria:
+            criteria[name]["designed"] = posed["designed"]
+
+
+def _pilot_criteria_rounds(d):
+    """{criterion: how it was designed for, its rounds}: the cockpit criteria the design posed or re-solved for."""
+    return {name: d.report[name] for name in _POSED_PILOT_CRITERIA if (d.report or {}).get(name)}
 
 
 def _solver_record(d):
@@ -519,6 +581,8 @@ def check_record(outcome, gains_file):
     for rec in record["conditions"]:
         check = checks[rec["name"]]
         rec["gains"] = {g: _rounded(v, 10) for g, v in outcome.gains[rec["name"]].items()}
+        if getattr(outcome, "command_gains", None):
+            rec["command_gains"] = {s: _rounded(k, 10) for s, k in outcome.command_gains[rec["name"]].items()}
         rec["closed_loop"] = modal_record(check.closed_loop)
         rec["closed_loop"]["level1"] = check.level1
         rec["closed_loop"]["failures"] = list(check.failures)

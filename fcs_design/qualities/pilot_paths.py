@@ -3,7 +3,7 @@
 A :class:`PilotPath` holds one axis's closed loop ``x' = A_cl x + B u_pilot`` with the
 pilot's surface commands as inputs (the columns of
 :meth:`fcs_design.laws.closed_loop.Interconnection.input_matrix`: today the surface is
-commanded ``pilot + K·signal``; a command gain will scale these columns) and every state
+commanded ``K_c·pilot + K·signal``, the command gain K_c scaling these columns) and every state
 of the loop (actuators, sensors, filters, the Padé states of a delay) inside ``A_cl``.
 The criteria for augmented aircraft read θ/δe, φ/δa, p/δa from it.
 
@@ -58,7 +58,9 @@ class PilotPath:
         """output/surface at ``omega_radps`` (complex array), output a state of the loop."""
         c = np.zeros(len(self.states))
         c[self.states.index(output)] = 1.0
-        return frequency_response(self.A, self.inputs[surface], c, 0.0, omega_radps)
+        # one eigen-decomposition per path, whichever output and surface (16 responses a condition)
+        return _frequency_response(self.memo(("eig",), lambda: _eig(self.A)), self.A, self.inputs[surface], c, 0.0,
+                                   omega_radps)
 
     def memo(self, key, compute):
         """``compute()`` once per path and key."""
@@ -112,9 +114,19 @@ def _to_states(modal, V):
 def frequency_response(A, b, c, d, omega_radps):
     """c (jωI − A)⁻¹ b + d over ``omega_radps``: by the eigen-decomposition (O(n) per frequency),
     by a solve per frequency where the eigenvectors are ill-conditioned."""
-    w = np.asarray(omega_radps, dtype=float)
+    return _frequency_response(_eig(A), A, b, c, d, omega_radps)
+
+
+def _eig(A):
+    """(eigenvalues, eigenvectors, whether the eigenvectors are well conditioned) of A."""
     lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) < 1e8:
+    return lam, V, bool(np.linalg.cond(V) < 1e8)
+
+
+def _frequency_response(eig, A, b, c, d, omega_radps):
+    w = np.asarray(omega_radps, dtype=float)
+    lam, V, well = eig
+    if well:
         z = np.linalg.solve(V, np.asarray(b, dtype=complex))
         r = (np.asarray(c, dtype=complex) @ V) * z
         # an elementwise sum, not a complex matrix product (which the BLAS here takes 100x longer over)
@@ -125,8 +137,11 @@ def frequency_response(A, b, c, d, omega_radps):
     return x @ c + d
 
 
-def pilot_paths(condition, gains, elements):
-    """{axis: PilotPath} of one condition (its open-loop models, closed with ``gains``)."""
+def pilot_paths(condition, gains, elements, command_gains=None, prefilters=None):
+    """{axis: PilotPath} of one condition (its open-loop models, closed with ``gains``); each input
+    column times its surface's command gain (``command_gains``: {surface: K_c}, default 1), and
+    behind the prefilter of its surface where one is given (``prefilters``: {surface:
+    (T_lead, T_lag) [s]}, :func:`with_prefilter`)."""
     from fcs_design.laws.closed_loop import build
     from fcs_design.laws.registry import LAWS
 
@@ -135,7 +150,36 @@ def pilot_paths(condition, gains, elements):
         model = getattr(condition.open_loop, axis)
         if model is None:
             continue
-        loop = build(model, tuple(g for g in gains if LAWS[g].axis == model.axis), elements)
+        loop = build(model, tuple(g for g in gains if LAWS[g].axis == model.axis), elements.at(condition.name))
         out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
-                              {s: np.array(loop.command[s], dtype=float) for s in loop.surfaces}, elements)
+                              {s: np.array(loop.command[s], dtype=float) * float((command_gains or {}).get(s, 1.0))
+                               for s in loop.surfaces}, elements)
+        for surface, (lead, lag) in (prefilters or {}).items():
+            if surface in out[axis].inputs:
+                out[axis] = with_prefilter(out[axis], surface, lead, lag)
     return out
+
+
+def with_prefilter(path, surface, lead_s, lag_s):
+    """The path with the pilot's command on ``surface`` through (T_lead s + 1)/(T_lag s + 1) first.
+
+    One state x_f (named ``prefilter_<surface>``): x_f' = (δ − x_f)/T_lag and the command
+    T_lead/T_lag δ + (1 − T_lead/T_lag) x_f (:class:`fcs_design.laws.elements.lead_lag.LeadLag`'s
+    realisation), entering where the pilot's column entered. The other inputs do not reach it.
+
+    >>> p = with_prefilter(PilotPath("lateral", ("p",), np.array([[-2.0]]), {"aileron": np.array([4.0])}),
+    ...                    "aileron", 0.5, 0.1)
+    >>> g = p.response("p", "aileron", np.array([3.0]))[0]
+    >>> bool(abs(g - 4 / (3j + 2) * (0.5 * 3j + 1) / (0.1 * 3j + 1)) < 1e-12)
+    True
+    """
+    b = np.asarray(path.inputs[surface], dtype=float)
+    n = len(path.states)
+    ratio = lead_s / lag_s
+    A = np.zeros((n + 1, n + 1))
+    A[:n, :n] = path.A
+    A[:n, n] = b * (1.0 - ratio)
+    A[n, n] = -1.0 / lag_s
+    inputs = {k: np.append(np.asarray(v, dtype=float), 0.0) for k, v in path.inputs.items()}
+    inputs[surface] = np.append(b * ratio, 1.0 / lag_s)
+    return PilotPath(path.axis, tuple(path.states) + (f"prefilter_{surface}",), A, inputs, path.elements)

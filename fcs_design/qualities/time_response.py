@@ -46,7 +46,7 @@ import numpy as np
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["simulate_many", "Manoeuvre", "MANOEUVRES", "SurfaceHistory", "Response", "simulate", "condition_responses",
-           "saturation_lines", "HELD_FRACTION"]
+           "saturation_lines", "HELD_FRACTION", "KEPT_HISTORIES", "BLOCK_CONDITIONS"]
 
 # A closed-loop surface held on a limit for more than this share of a manoeuvre's samples (or
 # still on its position limit at the end) does not fly the manoeuvre: the loop is open there,
@@ -105,32 +105,46 @@ class SurfaceHistory:
     rate_radps: np.ndarray
     position_limit_rad: float | None
     rate_limit_radps: float | None
+    # every row's peaks and shares on the limits (:func:`_surface_summary`) when the histories
+    # above hold only some of the rows (:func:`condition_responses` keeps the first few)
+    summary: dict = None
+
+    @property
+    def rows(self):
+        """How many conditions were flown (the histories may hold fewer: see ``summary``)."""
+        return self.deflection_rad.shape[0] if self.summary is None else self.summary["peak_rad"].shape[0]
 
     # cached: results.json reads one condition's entry at a time, and recomputing the
     # peaks of every condition for each one made writing 1000 conditions take a minute
     @cached_property
     def peak_rad(self):
+        if self.summary is not None:
+            return self.summary["peak_rad"]
         return np.max(np.abs(self.deflection_rad), axis=1)
 
     @cached_property
     def peak_rate_radps(self):
         """None without an actuator: an ideal surface follows a step at an unbounded rate."""
+        if self.summary is not None:
+            return self.summary["peak_rate_radps"]
         return None if self.rate_radps is None else np.max(np.abs(self.rate_radps), axis=1)
 
     @cached_property
     def position_limit_reached(self):
         if self.position_limit_rad is None:
-            return np.zeros(self.deflection_rad.shape[0], dtype=bool)
+            return np.zeros(self.rows, dtype=bool)
         return self.peak_rad >= self.position_limit_rad * (1.0 - 1e-9)
 
     @cached_property
     def rate_limit_reached(self):
         if self.rate_limit_radps is None or self.rate_radps is None:
-            return np.zeros(self.deflection_rad.shape[0], dtype=bool)
+            return np.zeros(self.rows, dtype=bool)
         return self.peak_rate_radps >= self.rate_limit_radps * (1.0 - 1e-6)
 
     def held(self):
         """(share of samples on the position limit, on the rate limit, on the position limit at the end) per row."""
+        if self.summary is not None:
+            return self.summary["held"]
         rows = self.deflection_rad.shape[0]
         on_pos = on_rate = np.zeros(self.deflection_rad.shape, dtype=bool)
         with np.errstate(invalid="ignore"):         # a diverged response's NaN is on no limit
@@ -145,7 +159,7 @@ class SurfaceHistory:
     @property
     def beyond_limits(self):
         """Any sample past a limit (round-off aside): the saturation failed."""
-        over = np.zeros(self.deflection_rad.shape[0], dtype=bool)
+        over = np.zeros(self.rows, dtype=bool)
         if self.position_limit_rad is not None:
             over |= self.peak_rad > self.position_limit_rad * (1.0 + 1e-9)
         if self.rate_limit_radps is not None and self.rate_radps is not None:
@@ -166,6 +180,17 @@ class Response:
     states: dict
     signals: dict
     surfaces: dict
+    # every row's final states and signals and the laws' peak command per surface
+    # (:func:`_response_summary`) when ``states`` and ``signals`` hold only some rows
+    summary: dict = None
+
+    def final_state(self, name):
+        """(rows,) each condition's last sample of airframe state ``name``."""
+        return self.summary["final_states"][name] if self.summary is not None else self.states[name][:, -1]
+
+    def final_signal(self, gain):
+        """(rows,) each condition's last sample of the signal law ``gain`` measures."""
+        return self.summary["final_signals"][gain] if self.summary is not None else self.signals[gain][:, -1]
 
 
 def _actuator_slots(loop, elements):
@@ -229,7 +254,7 @@ class _Limits:
         return x
 
 
-def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed"):
+def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed", pilot_gains=None):
     """Fly ``manoeuvre`` with every loop (one per condition, all of one structure).
 
     Parameters
@@ -244,18 +269,21 @@ def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed
         RK4 step (default: 0.02 s or 0.4/|fastest element pole|, the smaller; RK4 is then accurate to about 1e-5 per step).
     method : {"composed", "plain"}
         How the RK4 steps are taken (the same steps either way, see :func:`simulate_many`).
+    pilot_gains : sequence of dict, optional
+        Per loop, surface -> the command gain between the pilot's input and that surface
+        (:mod:`fcs_design.laws.command`; default 1: the input is the surface command).
 
     Returns
     -------
     Response
     """
-    return simulate_many(loops, gains, (manoeuvre,), elements, dt_s, method)[0]
+    return simulate_many(loops, gains, (manoeuvre,), elements, dt_s, method, pilot_gains)[0]
 
 
 METHODS = ("composed", "plain")
 
 
-def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="composed"):
+def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="composed", pilot_gains=None):
     """Fly several manoeuvres of one axis with every loop, in one integration.
 
     Each manoeuvre's rows are its own copy of the loops; the step is the one
@@ -272,6 +300,10 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
       or where its command switches, is taken stage by stage for that row. The two agree
       to round-off (tested on saturating and non-saturating loops).
 
+    The manoeuvre is the pilot's input: it reaches its surface's command through that
+    loop's command gain (``pilot_gains``, per loop {surface: K_c}, default 1), a column of
+    its own beside the feedback, which the laws close inside A.
+
     Returns
     -------
     list of Response
@@ -279,7 +311,7 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
-    rk4, t, steps, slots = _setup(loops, gains, manoeuvres, elements, dt_s)
+    rk4, t, steps, slots = _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains)
     n, n_steps = len(loops), max(steps)
     with np.errstate(over="ignore", invalid="ignore"):   # an unstable loop may diverge: its peaks become None
         if method == "plain":
@@ -287,25 +319,40 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
         else:
             H, rates = _integrate_composed(rk4, n_steps)
         return [_response(m, t[:k + 1], H[i * n:(i + 1) * n, :, :k + 1], rates[i * n:(i + 1) * n, :, :k + 1],
-                          loops, gains, slots) for i, (m, k) in enumerate(zip(manoeuvres, steps))]
+                          loops, gains, slots, _pilot_gain(pilot_gains, m.surface, n))
+                for i, (m, k) in enumerate(zip(manoeuvres, steps))]
 
 
-def _setup(loops, gains, manoeuvres, elements, dt_s):
+def _pilot_gain(pilot_gains, surface, n):
+    """(n,) command gains of ``surface``, one per loop (1 where none is given)."""
+    if pilot_gains is None:
+        return np.ones(n)
+    return np.array([float((g or {}).get(surface, 1.0)) for g in pilot_gains])
+
+
+def _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains=None):
     """(the RK4 step of every row, sample times, steps per manoeuvre, actuator slots)."""
     first, n, M = loops[0], len(loops), len(manoeuvres)
     A1 = np.stack([loop.matrix(g) for loop, g in zip(loops, gains)])
-    # the step follows the fastest root of any loop flown (a high gain on an ideal surface
-    # makes the closed loop itself fast), never below _DT_MIN_S: work stays bounded
-    fastest = max(float(np.max(np.abs(np.linalg.eigvals(A1)))), 1e-9)
-    dt = dt_s or max(_DT_MIN_S, min(_DT_MAX_S, _STEP_TIMES_POLE / fastest))
+    dt = dt_s or _step_s(A1)
     steps = [int(math.ceil(m.end_s / dt)) for m in manoeuvres]
     n_steps = max(steps)
     t = np.arange(n_steps + 1) * dt
     slots = _actuator_slots(first, elements)
     limits = _Limits(slots)
-    b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops]) for m in manoeuvres])
+    # the pilot's input matrix: each row's command column times its loop's command gain
+    b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops])
+                        * _pilot_gain(pilot_gains, m.surface, n)[:, None] for m in manoeuvres])
     rk4 = _RK4(np.tile(A1, (M, 1, 1)), b, _Commands(manoeuvres, t, dt, n), dt, limits)
     return rk4, t, steps, slots
+
+
+def _step_s(A1):
+    """The RK4 step [s] for loops of closed-loop matrices A1 (rows, n, n)."""
+    # the step follows the fastest root of any loop flown (a high gain on an ideal surface
+    # makes the closed loop itself fast), never below _DT_MIN_S: work stays bounded
+    fastest = max(float(np.max(np.abs(np.linalg.eigvals(A1)))), 1e-9)
+    return max(_DT_MIN_S, min(_DT_MAX_S, _STEP_TIMES_POLE / fastest))
 
 
 _BLOCK_STEPS = 8      # steps composed at once: fewer numpy calls per step, and the same for any number of rows
@@ -563,7 +610,7 @@ def _signal(H, C):
     return out
 
 
-def _response(manoeuvre, t, H, rates, loops, gains, slots):
+def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None):
     first = loops[0]
     states = {s: H[:, i] for i, s in enumerate(first.states[:first.n_airframe])}
     signals = {g: _signal(H, np.stack([loop.signal[g] for loop in loops])) for g in first.gains}
@@ -577,23 +624,48 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots):
         # an ideal surface deflects as commanded: pilot + Σ K y (no limits to apply)
         pilot = _command_values(manoeuvre, t) if surface == manoeuvre.surface else np.zeros(len(t))
         u = np.tile(pilot, (len(loops), 1))
+        if pilot_gain is not None and surface == manoeuvre.surface:
+            u = u * pilot_gain[:, None]
         for g in first.gains:
             k = np.array([gg.get(g, 0.0) for gg in gains])
             if LAWS[g].surface == surface and np.any(k != 0.0):
                 u = u + k[:, None] * np.where(k[:, None] != 0.0, signals[g], 0.0)   # 0 x a diverged signal is 0
+        if any(loop.compensator_rows for loop in loops):         # + a dynamic compensator's command
+            u = u + _signal(H, np.stack([dict(loop.compensator_rows).get(surface, np.zeros(H.shape[1]))
+                                         for loop in loops]))
         surfaces[surface] = SurfaceHistory(surface, u, None, None, None)
     return Response(manoeuvre, t, states, signals, surfaces)
 
 
-def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOEUVRES, method="composed"):
+# condition_responses keeps the whole histories of this many conditions (the report plots
+# as many: fcs_design.plotting.responses.MAX_CONDITIONS_PLOTTED) and flies the conditions
+# this many at a time, keeping of the others only their summaries: 10^4 full-loop
+# conditions kept every sample and ran out of memory at 3 GiB (issue 24)
+KEPT_HISTORIES = 8
+BLOCK_CONDITIONS = 256
+
+
+def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOEUVRES, method="composed",
+                        command_gains=None, histories=KEPT_HISTORIES, per_row=None):
     """Every manoeuvre, open and closed loop, over the conditions that model its axis.
 
-    ``method`` is :func:`simulate_many`'s.
+    ``method`` is :func:`simulate_many`'s. ``command_gains`` (condition -> {surface: K_c},
+    default none: 1) is the closed loop's command path; the open loop (the bare
+    airframe with its actuators) flies the pilot's input on the surface itself.
+
+    The conditions are flown :data:`BLOCK_CONDITIONS` at a time (the same step for all,
+    so the same numbers as flying them together); each response keeps the whole
+    histories of its first ``histories`` conditions (None: all) and, for every
+    condition, the summaries the results read (:attr:`SurfaceHistory.summary`,
+    :attr:`Response.summary`). ``per_row(response, k)``, if given, is called for every
+    row k of every block's responses and its values kept, in condition order, in
+    ``"records"``.
 
     Returns
     -------
     dict
-        manoeuvre name -> {"conditions": names, "open_loop": Response, "closed_loop": Response}
+        manoeuvre name -> {"conditions": names, "open_loop": Response, "closed_loop": Response,
+        "row": {name: index}, and "records": {"open_loop": [...], "closed_loop": [...]} with ``per_row``}
     """
     from fcs_design.laws.closed_loop import build
 
@@ -612,16 +684,42 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
     built = {}
     for (axis, names, which, _), (conditions, flown) in groups.items():
         if (axis, names, which) not in built:      # built once per axis
-            built[axis, names, which] = [build(getattr(c.open_loop, axis), names, elements) for c in conditions]
+            built[axis, names, which] = [build(getattr(c.open_loop, axis), names, elements.at(c.name))
+                                         for c in conditions]
         loops = built[axis, names, which]
         if len({loop.states for loop in loops}) != 1:
             continue      # differently built models: not flown together (not expected)
         gains = [gains_by_condition[c.name] for c in conditions]
         n = len(loops)
-        responses = simulate_many(loops + loops, [{} for _ in loops] + gains, flown, elements, method=method)
-        for m, both in zip(flown, responses):
-            out[m.name] = {"conditions": tuple(c.name for c in conditions),
-                           "open_loop": _rows(both, slice(0, n)), "closed_loop": _rows(both, slice(n, 2 * n))}
+        keep = n if histories is None else min(int(histories), n)
+        # the open loop: every gain zero and any dynamic compensator's command not applied
+        opened = [loop.disengaged() for loop in loops]
+        pilot = (None if not command_gains else [command_gains.get(c.name, {}) for c in conditions])
+        # the step of all the loops flown together, whichever block a loop is flown in
+        dt = _step_s(np.stack([loop.matrix(g) for loop, g in zip(opened + loops, [{} for _ in loops] + gains)]))
+        parts = {m.name: {"open_loop": [], "closed_loop": []} for m in flown}
+        records = {m.name: {"open_loop": [], "closed_loop": []} for m in flown}
+        for lo in range(0, n, BLOCK_CONDITIONS):
+            hi = min(n, lo + BLOCK_CONDITIONS)
+            nb = hi - lo
+            responses = simulate_many(opened[lo:hi] + loops[lo:hi], [{} for _ in range(nb)] + gains[lo:hi], flown,
+                                      elements, dt_s=dt, method=method,
+                                      pilot_gains=None if pilot is None else [{} for _ in range(nb)] + pilot[lo:hi])
+            for m, both in zip(flown, responses):
+                for which, rows in (("open_loop", slice(0, nb)), ("closed_loop", slice(nb, 2 * nb))):
+                    r = _rows(both, rows)
+                    parts[m.name][which].append(_kept(r, max(0, min(nb, keep - lo)), gains[lo:hi]
+                                                      if which == "closed_loop" else [{} for _ in range(nb)]))
+                    if per_row is not None:
+                        records[m.name][which].extend(per_row(r, k) for k in range(nb))
+            del responses, both, r        # the block's histories go before the next block is flown
+        names_of = tuple(c.name for c in conditions)
+        for m in flown:
+            out[m.name] = {"conditions": names_of, "row": {c: k for k, c in enumerate(names_of)},
+                           "open_loop": _joined(parts[m.name]["open_loop"]),
+                           "closed_loop": _joined(parts[m.name]["closed_loop"])}
+            if per_row is not None:
+                out[m.name]["records"] = records[m.name]
     return {m.name: out[m.name] for m in manoeuvres if m.name in out}
 
 
@@ -631,6 +729,83 @@ def _rows(r, rows):
                                   h.position_limit_rad, h.rate_limit_radps) for s, h in r.surfaces.items()}
     return Response(r.manoeuvre, r.time_s, {k: v[rows] for k, v in r.states.items()},
                     {k: v[rows] for k, v in r.signals.items()}, surfaces)
+
+
+def _surface_summary(h, manoeuvre, time_s):
+    """Every row's peaks and shares of the samples on the limits (what :class:`SurfaceHistory` reads),
+    and its peak |deflection − the pilot's command| (what a compensator adds on an ideal surface)."""
+    pilot = _command_values(manoeuvre, time_s) if manoeuvre.surface == h.surface else 0.0
+    with np.errstate(invalid="ignore"):
+        less = np.max(np.abs(np.asarray(h.deflection_rad, dtype=float) - pilot), axis=1)
+    return {"peak_rad": h.peak_rad, "peak_rate_radps": h.peak_rate_radps, "held": h.held(),
+            "peak_less_command_rad": less}
+
+
+@dataclass(frozen=True)
+class _Block:
+    """What one block of conditions leaves of a response once it is summarised."""
+
+    response: Response          # the block's response: its manoeuvre, times, surfaces' limits
+    kept: Response | None       # copies of the first rows' whole histories, or None
+    summary: dict               # every row's final states and signals, the laws' peak command
+    surfaces: dict              # surface -> every row's :func:`_surface_summary`
+
+
+def _kept(r, keep, gains):
+    """The :class:`_Block` of a block's response ``r``: summaries of every row, histories of the first ``keep``."""
+    feedback = {}
+    for g, y in r.signals.items():
+        k = np.array([gg.get(g, 0.0) for gg in gains])
+        feedback.setdefault(LAWS[g].surface, []).append(k[:, None] * np.asarray(y, dtype=float))
+    with np.errstate(invalid="ignore"):
+        # each row's peak of the laws' own command Σ K y per surface (NaN where it diverged)
+        peaks = {surface: np.max(np.abs(np.sum(u, axis=0)), axis=1) for surface, u in feedback.items()}
+    summary = {"final_states": {k: np.array(v[:, -1]) for k, v in r.states.items()},
+               "final_signals": {k: np.array(v[:, -1]) for k, v in r.signals.items()},
+               "feedback_peak_rad": peaks}
+    surfaces = {s: _surface_summary(h, r.manoeuvre, r.time_s) for s, h in r.surfaces.items()}
+    kept = None
+    if keep:              # copies: the block's arrays are freed once it is summarised
+        k = _rows(r, slice(0, keep))
+        kept = Response(k.manoeuvre, k.time_s, {n: np.array(v) for n, v in k.states.items()},
+                        {n: np.array(v) for n, v in k.signals.items()},
+                        {n: SurfaceHistory(n, np.array(h.deflection_rad), None if h.rate_radps is None
+                                           else np.array(h.rate_radps), h.position_limit_rad, h.rate_limit_radps)
+                         for n, h in k.surfaces.items()})
+    # the block's own arrays are not kept: only its manoeuvre, times and limits are read from it
+    head = Response(r.manoeuvre, r.time_s, {}, {},
+                    {n: SurfaceHistory(n, np.zeros((0, 0)), None if h.rate_radps is None else np.zeros((0, 0)),
+                                       h.position_limit_rad, h.rate_limit_radps) for n, h in r.surfaces.items()})
+    return _Block(head, kept, summary, surfaces)
+
+
+def _joined(blocks):
+    """One Response from the blocks' kept histories and summaries, rows in order."""
+    first = blocks[0].response
+    kept = [b.kept for b in blocks if b.kept is not None]
+    empty = np.zeros((0, len(first.time_s)))
+
+    def cat(arrays):
+        return np.concatenate(arrays) if arrays else empty
+
+    def join(key):
+        return {k: cat([b.summary[key][k] for b in blocks]) for k in blocks[0].summary[key]}
+
+    summary = {key: join(key) for key in ("final_states", "final_signals", "feedback_peak_rad")}
+    surfaces = {}
+    for s, h in first.surfaces.items():
+        got = [b.surfaces[s] for b in blocks]
+        ideal = h.rate_radps is None
+        surfaces[s] = SurfaceHistory(
+            s, cat([k.surfaces[s].deflection_rad for k in kept]),
+            None if ideal else cat([k.surfaces[s].rate_radps for k in kept]), h.position_limit_rad, h.rate_limit_radps,
+            {"peak_rad": cat([g["peak_rad"] for g in got]),
+             "peak_rate_radps": None if ideal else cat([g["peak_rate_radps"] for g in got]),
+             "held": tuple(cat([g["held"][i] for g in got]) for i in range(3)),
+             "peak_less_command_rad": cat([g["peak_less_command_rad"] for g in got])})
+    states = {k: cat([r.states[k] for r in kept]) for k in summary["final_states"]}
+    signals = {k: cat([r.signals[k] for r in kept]) for k in summary["final_signals"]}
+    return Response(first.manoeuvre, first.time_s, states, signals, surfaces, summary)
 
 
 def saturation_lines(responses):

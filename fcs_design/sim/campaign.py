@@ -14,7 +14,10 @@ Tolerances (stated once):
 * open loop: fitted ζ and ωn of the short period and Dutch roll, and the roll
   time constant, within :data:`OPEN_LOOP_TOLERANCE` of our linear model;
 * closed loop: fitted short-period and Dutch-roll ζ within
-  :data:`CLOSED_LOOP_DAMPING_TOLERANCE` of the design's.
+  :data:`CLOSED_LOOP_DAMPING_TOLERANCE` of the design's;
+* full-stick roll (:func:`fly_full_stick_roll`, SAS on, through the exported command path
+  and actuator with its limits): JSBSim's time to bank within :data:`ROLL_TIME_TOLERANCE`
+  of the toolkit's saturating simulation (:mod:`fcs_design.qualities.authority`).
 """
 
 from __future__ import annotations
@@ -28,12 +31,15 @@ from fcs_design.sim import flight
 from fcs_design.sim.aircraft_xml import flown_conditions
 from fcs_design.sim.fit import fit_modes
 
-__all__ = ["TRIM_TOLERANCE_RAD", "OPEN_LOOP_TOLERANCE", "CLOSED_LOOP_DAMPING_TOLERANCE", "DEFAULT_DT_S",
+__all__ = ["TRIM_TOLERANCE_RAD", "OPEN_LOOP_TOLERANCE", "CLOSED_LOOP_DAMPING_TOLERANCE", "ROLL_TIME_TOLERANCE",
+           "RollFlight", "fly_full_stick_roll", "DEFAULT_DT_S",
            "DEFAULT_INTEGRATOR", "ModeComparison", "ConditionFlight", "loop_roots", "flown_loop", "fly_condition",
            "fly_campaign",
            "integration_study"]
 
 TRIM_TOLERANCE_RAD = math.radians(0.01)
+ROLL_TIME_TOLERANCE = 0.05       # the issue's: JSBSim's time to bank within 5 % of the toolkit's
+_ROLL_START_S = 0.5              # trimmed flight before full stick
 OPEN_LOOP_TOLERANCE = 0.05
 CLOSED_LOOP_DAMPING_TOLERANCE = 0.10
 # Chosen from integration_study (recorded in fly.json): with Adams-Bashforth 3 on
@@ -79,7 +85,8 @@ def _predicted(modal):
         if mode is not None and mode.damping_ratio is not None:
             out[name] = {"damping_ratio": float(mode.damping_ratio),
                          "natural_frequency_radps": float(mode.natural_frequency_radps),
-                         "eigenvalue": complex(mode.eigenvalues[0])}
+                         "eigenvalue": complex(mode.eigenvalues[0]),
+                         "eigenvalues": tuple(complex(v) for v in mode.eigenvalues)}
     roll = lat and lat.roll_subsidence
     if roll is not None and roll.time_constant_s:
         out["roll_subsidence"] = {"time_constant_s": float(roll.time_constant_s)}
@@ -148,6 +155,7 @@ def flown_loop(analysed, gains, elements, spec):
     # the modes followed along the root locus from the loop with its gains at zero, as
     # the independent check identifies them
     open_loop = analysed.open_loop
+    elements = elements.at(analysed.name)
     (lon, lon0), (lat, lat0) = (closed_and_open(m, gains, elements) for m in (open_loop.longitudinal,
                                                                               open_loop.lateral))
     return analyze_models(lon, lat, spec, open_loop=(lon0, lat0))
@@ -200,6 +208,28 @@ def _fit(t, y, mode_osc, loop_osc, mode_real, loop_real, degree):
                      decaying_real=range(m, m + len(loop_real)))
 
 
+def _pair_fit(t, y, mode, loop_osc, loop_real):
+    """({damping_ratio, natural_frequency_radps}, rms) of a second-order mode fitted in ``y``.
+
+    An oscillatory mode is fitted as one damped oscillation. A Level 1 short period may be
+    overdamped (ζ up to 1.3 in Category A), its pair two real roots r1, r2: those are fitted
+    as two real roots, and ωn = √(r1 r2), ζ = −(r1 + r2)/(2 ωn), the pair's own definitions.
+    """
+    ev = mode["eigenvalue"]
+    roots = mode.get("eigenvalues", (ev,))
+    if abs(ev.imag) > 0.0 or len(roots) < 2:
+        fit = _fit(t, y, [(ev.real, abs(ev.imag))], loop_osc, [], loop_real, 2)
+        o = fit.oscillatory[0]
+        return {"damping_ratio": o.damping_ratio, "natural_frequency_radps": o.natural_frequency_radps}, fit.rms_residual
+    guesses = sorted(r.real for r in roots[:2])
+    fit = _fit(t, y, [], loop_osc, guesses, loop_real, 2)
+    r1, r2 = fit.real[:2]
+    if r1 >= 0.0 or r2 >= 0.0:        # a pair that does not decay was not fitted as the mode
+        return {"damping_ratio": math.nan, "natural_frequency_radps": math.nan}, fit.rms_residual
+    wn = math.sqrt(r1 * r2)
+    return {"damping_ratio": -(r1 + r2) / (2.0 * wn), "natural_frequency_radps": wn}, fit.rms_residual
+
+
 def _fit_history(history, maneuver, predicted, flown=None):
     """ModeComparison inputs {mode: (fitted, rms)} from one flight.
 
@@ -211,10 +241,7 @@ def _fit_history(history, maneuver, predicted, flown=None):
         ev = predicted["short_period"]["eigenvalue"]
         w = t >= maneuver.input_end_s
         osc, real = _loop_guesses(flown, "longitudinal", "elevator", "q", 0.0)
-        fit = _fit(t[w], c["q_radps"][w], [(ev.real, abs(ev.imag))], osc, [], real, 2)
-        o = fit.oscillatory[0]
-        return {"short_period": ({"damping_ratio": o.damping_ratio,
-                                  "natural_frequency_radps": o.natural_frequency_radps}, fit.rms_residual)}
+        return {"short_period": _pair_fit(t[w], c["q_radps"][w], predicted["short_period"], osc, real)}
     if maneuver.name == "rudder_doublet" and "dutch_roll" in predicted:
         ev = predicted["dutch_roll"]["eigenvalue"]
         w = t >= maneuver.input_end_s + _DR_WINDOW_DELAY_S
@@ -265,6 +292,61 @@ def fly_condition(aircraft_path, name, flown, condition, open_modal, closed_moda
     trim_ok = all(abs(t.alpha_rad) <= TRIM_TOLERANCE_RAD and abs(t.elevator_rad) <= TRIM_TOLERANCE_RAD
                   for t in trims.values())
     return ConditionFlight(flown.name, trims, trim_ok, tuple(histories), tuple(modes))
+
+
+@dataclass(frozen=True)
+class RollFlight:
+    """A full-stick roll flown in JSBSim against the toolkit's saturating simulation of it."""
+
+    name: str
+    history: object              # flight.TimeHistory
+    bank_deg: float
+    stick_rad: float             # full stick as the pilot's command (before the command gain)
+    predicted_time_s: float | None
+    flown_time_s: float | None
+    level1_time_s: float | None = None
+    note: str | None = None      # why the comparison is shown but not graded
+
+    @property
+    def graded(self):
+        return self.note is None
+
+    @property
+    def relative_error(self):
+        if self.predicted_time_s is None or self.flown_time_s is None:
+            return None
+        return self.flown_time_s / self.predicted_time_s - 1.0
+
+    @property
+    def within(self):
+        e = self.relative_error
+        return e is not None and abs(e) <= ROLL_TIME_TOLERANCE
+
+
+def fly_full_stick_roll(aircraft_path, name, flown, condition, stick_rad, bank_deg, predicted_time_s,
+                        level1_time_s=None, dt_s=DEFAULT_DT_S, integrator=DEFAULT_INTEGRATOR, note=None):
+    """Trim with the SAS on and fly a full lateral-stick step; time |φ| to ``bank_deg``.
+
+    The step is the pilot's command (``fcs-design/aileron-input-rad``, added to the pilot's
+    own): the exported system multiplies it by the condition's command gain, adds the
+    engaged SAS command and flies it through the actuator with its rate and position
+    limits, as the toolkit's saturating simulation does. Timed from the step.
+    """
+    from fcs_design.qualities.authority import time_to_bank_s
+
+    duration = min(6.0, 1.5 * (predicted_time_s or 4.0)) + _ROLL_START_S
+    maneuver = flight.Maneuver("full_stick_roll", "aileron", _ROLL_START_S, ((1.0e9, float(stick_rad)),), duration)
+    fdm = flight.open_fdm(aircraft_path, name, dt_s, integrator)
+    flight.set_condition(fdm, flown, condition, True)
+    flight.trim(fdm)
+    history = flight.fly(fdm, maneuver, flown.name, True)
+    # flight.fly holds maneuver.value(t + dt/2) over the step from t: the first step with full stick
+    on = np.array([maneuver.value(t + 0.5 * dt_s) != 0.0 for t in history.time_s])
+    after = np.arange(len(on)) >= int(np.argmax(on))
+    t = history.time_s[after] - history.time_s[after][0]
+    flown_time = time_to_bank_s(t, history.columns["phi_rad"][after], bank_deg)
+    return RollFlight(flown.name, history, float(bank_deg), float(stick_rad), predicted_time_s, flown_time,
+                      level1_time_s, note)
 
 
 def fly_campaign(problem, outcome, aircraft_path, **options):
