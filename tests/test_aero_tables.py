@@ -292,3 +292,12 @@ def test_a_long_column_name_is_cut_to_40_characters(tmp_path):
         extra = header.count(",") - _HEADER.count(",")
         field, text = _table_refusal(tmp_path, [header] + [r + ",1" * extra for r in _ROWS])
         assert text == f"<file>: {line}"
+
+
+def test_a_cell_too_large_for_the_csv_reader_is_one_line(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("H_km,Mach," + "x" * 140000 + "\n")
+    with pytest.raises(InputError) as info:
+        load_table(path, "longitudinal")
+    assert info.value.field is None
+    assert str(info.value) == f"{path}: not a readable CSV file: field larger than field limit (131072)"
