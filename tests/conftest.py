@@ -114,6 +114,8 @@ SLOW_TESTS = {
     "tests/test_layers.py::test_every_unit_has_a_layer",
     "tests/test_layers.py::test_no_import_goes_up_a_layer",
     "tests/test_layers.py::test_no_cycle_between_packages",
+    "tests/test_lqg_ltr_solve.py::test_the_check_closes_the_compensator_assembled_by_hand",
+    "tests/test_cockpit_design.py::test_jsbsim_computes_the_exported_prefilter",
 }
 # a test using one of these (module-scoped, each a whole solve with its report) is slow
 SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined",
