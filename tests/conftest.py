@@ -116,6 +116,15 @@ SLOW_TESTS = {
     "tests/test_layers.py::test_no_cycle_between_packages",
     "tests/test_lqg_ltr_solve.py::test_the_check_closes_the_compensator_assembled_by_hand",
     "tests/test_cockpit_design.py::test_jsbsim_computes_the_exported_prefilter",
+    "tests/test_cli_bad_input.py::test_two_conditions_at_one_point_are_refused_before_designing",
+    "tests/test_fit.py::test_a_pair_stays_a_pair",
+    "tests/test_fit.py::test_two_pairs_and_two_real_roots_each_found",
+    "tests/test_lqg_ltr_solve.py::test_seed_fighter_lqg_is_level1_and_ready_by_the_check_with_its_recovered_margins",
+    "tests/test_margins.py::test_crossovers_are_python_controls",
+    "tests/test_equivalent_systems.py::test_condition_equivalents_refuses_an_unknown_roll_form",
+    "tests/test_time_response.py::test_a_second_order_actuator_holds_its_limits_too",
+    "tests/test_designer_settings.py::test_a_heavier_weight_gives_a_smaller_gain",
+    "tests/test_figure_content.py::test_cap_figure_regions_are_the_level_bands",
 }
 # a test using one of these (module-scoped, each a whole solve with its report) is slow
 SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined",
