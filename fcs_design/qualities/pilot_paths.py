@@ -55,12 +55,28 @@ class PilotPath:
     cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def response(self, output, surface, omega_radps):
-        """output/surface at ``omega_radps`` (complex array), output a state of the loop."""
+        """output/surface at ``omega_radps`` (complex array), output a state of the loop.
+
+        Over :data:`FREQUENCIES_RADPS` (what bandwidth, dropback and OLOP all read) each response is
+        computed once per path and shared: callers must not write into the array returned.
+        """
+        if omega_radps is FREQUENCIES_RADPS:
+            return self.memo(("response", output, surface), lambda: self._response(output, surface, omega_radps))
+        return self._response(output, surface, omega_radps)
+
+    def _response(self, output, surface, omega_radps):
         c = np.zeros(len(self.states))
         c[self.states.index(output)] = 1.0
         # one eigen-decomposition per path, whichever output and surface (16 responses a condition)
         return _frequency_response(self.memo(("eig",), lambda: _eig(self.A)), self.A, self.inputs[surface], c, 0.0,
                                    omega_radps)
+
+    def modal(self):
+        """(eigenvalues, eigenvectors V, V⁻¹) of A, once per path (the step, impulse and ψβ read them)."""
+        def compute():
+            lam, V = np.linalg.eig(self.A)
+            return lam, V, np.linalg.inv(V)
+        return self.memo(("modal",), compute)
 
     def memo(self, key, compute):
         """``compute()`` once per path and key."""
@@ -75,8 +91,7 @@ class PilotPath:
         while held (t for λ = 0), then e^{A(t − t_r)} x(t_r) after the release.
         """
         t = np.asarray(time_s, dtype=float)
-        lam, V = np.linalg.eig(self.A)
-        Vi = np.linalg.inv(V)
+        lam, V, Vi = self.modal()
         z = Vi @ (self.inputs[surface].astype(complex) * amplitude)
         held = t if release_s is None else np.minimum(t, release_s)
         lt = np.outer(held, lam)
@@ -91,8 +106,8 @@ class PilotPath:
     def impulse(self, surface, time_s):
         """States (samples, n) after a unit impulse on ``surface``: x(t) = e^{At} b, exact."""
         t = np.asarray(time_s, dtype=float)
-        lam, V = np.linalg.eig(self.A)
-        z = np.linalg.inv(V) @ self.inputs[surface].astype(complex)
+        lam, V, Vi = self.modal()
+        z = Vi @ self.inputs[surface].astype(complex)
         return _to_states(np.exp(np.outer(t, lam)) * z[None, :], V)
 
     def held(self, states):
@@ -103,7 +118,7 @@ class PilotPath:
 
     @property
     def stable(self):
-        return bool(np.all(np.linalg.eigvals(self.A).real < 0.0))
+        return self.memo(("stable",), lambda: bool(np.all(np.linalg.eigvals(self.A).real < 0.0)))
 
 
 def _to_states(modal, V):

@@ -94,13 +94,19 @@ def attitude_bandwidth(omega, G, rate=None):
 
 
 def _response(evidence, axis, attitude, rate, surface):
-    from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS
-
     path = (evidence.pilot_paths or {}).get(axis)
     if path is None or surface not in path.inputs or attitude not in path.states:
         return None
+    return path_bandwidth(path, attitude, rate, surface)
+
+
+def path_bandwidth(path, attitude, rate, surface):
+    """:func:`attitude_bandwidth` of a pilot path's attitude/surface over :data:`FREQUENCIES_RADPS`,
+    once per path (bandwidth, dropback and OLOP read the same one): callers must not modify it."""
+    from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS
+
     w = FREQUENCIES_RADPS
-    return path.memo(("bandwidth", attitude, surface), lambda: attitude_bandwidth(
+    return path.memo(("bandwidth", attitude, rate, surface), lambda: attitude_bandwidth(
         w, path.response(attitude, surface, w), path.response(rate, surface, w)))
 
 

@@ -96,7 +96,7 @@ class PitchDropback(Criterion):
         return path.memo("dropback", lambda: self._compute(evidence))
 
     def _compute(self, evidence):
-        from fcs_design.qualities.criteria.bandwidth import attitude_bandwidth
+        from fcs_design.qualities.criteria.bandwidth import path_bandwidth
         from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS
 
         path = (evidence.pilot_paths or {}).get("longitudinal")
@@ -106,7 +106,7 @@ class PitchDropback(Criterion):
         m = path_dropback(path)
         w = FREQUENCIES_RADPS
         G, Gq = path.response("theta", "elevator", w), path.response("q", "elevator", w)
-        bw = attitude_bandwidth(w, G, Gq)
+        bw = path_bandwidth(path, "theta", "q", "elevator")
         if m is None:
             m = {}
         m["phase_rate_degphz"] = phase_rate_degphz(w, G * (-1.0 if Gq[np.searchsorted(w, 0.3)].real < 0 else 1.0),

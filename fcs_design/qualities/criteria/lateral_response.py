@@ -91,9 +91,9 @@ def oscillation_ratio(t, y, zeta_d):
 
 def psi_beta_deg(path, surface, dutch_roll_root, sign=1.0):
     """ψβ [deg] of the Dutch-roll component of β's step response to ``surface`` (oriented by ``sign``)."""
-    lam, V = np.linalg.eig(path.A)
+    lam, V, Vi = path.modal()
     i = int(np.argmin(np.abs(lam - dutch_roll_root)))
-    z = np.linalg.inv(V) @ path.inputs[surface].astype(complex)
+    z = Vi @ path.inputs[surface].astype(complex)
     c = sign * V[path.states.index("beta"), i] * z[i] / lam[i]
     if lam[i].imag < 0:
         c = np.conj(c)

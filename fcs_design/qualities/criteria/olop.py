@@ -86,7 +86,7 @@ class OpenLoopOnsetPoint(Criterion):
 
     def measure(self, evidence, elements):
         from fcs_design.qualities.authority import pilot_command_rad
-        from fcs_design.qualities.criteria.bandwidth import attitude_bandwidth
+        from fcs_design.qualities.criteria.bandwidth import path_bandwidth
         from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS
 
         out = {}
@@ -100,7 +100,7 @@ class OpenLoopOnsetPoint(Criterion):
             gain = 0.0
             if attitude is not None:
                 G = path.response(attitude, surface, w)
-                bw = attitude_bandwidth(w, G, path.response(rate, surface, w))["omega_bw_radps"]
+                bw = path_bandwidth(path, attitude, rate, surface)["omega_bw_radps"]
                 if bw is None:
                     continue
                 at = complex(np.interp(math.log(bw), np.log(w), G.real) + 1j * np.interp(math.log(bw), np.log(w), G.imag))
