@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 __all__ = ["LoopCriteria", "grade_loop_criteria"]
 
+_PATH_BLOCK = 256       # conditions whose pilot paths are built and primed at once (their responses kept meanwhile)
+
 
 @dataclass(frozen=True)
 class LoopCriteria:
@@ -121,7 +123,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     """
     from fcs_design.qualities.authority import authority_record
     from fcs_design.qualities.criteria import Evidence, registered_criterion, selected
-    from fcs_design.qualities.pilot_paths import pilot_paths
+    from fcs_design.qualities.pilot_paths import pilot_paths, prime_paths
 
     spec = problem.flying_qualities
     needs = _needs_beyond_modes(spec)
@@ -130,11 +132,16 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
     chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
     grades, values, ok, failures, unverified = {}, {}, True, [], []
-    for c in checks:
+    block = {}
+    for n, c in enumerate(checks):
+        if n % _PATH_BLOCK == 0 and "pilot_paths" in needs:
+            # the pilot paths of a block of conditions built and primed together (batched numpy), then dropped
+            block = {d.name: pilot_paths(conditions[d.name], d.gains, problem.loop, (command_gains or {}).get(d.name),
+                                         (prefilters or {}).get(d.name))
+                     for d in checks[n:n + _PATH_BLOCK] if d.name in conditions}
+            prime_paths([p for ps in block.values() for p in ps.values()])
         modal = c.closed_loop
-        paths = (pilot_paths(conditions[c.name], c.gains, problem.loop, (command_gains or {}).get(c.name),
-                             (prefilters or {}).get(c.name))
-                 if "pilot_paths" in needs and c.name in conditions else None)
+        paths = block.pop(c.name, None)
         evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes,
                             None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,
                             modal.longitudinal, modal.lateral, margins.get(c.name), equivalents.get(c.name),

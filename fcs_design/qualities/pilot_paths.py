@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["PilotPath", "pilot_paths", "FREQUENCIES_RADPS", "frequency_response"]
+__all__ = ["PilotPath", "pilot_paths", "prime_paths", "FREQUENCIES_RADPS", "frequency_response"]
 
 FREQUENCIES_RADPS = np.logspace(-2, np.log10(300.0), 800)
 
@@ -111,7 +111,10 @@ class PilotPath:
         return _to_states(np.exp(np.outer(t, lam)) * z[None, :], V)
 
     def held(self, states):
-        """The path with ``states`` held at trim (removed: they start and stay at zero)."""
+        """The path with ``states`` held at trim (removed: they start and stay at zero), once per path."""
+        return self.memo(("held", tuple(states)), lambda: self._held(states))
+
+    def _held(self, states):
         keep = [i for i, s in enumerate(self.states) if s not in states]
         return PilotPath(self.axis, tuple(self.states[i] for i in keep), self.A[np.ix_(keep, keep)],
                          {k: np.asarray(v, dtype=float)[keep] for k, v in self.inputs.items()}, self.elements)
@@ -150,6 +153,55 @@ def _frequency_response(eig, A, b, c, d, omega_radps):
     M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
     x = np.linalg.solve(M, np.broadcast_to(np.asarray(b, dtype=complex), (len(w), n))[..., None])[..., 0]
     return x @ c + d
+
+
+# the responses the criteria read on every path (bandwidth, dropback, OLOP): primed in one batch
+PRIMED_RESPONSES = {"longitudinal": (("theta", "elevator"), ("q", "elevator")),
+                    "lateral": (("phi", "aileron"), ("p", "aileron"))}
+PRIMED_HELD = {"longitudinal": ("u",)}      # dropback's short-term path (u held at trim)
+
+
+def prime_paths(paths):
+    """Fill the caches of many :class:`PilotPath` at once: each one's eigen-decomposition and its
+    :data:`PRIMED_RESPONSES` over :data:`FREQUENCIES_RADPS`, by stacked numpy calls over the paths
+    of one size (LAPACK runs matrix by matrix: the numbers are those of the per-path calls, bit for
+    bit, :func:`tests.test_pilot_paths_batched` pins it), where the per-path calls cost mostly
+    their call overhead. Paths already primed are left alone."""
+    paths = [p for p in paths if ("eig",) not in p.cache]
+    held = [p.held(PRIMED_HELD[p.axis]) for p in paths
+            if p.axis in PRIMED_HELD and set(PRIMED_HELD[p.axis]) <= set(p.states)]
+    responses = {id(p) for p in paths}
+    by_size = {}
+    for p in paths + held:
+        by_size.setdefault(p.A.shape[0], []).append(p)
+    for group in by_size.values():
+        try:
+            _prime_group(group, responses)
+        except np.linalg.LinAlgError:      # a singular or non-finite loop: its paths compute their own, as before
+            continue
+
+
+def _prime_group(group, responses):
+    A = np.stack([p.A for p in group])
+    lam, V = np.linalg.eig(A)
+    well = np.linalg.cond(V) < 1e8
+    Vi = np.linalg.inv(V)
+    for k, p in enumerate(group):
+        p.cache[("eig",)] = (lam[k], V[k], bool(well[k]))
+        p.cache[("modal",)] = (lam[k], V[k], Vi[k])
+    w = FREQUENCIES_RADPS
+    jobs = [(k, p, o, s) for k, p in enumerate(group) for o, s in PRIMED_RESPONSES.get(p.axis, ())
+            if well[k] and id(p) in responses and o in p.states and s in p.inputs and ("response", o, s) not in p.cache]
+    if not jobs:
+        return
+    idx = np.array([k for k, _, _, _ in jobs])
+    b = np.stack([np.asarray(p.inputs[s], dtype=complex) for _, p, _, s in jobs])
+    z = np.linalg.solve(V[idx], b[..., None])[..., 0]
+    rows = np.stack([V[k, p.states.index(o), :] for k, p, o, _ in jobs])      # c V for c the unit row of o
+    r = rows * z
+    G = (r[:, None, :] / (1j * w[None, :, None] - lam[idx][:, None, :])).sum(axis=2)
+    for j, (_, p, o, s) in enumerate(jobs):
+        p.cache[("response", o, s)] = G[j]
 
 
 def pilot_paths(condition, gains, elements, command_gains=None, prefilters=None):
