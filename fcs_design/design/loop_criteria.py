@@ -140,6 +140,9 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
                                          (prefilters or {}).get(d.name))
                      for d in checks[n:n + _PATH_BLOCK] if d.name in conditions}
             prime_paths([p for ps in block.values() for p in ps.values()])
+            for criterion in chosen:
+                if hasattr(criterion, "measure_many"):       # criteria that batch over conditions (OLOP)
+                    criterion.measure_many(list(block.values()))
         modal = c.closed_loop
         paths = block.pop(c.name, None)
         evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes,

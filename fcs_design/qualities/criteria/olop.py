@@ -49,6 +49,70 @@ def olop(path, surface, rate_limit_radps, full_deflection_rad, pilot_gain, attit
     ``path`` is the axis's closed loop (laws closed) per pilot input; the pilot adds
     ``pilot_gain`` × (command − attitude) to the surface (``attitude`` None: no pilot loop).
     """
+    i, b, A = _pilot_closed(path, surface, pilot_gain, attitude)
+    # rate limiter input e = row i of the loop (ωa (u − δ)): from a full-stick sinusoid at the stick
+    w_on = _onset(_tf(A, b, A[i], b[i], w), w, full_deflection_rad, rate_limit_radps)
+    if w_on is None:
+        return None, None, None
+    Ar, br = _broken(A, i)
+    return (w_on, *_olop_point(_tf(Ar, br, A[i], 0.0, np.array([w_on]))[0]))
+
+
+def olop_many(jobs, w):
+    """:func:`olop` of many ``(path, surface, rate_limit_radps, full_deflection_rad, pilot_gain,
+    attitude)`` at once: the eigen-decompositions and frequency responses of all the loops of one
+    size in stacked numpy calls (LAPACK matrix by matrix, the same numbers as :func:`olop`'s bit
+    for bit: ``tests/test_pilot_paths_batched.py``); a loop with ill-conditioned eigenvectors
+    takes :func:`olop`'s per-frequency solves."""
+    closed = [_pilot_closed(p, s, g, att) for p, s, _, _, g, att in jobs]
+    Fe = _tf_many([(A, b, A[i], b[i]) for i, b, A in closed], lambda k: w)
+    onsets = [_onset(Fe[k], w, job[3], job[2]) for k, job in enumerate(jobs)]
+    hit = [k for k, w_on in enumerate(onsets) if w_on is not None]
+    broken = [(*_broken(closed[k][2], closed[k][0]), closed[k][2][closed[k][0]], 0.0) for k in hit]
+    G = _tf_many(broken, lambda j: np.array([onsets[hit[j]]]))
+    out = [(None, None, None)] * len(jobs)
+    for j, k in enumerate(hit):
+        out[k] = (onsets[k], *_olop_point(G[j][0]))
+    return out
+
+
+def _tf_many(systems, omega_of):
+    """[c (jωI − A)⁻¹ b + d over omega_of(k)] of many (A, b, c, d), as :func:`_tf` computes each."""
+    out = [None] * len(systems)
+    by_size = {}
+    for k, (A, _, _, _) in enumerate(systems):
+        by_size.setdefault(A.shape[0], []).append(k)
+    for ks in by_size.values():
+        try:
+            lam, V = np.linalg.eig(np.stack([systems[k][0] for k in ks]))
+        except np.linalg.LinAlgError:
+            lam = None
+        if lam is None:
+            for k in ks:
+                out[k] = _tf(*systems[k], omega_of(k))
+            continue
+        well = np.linalg.cond(V) < 1e8
+        good = [j for j in range(len(ks)) if well[j]]
+        for j in range(len(ks)):
+            if not well[j]:
+                k = ks[j]
+                out[k] = _tf(*systems[k], omega_of(k))
+        if not good:
+            continue
+        Vg, lg = V[good], lam[good]
+        b = np.stack([np.asarray(systems[ks[j]][1], dtype=complex) for j in good])
+        c = np.stack([np.asarray(systems[ks[j]][2], dtype=complex) for j in good])
+        z = np.linalg.solve(Vg, b[..., None])[..., 0]
+        r = (c[:, None, :] @ Vg)[:, 0, :] * z
+        wk = np.stack([np.asarray(omega_of(ks[j]), dtype=float) for j in good])
+        G = (r[:, None, :] / (1j * wk[:, :, None] - lg[:, None, :])).sum(axis=2)
+        for jj, j in enumerate(good):
+            out[ks[j]] = G[jj] + systems[ks[j]][3]
+    return out
+
+
+def _pilot_closed(path, surface, pilot_gain, attitude):
+    """(row i of the actuator, the pilot's column b, the loop with the pilot's attitude loop closed)."""
     i = path.states.index(f"actuator_{surface}")
     b = np.asarray(path.inputs[surface], dtype=float)
     A = np.array(path.A, dtype=float)
@@ -56,26 +120,34 @@ def olop(path, surface, rate_limit_radps, full_deflection_rad, pilot_gain, attit
         c_att = np.zeros(len(path.states))
         c_att[path.states.index(attitude)] = 1.0
         A = A - pilot_gain * np.outer(b, c_att)              # the pilot closes the attitude loop
-    # rate limiter input e = row i of the loop (ωa (u − δ)): from a full-stick sinusoid at the stick
-    Fe = _tf(A, b, A[i], b[i], w)
+    return i, b, A
+
+
+def _onset(Fe, w, full_deflection_rad, rate_limit_radps):
+    """The first frequency (log-interpolated) at which the full-stick rate-limiter input reaches the limit."""
     reach = np.flatnonzero(np.abs(Fe) * full_deflection_rad >= rate_limit_radps)
     if reach.size == 0:
-        return None, None, None
+        return None
     k = int(reach[0])
     if k == 0:
-        w_on = float(w[0])
-    else:
-        g0, g1 = np.abs(Fe[k - 1]) * full_deflection_rad, np.abs(Fe[k]) * full_deflection_rad
-        lw0, lw1 = math.log(w[k - 1]), math.log(w[k])
-        w_on = math.exp(lw0 + (lw1 - lw0) * (rate_limit_radps - g0) / (g1 - g0))
-    # the loop broken at the rate limiter's output r (δ' = r): e = row i with δ' replaced by r
+        return float(w[0])
+    g0, g1 = np.abs(Fe[k - 1]) * full_deflection_rad, np.abs(Fe[k]) * full_deflection_rad
+    lw0, lw1 = math.log(w[k - 1]), math.log(w[k])
+    return math.exp(lw0 + (lw1 - lw0) * (rate_limit_radps - g0) / (g1 - g0))
+
+
+def _broken(A, i):
+    """The loop broken at the rate limiter's output r (δ' = r): e = row i with δ' replaced by r."""
     Ar = A.copy()
     Ar[i] = 0.0
-    br = np.zeros(len(path.states))
+    br = np.zeros(A.shape[0])
     br[i] = 1.0
-    G = _tf(Ar, br, A[i], 0.0, np.array([w_on]))[0]
+    return Ar, br
+
+
+def _olop_point(G):
     L = -G                                                  # negative-feedback convention: e = −L r
-    return w_on, 20.0 * math.log10(abs(L)), math.degrees(math.atan2(L.imag, L.real)) % 360.0 - 360.0
+    return 20.0 * math.log10(abs(L)), math.degrees(math.atan2(L.imag, L.real)) % 360.0 - 360.0
 
 
 class OpenLoopOnsetPoint(Criterion):
@@ -85,33 +157,23 @@ class OpenLoopOnsetPoint(Criterion):
     gating = False
 
     def measure(self, evidence, elements):
-        from fcs_design.qualities.authority import pilot_command_rad
-        from fcs_design.qualities.criteria.bandwidth import path_bandwidth
         from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS
 
-        out = {}
-        for surface, (axis, attitude, rate) in ATTITUDE.items():
-            path = (evidence.pilot_paths or {}).get(axis)
-            a = None if elements is None else elements.actuator(surface)
-            if path is None or a is None or a.rate_limit_radps is None or a.natural_frequency_radps is not None \
-                    or f"actuator_{surface}" not in path.states:
-                continue
-            w = FREQUENCIES_RADPS
-            gain = 0.0
-            if attitude is not None:
-                G = path.response(attitude, surface, w)
-                bw = path_bandwidth(path, attitude, rate, surface)["omega_bw_radps"]
-                if bw is None:
-                    continue
-                at = complex(np.interp(math.log(bw), np.log(w), G.real) + 1j * np.interp(math.log(bw), np.log(w), G.imag))
-                gain = 1.0 / abs(at) * (1.0 if _negative_feedback_sign(path, surface, attitude) > 0 else -1.0)
-            w_on, g_db, ph = olop(path, surface, a.rate_limit_radps, pilot_command_rad(surface, elements), gain,
-                                  attitude, w)
-            out[f"{surface}.onset_frequency_radps"] = w_on
-            out[f"{surface}.olop_gain_db"] = g_db
-            out[f"{surface}.olop_phase_deg"] = ph
-            out[f"{surface}.pilot_gain"] = gain
-        return out
+        jobs = _jobs(evidence.pilot_paths or {}, elements)
+        return _record([(surface, olop(*job, FREQUENCIES_RADPS), job[4]) for surface, job in jobs])
+
+    def measure_many(self, path_sets):
+        """:meth:`measure` of many conditions' pilot paths ({axis: PilotPath} each), batched
+        (:func:`olop_many`), kept in each condition's first path as :meth:`measure` would be."""
+        from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS
+
+        todo = [(paths, _jobs(paths, next(iter(paths.values())).elements)) for paths in path_sets
+                if paths and "olop" not in next(iter(paths.values())).cache]
+        flat = [job for _, jobs in todo for _, job in jobs]
+        results = iter(olop_many(flat, FREQUENCIES_RADPS))
+        for paths, jobs in todo:
+            next(iter(paths.values())).cache["olop"] = _record([(surface, next(results), job[4])
+                                                                for surface, job in jobs])
 
     def _values(self, evidence):
         paths = evidence.pilot_paths or {}
@@ -125,6 +187,42 @@ class OpenLoopOnsetPoint(Criterion):
 
     def values(self, evidence, grade):
         return dict(self._values(evidence)) if evidence.pilot_paths else {}
+
+
+def _jobs(paths, elements):
+    """[(surface, (path, surface, rate limit, full deflection, pilot gain, attitude))]: the OLOPs to compute."""
+    from fcs_design.qualities.authority import pilot_command_rad
+    from fcs_design.qualities.criteria.bandwidth import path_bandwidth
+    from fcs_design.qualities.pilot_paths import FREQUENCIES_RADPS
+
+    jobs = []
+    for surface, (axis, attitude, rate) in ATTITUDE.items():
+        path = paths.get(axis)
+        a = None if elements is None else elements.actuator(surface)
+        if path is None or a is None or a.rate_limit_radps is None or a.natural_frequency_radps is not None \
+                or f"actuator_{surface}" not in path.states:
+            continue
+        w = FREQUENCIES_RADPS
+        gain = 0.0
+        if attitude is not None:
+            G = path.response(attitude, surface, w)
+            bw = path_bandwidth(path, attitude, rate, surface)["omega_bw_radps"]
+            if bw is None:
+                continue
+            at = complex(np.interp(math.log(bw), np.log(w), G.real) + 1j * np.interp(math.log(bw), np.log(w), G.imag))
+            gain = 1.0 / abs(at) * (1.0 if _negative_feedback_sign(path, surface, attitude) > 0 else -1.0)
+        jobs.append((surface, (path, surface, a.rate_limit_radps, pilot_command_rad(surface, elements), gain, attitude)))
+    return jobs
+
+
+def _record(results):
+    out = {}
+    for surface, (w_on, g_db, ph), gain in results:
+        out[f"{surface}.onset_frequency_radps"] = w_on
+        out[f"{surface}.olop_gain_db"] = g_db
+        out[f"{surface}.olop_phase_deg"] = ph
+        out[f"{surface}.pilot_gain"] = gain
+    return out
 
 
 def _negative_feedback_sign(path, surface, attitude):
