@@ -181,14 +181,34 @@ def prime_paths(paths):
             continue
 
 
-def _prime_group(group, responses):
-    A = np.stack([p.A for p in group])
+def eig_stack(A, inverse=False):
+    """[(eigenvalues, eigenvectors, well conditioned[, V⁻¹])] of each real matrix of the stack ``A``,
+    as :func:`numpy.linalg.eig` of each alone returns them: real arrays for a matrix whose eigenvalues
+    are all real (the stacked call makes the whole stack complex when any one is), and the condition
+    number and inverse of each in that type, so the numbers are those of the per-matrix calls."""
     lam, V = np.linalg.eig(A)
-    well = np.linalg.cond(V) < 1e8
-    Vi = np.linalg.inv(V)
-    for k, p in enumerate(group):
-        p.cache[("eig",)] = (lam[k], V[k], bool(well[k]))
-        p.cache[("modal",)] = (lam[k], V[k], Vi[k])
+    real = np.all(lam.imag == 0.0, axis=1)
+    out = [None] * len(A)
+    for mask, cast in ((real, np.real), (~real, lambda x: x)):
+        ks = np.flatnonzero(mask)
+        if ks.size == 0:
+            continue
+        lk, Vk = cast(lam[ks]), cast(V[ks])
+        well = np.linalg.cond(Vk) < 1e8
+        Vi = np.linalg.inv(Vk) if inverse else [None] * len(ks)
+        for j, k in enumerate(ks):
+            out[k] = (lk[j], Vk[j], bool(well[j])) + ((Vi[j],) if inverse else ())
+    return out
+
+
+def _prime_group(group, responses):
+    modes = eig_stack(np.stack([p.A for p in group]), inverse=True)
+    for p, (lam_k, V_k, well_k, Vi_k) in zip(group, modes):
+        p.cache[("eig",)] = (lam_k, V_k, well_k)
+        p.cache[("modal",)] = (lam_k, V_k, Vi_k)
+    lam = np.stack([m[0].astype(complex) for m in modes])
+    V = np.stack([m[1].astype(complex) for m in modes])
+    well = [m[2] for m in modes]
     w = FREQUENCIES_RADPS
     jobs = [(k, p, o, s) for k, p in enumerate(group) for o, s in PRIMED_RESPONSES.get(p.axis, ())
             if well[k] and id(p) in responses and o in p.states and s in p.inputs and ("response", o, s) not in p.cache]

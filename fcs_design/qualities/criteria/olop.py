@@ -78,20 +78,24 @@ def olop_many(jobs, w):
 
 def _tf_many(systems, omega_of):
     """[c (jωI − A)⁻¹ b + d over omega_of(k)] of many (A, b, c, d), as :func:`_tf` computes each."""
+    from fcs_design.qualities.pilot_paths import eig_stack
+
     out = [None] * len(systems)
     by_size = {}
     for k, (A, _, _, _) in enumerate(systems):
         by_size.setdefault(A.shape[0], []).append(k)
     for ks in by_size.values():
         try:
-            lam, V = np.linalg.eig(np.stack([systems[k][0] for k in ks]))
+            modes = eig_stack(np.stack([systems[k][0] for k in ks]))
         except np.linalg.LinAlgError:
-            lam = None
-        if lam is None:
+            modes = None
+        if modes is None:
             for k in ks:
                 out[k] = _tf(*systems[k], omega_of(k))
             continue
-        well = np.linalg.cond(V) < 1e8
+        lam = np.stack([m[0].astype(complex) for m in modes])
+        V = np.stack([m[1].astype(complex) for m in modes])
+        well = [m[2] for m in modes]
         good = [j for j in range(len(ks)) if well[j]]
         for j in range(len(ks)):
             if not well[j]:
