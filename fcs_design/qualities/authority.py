@@ -135,12 +135,13 @@ def time_to_bank_s(time_s, phi_rad, bank_deg):
     return float(t0 + (t1 - t0) * (target - p0) / (p1 - p0))
 
 
-def time_on_limit_s(time_s, values, limit, slack=1e-6):
-    """How long |values| sits on ``limit`` (within ``slack`` of it) [s]; 0 without a limit."""
+def time_on_limit_s(time_s, values, limit, slack=1e-6, dt=None):
+    """How long |values| sits on ``limit`` (within ``slack`` of it) [s]; 0 without a limit.
+    ``dt``: ``numpy.diff(time_s)`` where the caller has it (one per manoeuvre, not per record)."""
     if limit is None or values is None or not math.isfinite(limit):
         return 0.0
     on = np.abs(np.asarray(values, dtype=float)) >= limit * (1.0 - slack)
-    dt = np.diff(time_s)
+    dt = np.diff(time_s) if dt is None else dt
     return float(np.sum(dt[on[:-1]]))
 
 
@@ -149,19 +150,20 @@ def _round(x, n=6):
     return round(x, n) if math.isfinite(x) else None
 
 
-def _surface_record(t, h, k):
+def _surface_record(t, h, k, dt=None):
     rate = None if h.rate_radps is None else h.rate_radps[k]
     return {"peak_deg": _round(math.degrees(h.peak_rad[k])),
             "peak_rate_degps": None if rate is None else _round(math.degrees(h.peak_rate_radps[k])),
             "position_limit_deg": None if h.position_limit_rad is None else _round(math.degrees(h.position_limit_rad)),
             "rate_limit_degps": None if h.rate_limit_radps is None else _round(math.degrees(h.rate_limit_radps)),
-            "time_on_position_limit_s": _round(time_on_limit_s(t, h.deflection_rad[k], h.position_limit_rad, 1e-9)),
-            "time_on_rate_limit_s": _round(time_on_limit_s(t, rate, h.rate_limit_radps))}
+            "time_on_position_limit_s": _round(time_on_limit_s(t, h.deflection_rad[k], h.position_limit_rad, 1e-9, dt)),
+            "time_on_rate_limit_s": _round(time_on_limit_s(t, rate, h.rate_limit_radps, dt=dt))}
 
 
 def _flown_record(flown, k):
     t = flown.time_s
-    rec = {"surfaces": {s: _surface_record(t, h, k) for s, h in flown.surfaces.items()}}
+    dt = np.diff(t)
+    rec = {"surfaces": {s: _surface_record(t, h, k, dt) for s, h in flown.surfaces.items()}}
     states = flown.states
     if "phi" in states:
         rec["time_to_bank_s"] = {f"{b:g}": (None if (v := time_to_bank_s(t, states["phi"][k], b)) is None
