@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 __all__ = ["LoopCriteria", "grade_loop_criteria"]
 
-_PATH_BLOCK = 256       # conditions whose pilot paths are built and primed at once (their responses kept meanwhile)
+_PATH_BLOCK = 64        # conditions whose pilot paths are built and primed at once: the stacked temporaries stay ~20 MB
 
 
 @dataclass(frozen=True)
