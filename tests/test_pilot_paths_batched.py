@@ -55,11 +55,12 @@ def test_olop_many_equals_olop_bit_for_bit():
     jobs = []
     for k, p in enumerate(paths):
         surface, att = ("elevator", "theta") if p.axis == "longitudinal" else ("aileron", "phi")
-        jobs.append((p, surface, 0.5 + 0.1 * k, 0.3, 0.0 if k % 3 == 0 else 0.7, att))
+        # every fourth rate limit out of reach below 300 rad/s: no onset, as olop says
+        jobs.append((p, surface, 1e6 if k % 4 == 3 else 0.5 + 0.1 * k, 0.3, 0.0 if k % 3 == 0 else 0.7, att))
     many = olop_many(jobs, FREQUENCIES_RADPS)
-    single = [olop(*job, FREQUENCIES_RADPS) for job in jobs]
-    assert many == single
-    assert any(m[0] is not None for m in many) and any(m[0] is None for m in many) or all(m[0] is not None for m in many)
+    assert many == [olop(*job, FREQUENCIES_RADPS) for job in jobs]
+    assert sum(m[0] is None for m in many) == len(jobs) // 4
+    assert all(m[0] is not None and np.isfinite(m[1]) for k, m in enumerate(many) if k % 4 != 3)
 
 
 def test_prime_paths_leaves_an_ill_conditioned_path_to_its_own_solves():
@@ -72,17 +73,32 @@ def test_prime_paths_leaves_an_ill_conditioned_path_to_its_own_solves():
     assert np.allclose(g, 1.0 / (s + 1.0) ** 2, rtol=1e-9)
 
 
+class _Actuator:
+    rate_limit_radps, natural_frequency_radps, position_limit_rad = 1.2, None, 0.35
+
+
+class _Elements:
+    def actuator(self, surface):
+        return _Actuator()
+
+
 @pytest.mark.parametrize("seed", [2, 3])
-def test_batched_criteria_values_equal_the_unbatched(seed):
-    """grade_loop_criteria's primed paths change no criterion's value: the OLOP measure from primed
-    paths equals the measure from fresh ones."""
-    from fcs_design.qualities.criteria import registered_criterion
-    from fcs_design.qualities.criteria.olop import _jobs
+def test_olop_measure_many_equals_measure_per_condition(seed):
+    """What grade_loop_criteria primes (paths and OLOP in blocks) is what each condition computes alone."""
+    from fcs_design.qualities.criteria import Evidence, registered_criterion
 
     crit = registered_criterion("olop")
-    paths = _paths(seed=seed, k=4)
-    sets = [{"longitudinal": paths[2 * k], "lateral": paths[2 * k + 1]} for k in range(4)]
-    jobs = [(s, job) for ps in sets for s, job in _jobs(ps, None)]
-    assert jobs == []           # no elements: no rate-limited actuator, nothing measured (as measure says)
+    paths = _paths(seed=seed, k=6)
+    elements = _Elements()
+    sets = [{"longitudinal": _with(paths[2 * k], elements), "lateral": _with(paths[2 * k + 1], elements)}
+            for k in range(6)]
+    alone = [crit.measure(Evidence(*([None] * 8), {a: _fresh(p) for a, p in ps.items()}), elements) for ps in sets]
+    prime_paths([p for ps in sets for p in ps.values()])
     crit.measure_many(sets)
-    assert all(ps["longitudinal"].cache["olop"] == {} for ps in sets)
+    batched = [ps["longitudinal"].cache["olop"] for ps in sets]
+    assert batched == alone
+    assert any(v is not None for m in batched for k, v in m.items() if k.endswith("onset_frequency_radps"))
+
+
+def _with(p, elements):
+    return PilotPath(p.axis, p.states, p.A, p.inputs, elements)
