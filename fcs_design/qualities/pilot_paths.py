@@ -25,7 +25,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["PilotPath", "pilot_paths", "FREQUENCIES_RADPS", "frequency_response"]
+__all__ = ["PilotPath", "pilot_paths", "prime_paths", "FREQUENCIES_RADPS", "frequency_response"]
 
 FREQUENCIES_RADPS = np.logspace(-2, np.log10(300.0), 800)
 
@@ -55,12 +55,28 @@ class PilotPath:
     cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     def response(self, output, surface, omega_radps):
-        """output/surface at ``omega_radps`` (complex array), output a state of the loop."""
+        """output/surface at ``omega_radps`` (complex array), output a state of the loop.
+
+        Over :data:`FREQUENCIES_RADPS` (what bandwidth, dropback and OLOP all read) each response is
+        computed once per path and shared: callers must not write into the array returned.
+        """
+        if omega_radps is FREQUENCIES_RADPS:
+            return self.memo(("response", output, surface), lambda: self._response(output, surface, omega_radps))
+        return self._response(output, surface, omega_radps)
+
+    def _response(self, output, surface, omega_radps):
         c = np.zeros(len(self.states))
         c[self.states.index(output)] = 1.0
         # one eigen-decomposition per path, whichever output and surface (16 responses a condition)
         return _frequency_response(self.memo(("eig",), lambda: _eig(self.A)), self.A, self.inputs[surface], c, 0.0,
                                    omega_radps)
+
+    def modal(self):
+        """(eigenvalues, eigenvectors V, V⁻¹) of A, once per path (the step, impulse and ψβ read them)."""
+        def compute():
+            lam, V = np.linalg.eig(self.A)
+            return lam, V, np.linalg.inv(V)
+        return self.memo(("modal",), compute)
 
     def memo(self, key, compute):
         """``compute()`` once per path and key."""
@@ -75,8 +91,7 @@ class PilotPath:
         while held (t for λ = 0), then e^{A(t − t_r)} x(t_r) after the release.
         """
         t = np.asarray(time_s, dtype=float)
-        lam, V = np.linalg.eig(self.A)
-        Vi = np.linalg.inv(V)
+        lam, V, Vi = self.modal()
         z = Vi @ (self.inputs[surface].astype(complex) * amplitude)
         held = t if release_s is None else np.minimum(t, release_s)
         lt = np.outer(held, lam)
@@ -91,19 +106,22 @@ class PilotPath:
     def impulse(self, surface, time_s):
         """States (samples, n) after a unit impulse on ``surface``: x(t) = e^{At} b, exact."""
         t = np.asarray(time_s, dtype=float)
-        lam, V = np.linalg.eig(self.A)
-        z = np.linalg.inv(V) @ self.inputs[surface].astype(complex)
+        lam, V, Vi = self.modal()
+        z = Vi @ self.inputs[surface].astype(complex)
         return _to_states(np.exp(np.outer(t, lam)) * z[None, :], V)
 
     def held(self, states):
-        """The path with ``states`` held at trim (removed: they start and stay at zero)."""
+        """The path with ``states`` held at trim (removed: they start and stay at zero), once per path."""
+        return self.memo(("held", tuple(states)), lambda: self._held(states))
+
+    def _held(self, states):
         keep = [i for i, s in enumerate(self.states) if s not in states]
         return PilotPath(self.axis, tuple(self.states[i] for i in keep), self.A[np.ix_(keep, keep)],
                          {k: np.asarray(v, dtype=float)[keep] for k, v in self.inputs.items()}, self.elements)
 
     @property
     def stable(self):
-        return bool(np.all(np.linalg.eigvals(self.A).real < 0.0))
+        return self.memo(("stable",), lambda: bool(np.all(np.linalg.eigvals(self.A).real < 0.0)))
 
 
 def _to_states(modal, V):
@@ -135,6 +153,75 @@ def _frequency_response(eig, A, b, c, d, omega_radps):
     M = 1j * w[:, None, None] * np.eye(n)[None] - A[None]
     x = np.linalg.solve(M, np.broadcast_to(np.asarray(b, dtype=complex), (len(w), n))[..., None])[..., 0]
     return x @ c + d
+
+
+# the responses the criteria read on every path (bandwidth, dropback, OLOP): primed in one batch
+PRIMED_RESPONSES = {"longitudinal": (("theta", "elevator"), ("q", "elevator")),
+                    "lateral": (("phi", "aileron"), ("p", "aileron"))}
+PRIMED_HELD = {"longitudinal": ("u",)}      # dropback's short-term path (u held at trim)
+
+
+def prime_paths(paths):
+    """Fill the caches of many :class:`PilotPath` at once: each one's eigen-decomposition and its
+    :data:`PRIMED_RESPONSES` over :data:`FREQUENCIES_RADPS`, by stacked numpy calls over the paths
+    of one size (LAPACK runs matrix by matrix: the numbers are those of the per-path calls, bit for
+    bit, :func:`tests.test_pilot_paths_batched` pins it), where the per-path calls cost mostly
+    their call overhead. Paths already primed are left alone."""
+    paths = [p for p in paths if ("eig",) not in p.cache]
+    held = [p.held(PRIMED_HELD[p.axis]) for p in paths
+            if p.axis in PRIMED_HELD and set(PRIMED_HELD[p.axis]) <= set(p.states)]
+    responses = {id(p) for p in paths}
+    by_size = {}
+    for p in paths + held:
+        by_size.setdefault(p.A.shape[0], []).append(p)
+    for group in by_size.values():
+        try:
+            _prime_group(group, responses)
+        except np.linalg.LinAlgError:      # a singular or non-finite loop: its paths compute their own, as before
+            continue
+
+
+def eig_stack(A, inverse=False):
+    """[(eigenvalues, eigenvectors, well conditioned[, V⁻¹])] of each real matrix of the stack ``A``,
+    as :func:`numpy.linalg.eig` of each alone returns them: real arrays for a matrix whose eigenvalues
+    are all real (the stacked call makes the whole stack complex when any one is), and the condition
+    number and inverse of each in that type, so the numbers are those of the per-matrix calls."""
+    lam, V = np.linalg.eig(A)
+    real = np.all(lam.imag == 0.0, axis=1)
+    out = [None] * len(A)
+    for mask, cast in ((real, np.real), (~real, lambda x: x)):
+        ks = np.flatnonzero(mask)
+        if ks.size == 0:
+            continue
+        lk, Vk = cast(lam[ks]), cast(V[ks])
+        well = np.linalg.cond(Vk) < 1e8
+        Vi = np.linalg.inv(Vk) if inverse else [None] * len(ks)
+        for j, k in enumerate(ks):
+            out[k] = (lk[j], Vk[j], bool(well[j])) + ((Vi[j],) if inverse else ())
+    return out
+
+
+def _prime_group(group, responses):
+    modes = eig_stack(np.stack([p.A for p in group]), inverse=True)
+    for p, (lam_k, V_k, well_k, Vi_k) in zip(group, modes):
+        p.cache[("eig",)] = (lam_k, V_k, well_k)
+        p.cache[("modal",)] = (lam_k, V_k, Vi_k)
+    lam = np.stack([m[0].astype(complex) for m in modes])
+    V = np.stack([m[1].astype(complex) for m in modes])
+    well = [m[2] for m in modes]
+    w = FREQUENCIES_RADPS
+    jobs = [(k, p, o, s) for k, p in enumerate(group) for o, s in PRIMED_RESPONSES.get(p.axis, ())
+            if well[k] and id(p) in responses and o in p.states and s in p.inputs and ("response", o, s) not in p.cache]
+    if not jobs:
+        return
+    idx = np.array([k for k, _, _, _ in jobs])
+    b = np.stack([np.asarray(p.inputs[s], dtype=complex) for _, p, _, s in jobs])
+    z = np.linalg.solve(V[idx], b[..., None])[..., 0]
+    rows = np.stack([V[k, p.states.index(o), :] for k, p, o, _ in jobs])      # c V for c the unit row of o
+    r = rows * z
+    G = (r[:, None, :] / (1j * w[None, :, None] - lam[idx][:, None, :])).sum(axis=2)
+    for j, (_, p, o, s) in enumerate(jobs):
+        p.cache[("response", o, s)] = G[j]
 
 
 def pilot_paths(condition, gains, elements, command_gains=None, prefilters=None):
