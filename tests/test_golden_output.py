@@ -68,7 +68,17 @@ def test_printed_output_matches_golden_file(name, tmp_path, capsys):
 @pytest.mark.parametrize("name", list(CASES))
 def test_extrapolation_warning_is_printed_once_on_stderr(name):
     stdout, stderr = (GOLDEN / name).read_text().split("--- stdout ---\n")[1].split("--- stderr ---\n")
-    assert stderr.splitlines() == [C3_WARNING]
+    lines = stderr.splitlines()
+    assert lines[0] == C3_WARNING and lines.count(C3_WARNING) == 1
+    # solve says too the cockpit criteria the seed's dampers miss on bounds that do not gate
+    # (pitch bandwidth at C1-C2, dropback at C1-C3), with what would move them
+    assert all(l.startswith("warning: C") and "its bounds are unverified, so it does not gate (" in l
+               for l in lines[1:])
+    said = [(l.split(": ")[1], l.split(": ")[2].split(" (")[0]) for l in lines[1:]]
+    expected = [("C1", "Pitch-attitude bandwidth and phase delay"), ("C1", "Pitch dropback, rate overshoot, phase rate"),
+                ("C2", "Pitch-attitude bandwidth and phase delay"), ("C2", "Pitch dropback, rate overshoot, phase rate"),
+                ("C3", "Pitch dropback, rate overshoot, phase rate")]
+    assert said == (expected if name.startswith("solve") else [])
     assert "warning" not in stdout
 
 

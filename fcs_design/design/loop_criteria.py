@@ -166,9 +166,10 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         short = [(name, g) for name, g in graded.items() if "margins" not in registered_criterion(name).needs
                  and g.level is not None and g.level != 1]
         failures += [_failure(name, c.name, g) for name, g in short if registered_criterion(name).gates(spec)]
-        # a criterion that would gate but whose bounds for this spec are unverified: said, not gating
+        # a criterion below Level 1 that does not gate here (its bounds for this spec, or its
+        # boundaries at all, could not be verified: bandwidth, dropback, 3.3.2.2-3.3.2.3): said, not gating
         unverified += [_failure(name, c.name, g) + ": its bounds are unverified, so it does not gate"
-                       for name, g in short if registered_criterion(name).gating
-                       and not registered_criterion(name).gates(spec)]
+                       + (f" ({registered_criterion(name).remedy})" if registered_criterion(name).remedy else "")
+                       for name, g in short if not registered_criterion(name).gates(spec)]
     return LoopCriteria(grades, equivalents, tuple(equivalents), limit, ok, values, authority, not failures,
                         tuple(failures), tuple(unverified))

@@ -115,6 +115,8 @@ class PitchBandwidth(Criterion):
     source = "MIL-STD-1797A 4.2.1.2 (bandwidth, Hoh); Level 1 boxes as commonly reproduced, Level 2 unverified"
     needs = frozenset({"pilot_paths"})
     gating = False
+    remedy = ("a pitch-rate damper leaves the short period's frequency about where it was: pitch feedback of "
+              "alpha and design.pitch_bandwidth: {designed: true} pose it (as seed_fighter_combat_full does)")
 
     def applies(self, spec):
         return spec.category in BANDWIDTH_BOUNDS

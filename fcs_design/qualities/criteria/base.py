@@ -138,6 +138,8 @@ class Criterion:
     needs: frozenset = frozenset({"modes"})
     gating: bool = True
     report_parameters: tuple = ()
+    # what moves the criterion's value, said where it falls short (e.g. the design option that poses it)
+    remedy: str = ""
     option_ranges: dict = {}          # option -> (min, max): what a problem file may set
 
     def applies(self, spec):

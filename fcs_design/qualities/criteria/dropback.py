@@ -88,6 +88,8 @@ class PitchDropback(Criterion):
     source = "Gibson (1999) dropback and phase-rate boundaries (MIL-STD-1797A App. A 4.2.1.2): unverified"
     needs = frozenset({"pilot_paths"})
     gating = False
+    remedy = ("the incidence lag 1/T_theta2 of a pitch-rate response sets it; a pitch-stick prefilter "
+              "(pilot.pitch.prefilter: {designed: true}) cancels it (as seed_fighter_combat_full does)")
 
     def _measure(self, evidence):
         path = (evidence.pilot_paths or {}).get("longitudinal")
