@@ -105,7 +105,8 @@ def test_a_relaxed_stability_airframe_gets_its_gain_reduction_margin_only_when_d
     m = designed.margins["C1"]["pitch"]
     assert m.unstable_poles == 1
     assert m.gain_reduction_margin_db <= -6.0 and m.phase_margin_deg >= 45.0
-    assert designed.warnings == ()
+    # no warning but the cockpit criteria that do not gate (pitch bandwidth: a pitch damper alone)
+    assert [w for w in designed.warnings if "so it does not gate" not in w] == []
     # the design constrained the loop: its gains moved
     assert designed.checks[0].gains["K_alpha"] > 1.2 * checked.checks[0].gains["K_alpha"]
 
@@ -119,7 +120,7 @@ def test_disks_with_no_solution_fall_back_to_checked_margins_and_say_so():
 
 def test_the_seed_full_loops_keep_their_margins_designed():
     outcome = solve_problem(load_problem(FULL))
-    assert outcome.ready and outcome.warnings == ()
+    assert outcome.ready and [w for w in outcome.warnings if "so it does not gate" not in w] == []
     assert outcome.config.margins_designed
     assert "stability-margin" not in " ".join(outcome.warnings)
 
@@ -212,11 +213,12 @@ def test_the_roll_factor_stays_right_of_the_actuators_factors():
     extra = structure.axis_parts["lateral"]["extra"]
     value = lambda v: np.asarray(structure.opti.value(v)).reshape(-1)  # noqa: E731
     roll = value(structure.axis_parts["lateral"]["modal"][2])
-    (a, b, decay), = extra["quads"]                       # the aileron and rudder actuators, 20 1/s
+    (a_hat, b_hat, decay, rho), = extra["quads"]          # the aileron and rudder actuators, 20 1/s
+    a, b = value(rho) * value(a_hat), value(rho) ** 2 * value(b_hat)     # each factor scaled by its size
     assert np.allclose(value(decay), pm.EXTRA_POLE_DECAY_FRACTION * 20.0)
     assert np.allclose(value(extra["washouts"][0][1]), pm.EXTRA_POLE_DECAY_FRACTION * 1.0)
     assert np.all(roll <= value(decay) * (1 + 1e-6))
-    for ak, bk, sk in zip(value(a), value(b), value(decay)):
+    for ak, bk, sk in zip(a, b, value(decay)):
         assert np.all(np.roots([1.0, ak, bk]).real <= -sk * (1 - 1e-6))
 
 

@@ -11,6 +11,7 @@ import math
 from fcs_design.laws.registry import LAWS, in_order
 from fcs_design.qualities.criteria import MODAL, registered_criterion
 from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3
+from fcs_design.qualities.time_response import row_of
 
 __all__ = ["margins_record", "responses_record", "equivalents_record", "condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
            "to_json"]
@@ -48,15 +49,6 @@ def margins_record(loops):
                    "closed_loop_unstable_poles": m.closed_loop_unstable_poles,
                    "stability_method": m.stability_method}
             for name, m in loops.items()}
-
-
-def row_of(flown, condition):
-    """The row of ``condition`` in a manoeuvre's responses, or None (a name -> row map where there is one:
-    looking each condition up in the list made the records quadratic in the conditions)."""
-    rows = flown.get("row")
-    if rows is not None:
-        return rows.get(condition)
-    return flown["conditions"].index(condition) if condition in flown["conditions"] else None
 
 
 def responses_record(responses, condition):

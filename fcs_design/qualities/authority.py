@@ -186,7 +186,7 @@ def _command_path(command_gains, condition, m):
 
 def authority_record(authority, condition):
     """{manoeuvre: {command_deg, open_loop, closed_loop}} of one condition for results.json."""
-    from fcs_design.io.results import row_of
+    from fcs_design.qualities.time_response import row_of
 
     rec = {}
     for name, flown in (authority or {}).items():

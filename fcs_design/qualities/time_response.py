@@ -46,7 +46,7 @@ import numpy as np
 from fcs_design.laws.registry import LAWS
 
 __all__ = ["simulate_many", "Manoeuvre", "MANOEUVRES", "SurfaceHistory", "Response", "simulate", "condition_responses",
-           "saturation_lines", "HELD_FRACTION", "KEPT_HISTORIES", "BLOCK_CONDITIONS"]
+           "saturation_lines", "HELD_FRACTION", "KEPT_HISTORIES", "BLOCK_CONDITIONS", "row_of"]
 
 # A closed-loop surface held on a limit for more than this share of a manoeuvre's samples (or
 # still on its position limit at the end) does not fly the manoeuvre: the loop is open there,
@@ -827,3 +827,10 @@ def saturation_lines(responses):
     return tuple(out)
 
 
+def row_of(flown, condition):
+    """The row of ``condition`` in a manoeuvre's responses, or None (a name -> row map where there is one:
+    looking each condition up in the list made the records quadratic in the conditions)."""
+    rows = flown.get("row")
+    if rows is not None:
+        return rows.get(condition)
+    return flown["conditions"].index(condition) if condition in flown["conditions"] else None
