@@ -360,3 +360,22 @@ def test_seed_fighter_combat_full_is_graded_on_every_criterion_and_says_what_it_
         for name, grade in c["criteria"].items():
             if grade["level"] not in (None, 1):
                 assert not registered_criterion(name).gates(design.outcome.analysis.problem.flying_qualities)
+
+
+def test_every_cockpit_criterion_has_an_entry_at_every_condition_saying_why_when_not_graded(tmp_path):
+    """b747_yaw_damper (Class III, Category B, a lateral model only): the criteria that do not apply
+    to its class and category, and those whose evidence its condition lacks, are in results.json with
+    no Level and a note saying why, not left out (issue 19: every criterion for every condition)."""
+    import fcs_design as fd
+    from fcs_design.qualities.criteria import registered
+
+    design = fd.solve(fd.load_problem(ROOT / "problems" / "b747_yaw_damper.yaml"))
+    fd.write_outputs(design, tmp_path / "o", with_report=False)
+    [condition] = json.loads((tmp_path / "o" / "results.json").read_text())["conditions"]
+    cockpit = {c.name for c in registered() if set(c.needs) & {"authority", "pilot_paths"}}
+    assert cockpit <= set(condition["criteria"])
+    notes = {k: v["note"] for k, v in condition["criteria"].items() if k in cockpit}
+    assert condition["criteria"]["pitch_bandwidth"]["level"] is None
+    assert "does not apply to Class III, Category B" in notes["pitch_bandwidth"]      # no Category B box
+    assert "does not apply to Class III" in notes["roll_ratchet"]                    # a Class IV guard
+    assert "its evidence is not there" in notes["pitch_dropback"]                     # no longitudinal model

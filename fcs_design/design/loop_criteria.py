@@ -104,6 +104,30 @@ def _failure(name, condition, grade):
     return f"{condition}: {c.title} ({c.source}) Level {grade.level}{what}"
 
 
+# the evidence of the criteria written for augmented aircraft (issue 19): each has an entry per condition
+_COCKPIT = frozenset({"authority", "pilot_paths"})
+
+
+def _not_graded(criterion, why):
+    from fcs_design.qualities.flying_qualities import mode_grade
+
+    return mode_grade(criterion.name, [], [f"not graded: {why}"])
+
+
+def _inapplicable(spec):
+    """{name: level-None grade} of the selected cockpit criteria that do not apply to this class,
+    category and flight phase (bandwidth in Category B, the roll-ratchet guard outside Class IV),
+    so that results.json and the report say so rather than leave them out."""
+    from fcs_design.qualities.criteria import registered, registered_criterion
+
+    names = getattr(spec, "criteria", None)
+    pool = registered() if names is None else tuple(registered_criterion(n) for n in names)
+    where = f"Class {spec.aircraft_class}, Category {spec.category}" + (
+        f", Flight Phase {spec.flight_phase}" if getattr(spec, "flight_phase", None) else "")
+    return {c.name: _not_graded(c, f"does not apply to {where} ({c.source})")
+            for c in pool if set(c.needs) & _COCKPIT and not c.applies(spec)}
+
+
 def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None):
     """Grade the loop criteria (margins, equivalent systems, the pilot's) of every checked condition.
 
@@ -131,6 +155,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     authority = _authority(problem, analysis, checks, needs, command_gains)
     conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
     chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
+    inapplicable = _inapplicable(spec)
     grades, values, ok, failures, unverified = {}, {}, True, [], []
     block = {}
     for n, c in enumerate(checks):
@@ -149,12 +174,15 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
                             None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,
                             modal.longitudinal, modal.lateral, margins.get(c.name), equivalents.get(c.name),
                             authority_record(authority, c.name) if authority else None, paths)
-        graded, extra = {}, {}
+        graded, extra = dict(inapplicable), {}
         for criterion in chosen:
-            if not all(evidence.has(n) for n in criterion.needs):
-                continue
-            grade = criterion.evaluate(evidence, spec)
-            if grade is None:
+            grade = criterion.evaluate(evidence, spec) if all(evidence.has(n) for n in criterion.needs) else None
+            if grade is None and not set(criterion.needs) & _COCKPIT:
+                continue            # the margins and equivalent systems say their own absence
+            if grade is None:       # said, not left out: every selected cockpit criterion has an entry per condition
+                graded[criterion.name] = _not_graded(criterion, "its evidence is not there at this condition "
+                                                     f"(it reads {', '.join(sorted(criterion.needs))}: e.g. an axis "
+                                                     "not modelled, or a surface the loop does not command)")
                 continue
             graded[criterion.name] = grade
             v = criterion.graded_values(evidence, grade, spec)
