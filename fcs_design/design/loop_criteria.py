@@ -118,14 +118,12 @@ def _inapplicable(spec):
     """{name: level-None grade} of the selected cockpit criteria that do not apply to this class,
     category and flight phase (bandwidth in Category B, the roll-ratchet guard outside Class IV),
     so that results.json and the report say so rather than leave them out."""
-    from fcs_design.qualities.criteria import registered, registered_criterion
+    from fcs_design.qualities.criteria import selection
 
-    names = getattr(spec, "criteria", None)
-    pool = registered() if names is None else tuple(registered_criterion(n) for n in names)
     where = f"Class {spec.aircraft_class}, Category {spec.category}" + (
         f", Flight Phase {spec.flight_phase}" if getattr(spec, "flight_phase", None) else "")
     return {c.name: _not_graded(c, f"does not apply to {where} ({c.source})")
-            for c in pool if set(c.needs) & _COCKPIT and not c.applies(spec)}
+            for c in selection(spec) if set(c.needs) & _COCKPIT and not c.applies(spec)}
 
 
 def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None):

@@ -76,14 +76,21 @@ class SolveOutcome:
         surface held on a limit: the exit code."""
         return self.all_level1 and self.margins_ok and self.criteria_ok and not self.saturated
 
+    def _pilot_design(self, attribute):
+        """(the problem's declared pilot side, the design's ``attribute`` {surface: per-condition values}),
+        or (None, {}) without a ``pilot:`` section."""
+        pilot = getattr(self.analysis.problem, "pilot", None)
+        if pilot is None or not pilot.declared:
+            return None, {}
+        return pilot, getattr(self.design, attribute, None) or {}
+
     @property
     def command_gains(self):
         """condition -> {surface: K_c} of every declared pilot axis ({} without a ``pilot:`` section):
         the designed gain where the designer chose it, else the problem's fixed one."""
-        pilot = getattr(self.analysis.problem, "pilot", None)
-        if pilot is None or not pilot.declared:
+        pilot, designed = self._pilot_design("command_gains")
+        if pilot is None:
             return {}
-        designed = getattr(self.design, "command_gains", None) or {}
         return {c.name: {a.surface: (float(designed[a.surface][i]) if a.surface in designed else a.command_gain)
                          for a in pilot.axes} for i, c in enumerate(self.checks)}
 
@@ -91,10 +98,9 @@ class SolveOutcome:
     def prefilters(self):
         """condition -> {surface: (T_lead, T_lag) [s]} of every pilot prefilter ({} without one): the
         designed one where the design run set it, else the problem's fixed one."""
-        pilot = getattr(self.analysis.problem, "pilot", None)
-        if pilot is None or not pilot.declared:
+        pilot, designed = self._pilot_design("prefilters")
+        if pilot is None:
             return {}
-        designed = getattr(self.design, "prefilters", None) or {}
         out = {}
         for i, c in enumerate(self.checks):
             row = {}

@@ -88,6 +88,27 @@ def recorded_loop(path):
         return None
 
 
+def _recorded_per_surface(path, condition_names, key, shape, entry):
+    """{condition: {surface: value}} of a ``solve`` gains.json's per-condition ``key`` section, or None.
+
+    None where no row has the section, or where some condition of ``condition_names`` has none;
+    each row must hold a mapping (``shape`` names it in the refusal) and ``entry(surface, value,
+    where)`` checks and converts each of its entries, refusing in one line naming the field.
+    """
+    data = _parse(read_input(path, "file", limit=MAX_GAINS_FILE_BYTES), path)
+    rows = data.get("conditions") if isinstance(data, dict) else None
+    if not isinstance(rows, list) or not any(isinstance(r, dict) and key in r for r in rows):
+        return None
+    out = {}
+    for i, row in enumerate(rows):
+        where = f"conditions[{i}].{key}"
+        given = row.get(key) if isinstance(row, dict) else None
+        if not isinstance(given, dict):
+            raise InputError(f"expected {shape} beside every condition's gains", file=path, field=where)
+        out[row.get("name")] = {surface: entry(surface, value, where) for surface, value in given.items()}
+    return {n: out[n] for n in condition_names if n in out} if all(n in out for n in condition_names) else None
+
+
 def recorded_command_gains(path, condition_names):
     """{condition: {surface: K_c}} of a ``solve`` gains.json's command path, or None (a file without one).
 
@@ -97,29 +118,19 @@ def recorded_command_gains(path, condition_names):
     from fcs_design.fields import real_number
     from fcs_design.laws.command import COMMAND_GAIN_MAX, SURFACE_OF_AXIS
 
-    data = _parse(read_input(path, "file", limit=MAX_GAINS_FILE_BYTES), path)
-    rows = data.get("conditions") if isinstance(data, dict) else None
-    if not isinstance(rows, list) or not any(isinstance(r, dict) and "command_gains" in r for r in rows):
-        return None
     surfaces = tuple(SURFACE_OF_AXIS.values())
-    out = {}
-    for i, row in enumerate(rows):
-        where = f"conditions[{i}].command_gains"
-        given = row.get("command_gains") if isinstance(row, dict) else None
-        if not isinstance(given, dict):
-            raise InputError("expected {surface: command gain} beside every condition's gains", file=path, field=where)
-        gains = {}
-        for surface, value in given.items():
-            if surface not in surfaces:
-                raise InputError(f"unknown surface {excerpt(surface)}; expected one of {', '.join(surfaces)}",
-                                 file=path, field=f"{where}.{_name(surface)}")
-            k = real_number(value)
-            if k is None or k == 0.0 or abs(k) > COMMAND_GAIN_MAX:
-                raise InputError(f"expected a non-zero finite number within +-{COMMAND_GAIN_MAX:g}, got "
-                                 f"{excerpt(value)}", file=path, field=f"{where}.{surface}")
-            gains[surface] = float(k)
-        out[row.get("name")] = gains
-    return {n: out[n] for n in condition_names if n in out} if all(n in out for n in condition_names) else None
+
+    def gain(surface, value, where):
+        if surface not in surfaces:
+            raise InputError(f"unknown surface {excerpt(surface)}; expected one of {', '.join(surfaces)}",
+                             file=path, field=f"{where}.{_name(surface)}")
+        k = real_number(value)
+        if k is None or k == 0.0 or abs(k) > COMMAND_GAIN_MAX:
+            raise InputError(f"expected a non-zero finite number within +-{COMMAND_GAIN_MAX:g}, got "
+                             f"{excerpt(value)}", file=path, field=f"{where}.{surface}")
+        return float(k)
+
+    return _recorded_per_surface(path, condition_names, "command_gains", "{surface: command gain}", gain)
 
 
 def recorded_prefilters(path, condition_names):
@@ -131,30 +142,19 @@ def recorded_prefilters(path, condition_names):
     from fcs_design.io.pilot_config import PREFILTER_MAX_S
     from fcs_design.laws.command import SURFACE_OF_AXIS
 
-    data = _parse(read_input(path, "file", limit=MAX_GAINS_FILE_BYTES), path)
-    rows = data.get("conditions") if isinstance(data, dict) else None
-    if not isinstance(rows, list) or not any(isinstance(r, dict) and "prefilters" in r for r in rows):
-        return None
     surfaces = tuple(SURFACE_OF_AXIS.values())
-    out = {}
-    for i, row in enumerate(rows):
-        where = f"conditions[{i}].prefilters"
-        given = row.get("prefilters") if isinstance(row, dict) else None
-        if not isinstance(given, dict):
-            raise InputError("expected {surface: {lead_s, lag_s}} beside every condition's gains", file=path,
-                             field=where)
-        filters = {}
-        for surface, value in given.items():
-            if surface not in surfaces or not isinstance(value, dict):
-                raise InputError(f"expected {{surface: {{lead_s, lag_s}}}} with a surface of {', '.join(surfaces)}",
-                                 file=path, field=f"{where}.{_name(surface)}")
-            lead, lag = real_number(value.get("lead_s")), real_number(value.get("lag_s"))
-            if lead is None or lag is None or not (0.0 <= lead <= PREFILTER_MAX_S and 0.0 < lag <= PREFILTER_MAX_S):
-                raise InputError(f"expected lead_s in [0, {PREFILTER_MAX_S:g}] s and lag_s in (0, "
-                                 f"{PREFILTER_MAX_S:g}] s, got {excerpt(value)}", file=path, field=f"{where}.{surface}")
-            filters[surface] = (float(lead), float(lag))
-        out[row.get("name")] = filters
-    return {n: out[n] for n in condition_names if n in out} if all(n in out for n in condition_names) else None
+
+    def prefilter(surface, value, where):
+        if surface not in surfaces or not isinstance(value, dict):
+            raise InputError(f"expected {{surface: {{lead_s, lag_s}}}} with a surface of {', '.join(surfaces)}",
+                             file=path, field=f"{where}.{_name(surface)}")
+        lead, lag = real_number(value.get("lead_s")), real_number(value.get("lag_s"))
+        if lead is None or lag is None or not (0.0 <= lead <= PREFILTER_MAX_S and 0.0 < lag <= PREFILTER_MAX_S):
+            raise InputError(f"expected lead_s in [0, {PREFILTER_MAX_S:g}] s and lag_s in (0, "
+                             f"{PREFILTER_MAX_S:g}] s, got {excerpt(value)}", file=path, field=f"{where}.{surface}")
+        return float(lead), float(lag)
+
+    return _recorded_per_surface(path, condition_names, "prefilters", "{surface: {lead_s, lag_s}}", prefilter)
 
 
 def per_condition_gains(data, condition_names, file):

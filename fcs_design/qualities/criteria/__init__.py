@@ -37,7 +37,8 @@ from dataclasses import dataclass
 
 from fcs_design.errors import InputError
 from fcs_design.qualities.criteria.base import (EVIDENCE, Criterion, DesignRequirement, Evidence, register_criterion,
-                                                registered, registered_criterion, selected, unregister_criterion)
+                                                registered, registered_criterion, selected, selection,
+                                                unregister_criterion)
 from fcs_design.qualities.criteria.dutch_roll import DutchRoll
 from fcs_design.qualities.criteria.equivalent_systems import EquivalentSystems
 from fcs_design.qualities.criteria.olop import OpenLoopOnsetPoint
@@ -55,7 +56,7 @@ from fcs_design.qualities.criteria.stability_margins import StabilityMargins
 from fcs_design.qualities.flying_qualities import LEVELS, WORSE_THAN_LEVEL_3, level_bounds
 
 __all__ = ["EVIDENCE", "Evidence", "Criterion", "DesignRequirement", "register_criterion", "unregister_criterion",
-           "registered", "registered_criterion", "selected", "ConditionGrade", "grade_condition",
+           "registered", "registered_criterion", "selected", "selection", "ConditionGrade", "grade_condition",
            "grade_longitudinal", "grade_lateral", "grade_evidence", "MODAL"]
 
 for _criterion in (ShortPeriod(), Phugoid(), RollMode(), DutchRoll(), Spiral(), RollSpiral(), StabilityMargins(),

@@ -42,7 +42,7 @@ from typing import Callable
 from fcs_design.errors import InputError
 
 __all__ = ["EVIDENCE", "Evidence", "Criterion", "DesignRequirement", "level1", "register_criterion", "unregister_criterion", "registered",
-           "registered_criterion", "selected"]
+           "registered_criterion", "selected", "selection"]
 
 EVIDENCE = ("modes", "margins", "equivalent_systems", "authority", "pilot_paths")
 
@@ -214,11 +214,15 @@ def registered_criterion(name):
         raise InputError(f"expected a criterion one of {', '.join(_REGISTRY)}, got {name!r}") from None
 
 
+def selection(spec):
+    """The criteria ``spec`` selects (its ``criteria`` list, or every registered one), applicable or not."""
+    names = getattr(spec, "criteria", None)
+    return registered() if names is None else tuple(registered_criterion(n) for n in names)
+
+
 def selected(spec, need=None):
     """The criteria graded for ``spec`` (its ``criteria`` selection, or every one that applies).
 
     ``need`` keeps those that read that evidence (e.g. ``modes``).
     """
-    names = getattr(spec, "criteria", None)
-    chosen = registered() if names is None else tuple(registered_criterion(n) for n in names)
-    return tuple(c for c in chosen if c.applies(spec) and (need is None or need in c.needs))
+    return tuple(c for c in selection(spec) if c.applies(spec) and (need is None or need in c.needs))
