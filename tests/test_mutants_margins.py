@@ -341,17 +341,17 @@ def test_responder_takes_a_scalar_frequency_and_a_defective_loop():
 
 
 def test_many_loops_beyond_a_chunk_have_each_their_own_margins():
-    """20 loops (more than the 8 of a grid chunk; some defective, taking the solves): each has
+    """26 loops (more than two grid chunks of 8; some defective, taking the solves): each has
     the margins it has alone."""
     systems = []
-    for k in range(20):
+    for k in range(26):
         poles = [-1.0, -1.0, -2.0 - 0.1 * k] if k % 3 == 0 else [-1.0 - 0.05 * k, -3.0, -0.3 + (1 + k) * 1j]
         den = np.real(np.poly(poles + ([np.conj(poles[2])] if k % 3 else [-5.0])))
         systems.append(tf_ss([1.0 + k, 2.0 + 3 * k], den))
-    names = [("pitch", "elevator")] * 20
+    names = [("pitch", "elevator")] * 26
     batched = mg.many_loop_margins(systems, names)
     assert batched == [mg.loop_margins(A, B, C, "pitch", "elevator") for A, B, C in systems]
-    assert len({m.disk_margin for m in batched}) == 20
+    assert len({m.disk_margin for m in batched}) == 26
 
 
 # --- closed-loop stability with a delay -------------------------------------------------------------
@@ -540,12 +540,12 @@ def _phase_crossings(num, den):
     return out
 
 
-@pytest.mark.parametrize("k", [1.0, 1000.0])
+@pytest.mark.parametrize("k", [1.0, 1000.0, 5000.0])
 def test_the_gain_margin_is_the_crossover_nearest_0_db_and_the_increase_and_reduction_each_side(k):
-    """Three phase crossovers (factors 0.98/k, 1808/k, 33600/k): python-control's gain margin is
-    the one nearest 0 dB (k = 1: the reduction 0.98, negative dB; k = 1000: the increase 1.81,
-    not the smallest factor 0.001); the increase margin is the smallest factor above one, the
-    reduction margin the largest below. Stability against the roots of den + num."""
+    """Three phase crossovers (factors 3.9/k, 7230/k, 134500/k): python-control's gain margin is
+    the one nearest 0 dB (k = 1: 3.9; k = 1000: the increase 7.2, not the smallest factor 0.004;
+    k = 5000: an increase of only 1.45); the increase margin is the smallest factor above one,
+    the reduction margin the largest below. Stability against the roots of den + num."""
     num, den, (A, B, C) = _conditional(k)
     crossings = _phase_crossings(num, den)
     assert len(crossings) == 3
@@ -559,3 +559,30 @@ def test_the_gain_margin_is_the_crossover_nearest_0_db_and_the_increase_and_redu
     assert m.gain_reduction_margin_db == pytest.approx(20.0 * math.log10(down), abs=1e-7)
     poles = np.roots(np.polyadd(den, num))
     assert m.closed_loop_unstable_poles == np.count_nonzero(poles.real > 0.0)
+
+
+def test_a_negative_phase_margin_has_the_delay_margin_of_the_lag_to_minus_one():
+    """L = 60/(s + 1)³: at ω_c = √(60^(2/3) − 1) the phase is −3 atan ω_c = −224.8°, the phase
+    margin −44.8°; the delay that takes L(jω_c) to −1 adds a lag of 360° − 44.8°."""
+    m = mg.loop_margins(*_cubic(60.0), "pitch", "elevator")
+    wc = math.sqrt(60.0 ** (2.0 / 3.0) - 1.0)
+    pm = 180.0 - 3.0 * math.degrees(math.atan(wc))
+    assert pm < 0.0 and m.phase_margin_deg == pytest.approx(pm, abs=1e-9)
+    assert m.delay_margin_s == pytest.approx(math.radians(360.0 + pm) / wc, rel=1e-12)
+
+
+def test_each_condition_takes_its_own_compensator_matrices():
+    """A compensator scheduled over two conditions, 10 k/(s + 10) on q into the elevator with
+    k = 2 at C1 and 6 at C2: each condition's pitch loop is k·10/((s + 10)(s + 1)³), its gain
+    crossover where that has modulus one."""
+    from scipy.optimize import brentq
+
+    from fcs_design.laws.elements.state_space import StateSpace
+
+    points = tuple((name, ((-10.0,),), ((10.0,),), ((k,),), ((0.0,),)) for name, k in (("C1", 2.0), ("C2", 6.0)))
+    elements = LoopElements(compensators=(StateSpace("longitudinal", ("K_q",), ("elevator",), points),))
+    analysis = SimpleNamespace(conditions=[_condition("C1", _pitch_model()), _condition("C2", _pitch_model())])
+    margins = mg.design_margins(analysis, {"C1": {"K_q": 0.0}, "C2": {"K_q": 0.0}}, elements)
+    for name, k in (("C1", 2.0), ("C2", 6.0)):
+        wc = brentq(lambda w: abs(k * 10.0 / ((1j * w + 10.0) * (1j * w + 1.0) ** 3)) - 1.0, 0.1, 10.0, xtol=1e-14)
+        assert margins[name]["pitch"].crossovers_radps == pytest.approx((wc,), rel=1e-10)
