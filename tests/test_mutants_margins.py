@@ -586,3 +586,21 @@ def test_each_condition_takes_its_own_compensator_matrices():
     for name, k in (("C1", 2.0), ("C2", 6.0)):
         wc = brentq(lambda w: abs(k * 10.0 / ((1j * w + 10.0) * (1j * w + 1.0) ** 3)) - 1.0, 0.1, 10.0, xtol=1e-14)
         assert margins[name]["pitch"].crossovers_radps == pytest.approx((wc,), rel=1e-10)
+
+
+def test_the_disk_margin_is_taken_over_the_callers_band():
+    """L = 0.04/(s + 0.01)² passes close to −1 at ω = 0.2 rad/s (|L| = 1, phase −177°): graded
+    from 0.1 rad/s the disk margin is that dip's, 0.1; from 0.377 rad/s it is far larger, at
+    the band's lower end."""
+    A = np.array([[-0.01, 0.0], [1.0, -0.01]])
+    B, C = np.array([[1.0], [0.0]]), np.array([[0.0, 0.04]])
+    found = []
+    for low in (0.1, mg.MIN_FREQUENCY_RADPS):
+        m = mg.loop_margins(A, B, C, "pitch", "elevator", min_frequency_radps=low)
+        w = np.logspace(math.log10(low), 3.5, 200001)
+        f = ratio(0.04 / (1j * w + 0.01) ** 2)
+        assert m.disk_margin == pytest.approx(f.min(), rel=1e-6) and m.disk_margin <= f.min()
+        assert m.disk_frequency_radps == pytest.approx(w[np.argmin(f)], rel=1e-4)
+        found.append(m)
+    assert found[0].disk_margin < 0.11 and found[1].disk_margin > 1.0
+    assert found[1].disk_frequency_radps == pytest.approx(mg.MIN_FREQUENCY_RADPS, rel=1e-12)
