@@ -194,8 +194,10 @@ def test_disk_margin_refined_in_a_chord_interval_of_one_loop_of_a_batch():
     assert both[0].disk_margin == pytest.approx(ratio(freq([25.0], [1.0, 0.02, 25.0], w)).min(), rel=1e-5)
     w2 = np.logspace(-1, 2, 200001)
     assert both[1].disk_margin == pytest.approx(ratio(freq([2.0], np.poly([-1.0, -1.0]), w2)).min(), rel=1e-7)
-    assert both == [mg.loop_margins(A1, B1, C1, "pitch", "elevator"),
-                    mg.loop_margins(A2, B2, C2, "pitch", "elevator")]
+    alone = [mg.loop_margins(A1, B1, C1, "pitch", "elevator"), mg.loop_margins(A2, B2, C2, "pitch", "elevator")]
+    assert both == alone
+    # the dip's loop second in the batch: its lowest refined minimum still wins
+    assert mg.many_loop_margins([(A2, B2, C2), (A1, B1, C1)], [("pitch", "elevator")] * 2) == alone[::-1]
 
 
 # --- the per-loop grid -------------------------------------------------------------------------
@@ -604,3 +606,91 @@ def test_the_disk_margin_is_taken_over_the_callers_band():
         found.append(m)
     assert found[0].disk_margin < 0.11 and found[1].disk_margin > 1.0
     assert found[1].disk_frequency_radps == pytest.approx(mg.MIN_FREQUENCY_RADPS, rel=1e-12)
+
+
+def test_the_band_edge_is_a_grid_point_wherever_the_caller_puts_it():
+    """The same loop graded from 0.3 rad/s (above its dip at 0.2): the disk margin's minimum is the
+    band's lower end itself."""
+    A = np.array([[-0.01, 0.0], [1.0, -0.01]])
+    B, C = np.array([[1.0], [0.0]]), np.array([[0.0, 0.04]])
+    m = mg.loop_margins(A, B, C, "pitch", "elevator", min_frequency_radps=0.3)
+    assert m.disk_frequency_radps == 0.3
+    assert m.disk_margin == pytest.approx(ratio(0.04 / (0.3j + 0.01) ** 2), rel=1e-12)
+
+
+# --- the Nyquist count of a delayed loop ------------------------------------------------------------
+
+def _delay_margin(num, den):
+    """(ω_c, delay margin) of num/den at its one gain crossover, by bisection on |L| = 1."""
+    from scipy.optimize import brentq
+
+    wc = brentq(lambda w: abs(freq(num, den, w)) - 1.0, 1e-3, 1e3, xtol=1e-14)
+    pm = math.degrees(np.angle(freq(num, den, wc))) % 360.0 - 180.0
+    return wc, math.radians(pm) / wc
+
+
+@pytest.mark.parametrize("num, den", [([2.0], np.poly([-1.0, -1.0, -1.0])), ([2.0], [1.0, -1.0]),
+                                      ([400.0, 200.0], np.polymul(np.poly([1.5, -4.0]), [1.0, 20.0]))],
+                         ids=["2/(s+1)^3", "2/(s-1)", "unstable short period"])
+def test_a_delayed_loop_is_stable_up_to_its_delay_margin_by_the_nyquist_count(num, den):
+    """Counted by the encirclements of −1 (P − N): no right-half-plane pole with 95 % of the
+    delay margin, two with 105 % (a pair crosses the axis at ω_c), as the Padé count says."""
+    A, B, C = tf_ss(num, den)
+    _, dm = _delay_margin(num, den)
+    P = int(np.sum(np.roots(den).real > 0.0))
+    for tau, poles in ((0.95 * dm, 0), (1.05 * dm, 2)):
+        m = mg.loop_margins(A, B, C, "pitch", "elevator", tau)
+        assert (m.stability_method, m.unstable_poles, m.closed_loop_unstable_poles) == ("nyquist", P, poles)
+        assert mg._pade_unstable(A, B, C, tau) == poles
+
+
+def test_a_long_delay_winds_the_loop_round_minus_one_more_than_once():
+    """L = 20 e^{−sτ}/(s + 1) with τ = 1.2 s: |L| > 1 up to ω = √399 ≈ 20 rad/s, over which the
+    delay's phase turns 24 rad: L crosses the real axis left of −1 at ω = ((2m+1)π − atan ω)/τ,
+    each crossing a pair of right-half-plane roots of s + 1 + 20 e^{−sτ} (Padé count to compare)."""
+    A, B, C = np.array([[-1.0]]), np.array([[1.0]]), np.array([[20.0]])
+    tau = 1.2
+    m = mg.loop_margins(A, B, C, "pitch", "elevator", tau)
+    crossings = 0
+    for k in range(20):
+        from scipy.optimize import brentq
+
+        f = lambda w: math.atan(w) + tau * w - (2 * k + 1) * math.pi       # noqa: E731
+        if f(1e4) < 0.0:
+            break
+        w = brentq(f, 0.0, 1e4)
+        crossings += 20.0 / math.hypot(w, 1.0) > 1.0
+    assert crossings >= 3
+    assert (m.stability_method, m.closed_loop_unstable_poles) == ("nyquist", 2 * crossings)
+
+
+def test_phase_crossovers_of_a_long_delay_are_every_one_up_to_the_grid_top():
+    """L = 50 e^{−3 s}/(s + 1): phase crossovers 2π/3 = 2.1 rad/s apart up to 10^3.5 rad/s, each
+    found (the grid's linear points are spaced by this loop's own delay)."""
+    from scipy.optimize import brentq
+
+    tau, k = 3.0, 50.0
+    A, B, C = np.array([[-1.0]]), np.array([[1.0]]), np.array([[k]])
+    gm, _, wpc, _, *_ = mg._system_crossings([(A, B, C)], tau)[0]
+    phase = lambda w: math.atan(w) + tau * w          # noqa: E731
+    count = 0
+    while phase(mg._HIGH_RADPS) >= (2 * count + 1) * math.pi:
+        count += 1
+    assert len(wpc) == count > 1400
+    first = brentq(lambda w: phase(w) - math.pi, 1e-6, 10.0, xtol=1e-15)
+    assert min(wpc) == pytest.approx(first, rel=1e-12)
+
+
+def test_two_gain_crossovers_in_adjacent_cells_of_the_grid_are_both_found():
+    """L = 0.012·9/(s² + 0.006 s + 9) (peak 2 at ω = 3): |L| = 1 at ω₁ < 3 < ω₂. On a grid with
+    one point between them, each crossover is bracketed by its own cell."""
+    k, zeta, wn = 0.012, 0.001, 3.0
+    A = np.array([[0.0, 1.0], [-wn * wn, -2.0 * zeta * wn]])
+    B, C = np.array([[0.0], [1.0]]), np.array([[k * wn * wn, 0.0]])
+    c = 1.0 - 2.0 * zeta ** 2
+    exact = np.sqrt(wn ** 2 * (c + np.array([-1.0, 1.0]) * math.sqrt(c * c - (1.0 - k * k))))
+    W = np.array([[0.5, 1.0, exact[0] - 1e-4, 3.0, exact[1] + 1e-4, 10.0, 100.0]])
+    lam, V = np.linalg.eig(A)
+    response = mg._Modal(lam[None], mg._residues(V[None], B[None], C[None]))
+    [(gm, pm, wpc, wgc, alpha, w_alpha, turns)] = mg._group_margins(response, W, 0.0)
+    assert np.allclose(sorted(wgc), exact, rtol=1e-12)
