@@ -366,6 +366,7 @@ def test_an_integrator_with_a_delay_is_stable_below_a_quarter_turn_of_delay():
     for tau, poles in ((0.98 * math.pi / 4.0, 0), (1.02 * math.pi / 4.0, 2)):
         m = mg.loop_margins(A, B, C, "roll", "aileron", tau)
         assert (m.closed_loop_unstable_poles, m.stability_method) == (poles, "pade")
+        assert m.unstable_poles == 0                 # the pole at the origin is not unstable
         assert mg._pade_unstable(A, B, C, tau) == poles
         if not poles:                              # what is left of the (π/2)/k the loop can take
             assert m.delay_margin_s == pytest.approx(math.pi / 4.0 - tau, rel=1e-9)
@@ -544,10 +545,11 @@ def _phase_crossings(num, den):
 
 @pytest.mark.parametrize("k", [1.0, 1000.0, 5000.0])
 def test_the_gain_margin_is_the_crossover_nearest_0_db_and_the_increase_and_reduction_each_side(k):
-    """Three phase crossovers (factors 3.9/k, 7230/k, 134500/k): python-control's gain margin is
-    the one nearest 0 dB (k = 1: 3.9; k = 1000: the increase 7.2, not the smallest factor 0.004;
-    k = 5000: an increase of only 1.45); the increase margin is the smallest factor above one,
-    the reduction margin the largest below. Stability against the roots of den + num."""
+    """Three phase crossovers (factors 0.98/k, 1808/k, 33600/k): python-control's gain margin is
+    the one nearest 0 dB (k = 1: the reduction 0.98; k = 1000: the increase 1.81, not the smallest
+    factor 0.001; k = 5000: the reduction 0.36 between two factors below one and one above); the
+    increase margin is the smallest factor above one, the reduction margin the largest below.
+    Stability against the roots of den + num."""
     num, den, (A, B, C) = _conditional(k)
     crossings = _phase_crossings(num, den)
     assert len(crossings) == 3
@@ -694,3 +696,29 @@ def test_two_gain_crossovers_in_adjacent_cells_of_the_grid_are_both_found():
     response = mg._Modal(lam[None], mg._residues(V[None], B[None], C[None]))
     [(gm, pm, wpc, wgc, alpha, w_alpha, turns)] = mg._group_margins(response, W, 0.0)
     assert np.allclose(sorted(wgc), exact, rtol=1e-12)
+
+
+@pytest.mark.parametrize("z, tau", [(1.0, 0.2), (1.0 / 1.4, 0.3)])
+def test_the_crossing_at_zero_frequency_is_passed_in_the_direction_the_delay_turns_it(z, tau):
+    """L = (s + z)/((s − 1)(s + 0.5)), L(0) = −2z < −1: an unstable airframe whose closed loop
+    s² + 0.5 s + 0.5 (z = 1) is stable, within its delay margin. Near ω = 0 the phase of L
+    leaves −180° at the rate 1/z − 1 and the delay's at −τ: which side of the real axis L goes
+    to (z = 1: above, by the delay alone; z = 1/1.4: below, the delay turning less than L) is
+    the direction the ω = 0 crossing is passed in: one counter-clockwise turn, Z = 1 − 1 = 0."""
+    num, den = [1.0, z], np.poly([1.0, -0.5])
+    A, B, C = tf_ss(num, den)
+    m = mg.loop_margins(A, B, C, "pitch", "elevator", tau)
+    assert (m.stability_method, m.unstable_poles, m.closed_loop_unstable_poles) == ("nyquist", 1, 0)
+    assert m.delay_margin_s > 0.0 and mg._pade_unstable(A, B, C, tau) == 0
+    assert np.all(np.roots(np.polyadd(den, num)).real < 0.0)
+
+
+def test_a_gain_reduction_margin_short_of_6_db_on_a_stable_airframe():
+    """The three-crossover loop with k = 1.2: a gain reduction of 0.98/1.2 (−1.8 dB) reaches −1;
+    the airframe is stable, the line says no more than the requirement."""
+    num, den, (A, B, C) = _conditional(1.2)
+    down = max(g for _, g in _phase_crossings(num, den) if g < 1.0)
+    m = mg.loop_margins(A, B, C, "pitch", "elevator")
+    assert m.unstable_poles == 0
+    assert (f"pitch loop (broken at the elevator): gain-reduction margin {20.0 * math.log10(down):.2f} dB "
+            "(required <= -6 dB)") in m.failures
