@@ -722,3 +722,10 @@ def test_a_gain_reduction_margin_short_of_6_db_on_a_stable_airframe():
     assert m.unstable_poles == 0
     assert (f"pitch loop (broken at the elevator): gain-reduction margin {20.0 * math.log10(down):.2f} dB "
             "(required <= -6 dB)") in m.failures
+
+
+def test_a_root_on_the_imaginary_axis_to_round_off_is_not_in_the_right_half_plane():
+    """Counted unstable: real part above 1e-9 (1 + |root|), the round-off of an eigenvalue
+    solve of a pole on the jω axis; below it, on the axis, not counted."""
+    roots = np.array([2j, -2j, 1e-12 + 3j, -1e-10 + 5j, 1e-9 + 10j, 2.5e-9 + 1j, 1e-3, -1e-3])
+    assert mg._right_half_plane(roots).tolist() == [False, False, False, False, False, True, True, False]
