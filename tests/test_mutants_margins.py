@@ -729,3 +729,27 @@ def test_a_root_on_the_imaginary_axis_to_round_off_is_not_in_the_right_half_plan
     solve of a pole on the jω axis; below it, on the axis, not counted."""
     roots = np.array([2j, -2j, 1e-12 + 3j, -1e-10 + 5j, 1e-9 + 10j, 2.5e-9 + 1j, 1e-3, -1e-3])
     assert mg._right_half_plane(roots).tolist() == [False, False, False, False, False, True, True, False]
+
+
+def test_every_interval_whose_chord_dips_below_the_grid_minimum_is_searched():
+    """Random loops' grid values: wherever the chord L_k -> L_k+1 passes closer to −1 than the
+    grid minimum (its ratio below α), that interval lies inside a bracket; and every bracket
+    is such an interval or one about a grid local minimum."""
+    rng = np.random.default_rng(23)
+    rows, points = 12, 40
+    W = np.tile(np.arange(1.0, points + 1.0), (rows, 1))
+    L = -1.0 + rng.normal(size=(rows, points)) * 1.5 + 1j * rng.normal(size=(rows, points)) * 1.5
+    f = ratio(L)
+    alpha = f.min(axis=1)
+    j, lo, hi = mg._disk_brackets(W, L, f, alpha)
+    chords = mg._chord_ratio(L[:, :-1], L[:, 1:])
+    needed = np.argwhere(chords < alpha[:, None])
+    assert len(needed) > 10
+    for row, k in needed:
+        inside = (j == row) & (lo <= W[row, k]) & (hi >= W[row, k + 1])
+        assert inside.any(), (row, k)
+    for row, a, b in zip(j, lo, hi):
+        k = int(a) - 1
+        chord = mg._chord_ratio(L[row, k:k + 1], L[row, k + 1:k + 2])[0]
+        local = b - a == 2.0 and f[row, k + 1] <= 1.1 * alpha[row]
+        assert chord < alpha[row] or local
