@@ -753,3 +753,15 @@ def test_every_interval_whose_chord_dips_below_the_grid_minimum_is_searched():
         chord = mg._chord_ratio(L[row, k:k + 1], L[row, k + 1:k + 2])[0]
         local = b - a == 2.0 and f[row, k + 1] <= 1.1 * alpha[row]
         assert chord < alpha[row] or local
+
+
+def test_the_zeros_of_each_loop_of_a_stack_are_found_on_its_own_scale():
+    """L = (1e-12 s² + s + 2)/((s + 1)(s + 3)(s + 4)): its first Markov parameter is zero to
+    1e-12 of its norms (relative degree 2: the zero −2 and two at the origin), whether the
+    state is scaled by 1e-6 or 1e6, and in one stack with both."""
+    A, B, C = tf_ss([1e-12, 1.0, 2.0], np.poly([-1.0, -3.0, -4.0]))
+    scaled = [(A, B * 1e6, C * 1e-6), (A, B * 1e-6, C * 1e6)]
+    for stack in (scaled[:1], scaled[1:], scaled):
+        Z = mg._zeros(*(np.stack(x) for x in zip(*stack)))
+        for z in Z:
+            assert sorted(z.real) == pytest.approx([-2.0, 0.0, 0.0], abs=1e-6) and np.allclose(z.imag, 0.0, atol=1e-6)
