@@ -765,3 +765,43 @@ def test_the_zeros_of_each_loop_of_a_stack_are_found_on_its_own_scale():
         Z = mg._zeros(*(np.stack(x) for x in zip(*stack)))
         for z in Z:
             assert sorted(z.real) == pytest.approx([-2.0, 0.0, 0.0], abs=1e-6) and np.allclose(z.imag, 0.0, atol=1e-6)
+
+
+def test_illinois_converges_superlinearly_in_about_eight_steps():
+    """The Illinois steps, not bisection's forty-odd: smooth roots to a relative 1e-14 in at
+    most ten evaluations after the two ends (counted per bracket, the frozen ones not
+    evaluated again)."""
+    calls = []
+
+    def g(i, x):
+        calls.append(len(i))
+        return np.cos(x) - np.array([0.0, 0.5, -0.2, 0.9])[i]
+
+    lo, hi = np.array([1.0, 0.5, 1.0, 0.1]), np.array([2.0, 1.5, 2.5, 0.9])
+    roots = mg._illinois(g, lo, hi)
+    assert roots == pytest.approx([math.pi / 2.0, math.acos(0.5), math.acos(-0.2), math.acos(0.9)], rel=1e-14)
+    assert len(calls) <= 12 and sum(calls) <= 4 * 12
+    # x⁸ = 0.1, where plain regula falsi creeps: still within twenty evaluations
+    calls.clear()
+    mg._illinois(lambda i, x: (calls.append(1), x ** 8 - 0.1)[1], np.array([0.0]), np.array([1.0]))
+    assert len(calls) <= 20
+
+
+def test_golden_minimum_returns_the_point_whose_value_it_returns():
+    """Over brackets whose last interior points fall either way, x is where f takes the value."""
+    centres = np.array([0.1, 0.23, 0.37, 0.41, 0.59, 0.66, 0.78, 0.93])
+    f = lambda i, x: np.abs(x - centres[i]) + 0.3 * (x - centres[i]) ** 2 + 0.05 * x     # noqa: E731
+    x, value = mg._golden_minimum(f, np.zeros(8), np.ones(8))
+    assert np.array_equal(value, f(np.arange(8), x))
+    assert x == pytest.approx(centres, abs=1e-6)
+
+
+def test_the_chord_ratio_of_short_chords_about_minus_one():
+    """Chords of length 0.02-0.1 passing near −1 (their minimum inside, the quadratics small)."""
+    rng = np.random.default_rng(7)
+    L0 = -1.0 + 0.05 * (rng.normal(size=60) + 1j * rng.normal(size=60))
+    L1 = L0 + 0.05 * (rng.normal(size=60) + 1j * rng.normal(size=60))
+    ours = mg._chord_ratio(L0, L1)
+    brute = _brute_chord(L0, L1, n=40001)
+    assert np.all(ours <= brute + 1e-12)
+    assert np.allclose(ours, brute, rtol=1e-6, atol=1e-5)
