@@ -229,6 +229,10 @@ def test_a_lightly_damped_pair_and_zero_get_points_on_their_own_width():
             assert np.all(np.min(np.abs(W[:, None] - want[None, :]), axis=0) <= 1e-12 * centre)
     # nothing else: the base grid, the band edge, 15 + 15 points per pair
     assert np.count_nonzero(W < mg._HIGH_RADPS) == mg._BASE_POINTS + 60
+    # a pair below 1 rad/s alike: its two members on their two sets of points
+    W = _grid([-0.004 + 0.5j, -0.004 - 0.5j])
+    for offsets in (mg._FEATURE_OFFSETS, mg._PAIRED_OFFSETS):
+        assert np.all(np.min(np.abs(W[:, None] - (0.5 + 0.004 * offsets)[None, :]), axis=0) <= 1e-14)
 
 
 def test_features_below_the_grid_or_well_damped_add_no_points():
