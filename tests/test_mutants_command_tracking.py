@@ -140,3 +140,41 @@ def test_a_response_going_negative_is_measured_by_its_magnitude():
     y = -np.interp(t, [0.0, 2.0, 4.0, 6.0, 10.0], [0.0, 0.8, 1.2, 1.0, 1.0])
     f = _figures(t, y)
     assert f["final"] == -1.0 and f["overshoot"] == pytest.approx(0.2) and f["rise_time_s"] == 2.5
+
+
+def test_a_response_settling_at_two_has_its_rise_and_overshoot_relative_to_two():
+    """The same shape scaled by 2 (end 2, peak 2.4): rise where y first reaches 1.8, overshoot 0.2."""
+    from fcs_design.qualities.command_tracking import _figures
+
+    t = np.arange(0.0, 10.0, 0.5)
+    y = 2.0 * np.interp(t, [0.0, 2.0, 4.0, 6.0, 10.0], [0.0, 0.8, 1.2, 1.0, 1.0])
+    f = _figures(t, y)
+    assert f["final"] == 2.0 and f["overshoot"] == pytest.approx(0.2) and f["rise_time_s"] == 2.5
+
+
+def test_a_compensator_reading_the_attitude_is_fed_its_error_at_each_condition():
+    """δe = K_theta (θ − θc) + Cc xc + Dc (θ − θc), ẋc = Ac xc + Bc (θ − θc) on θ'' = −d θ' + b δe,
+    a second-order compensator scheduled over two conditions: each condition's figures are
+    those of the closed loop written out here, ẋ = A_cl x + b θc with
+    A_cl = [[A + B (K + Dc) e_θᵀ, B Cc], [Bc e_θᵀ, Ac]] and b = −[B (K + Dc); Bc]."""
+    from fcs_design.laws.elements.state_space import StateSpace
+
+    model = _second_order(1.2)
+    mats = {"C1": (((-2.0, 0.5), (0.0, -3.0)), ((1.0,), (0.5,)), ((0.2, -0.1),), ((-0.3,),)),
+            "C2": (((-1.0, 0.0), (0.4, -4.0)), ((0.5,), (1.0,)), ((0.4, 0.2),), ((-0.6,),))}
+    comp = StateSpace("longitudinal", ("K_theta",), ("elevator",),
+                      tuple((name,) + m for name, m in mats.items()))
+    gains = {"C1": {"K_theta": 0.4}, "C2": {"K_theta": 0.2}}
+    out = tracking(_analysis(("C1", model, None), ("C2", model, None)), gains, LoopElements(compensators=(comp,)))
+    for name, (Ac, Bc, Cc, Dc) in mats.items():
+        Ac, Bc, Cc, Dc = (np.array(m, dtype=float) for m in (Ac, Bc, Cc, Dc))
+        K = gains[name]["K_theta"] + Dc[0, 0]
+        e = np.array([1.0, 0.0])
+        A_cl = np.block([[model.A + K * np.outer(model.B[:, 0], e), np.outer(model.B[:, 0], Cc[0])],
+                         [np.outer(Bc[:, 0], e), Ac]])
+        b = -np.concatenate([K * model.B[:, 0], Bc[:, 0]])
+        c = np.array([1.0, 0.0, 0.0, 0.0])
+        f = out[name]["K_theta"]
+        assert f["steady_state"] == pytest.approx(float(-c @ np.linalg.solve(A_cl, b)), rel=1e-12)
+        assert f["final"] == pytest.approx(_exact(A_cl, b, c, DURATION_S)[0], rel=1e-9)
+    assert out["C1"]["K_theta"]["final"] != out["C2"]["K_theta"]["final"]
