@@ -700,6 +700,9 @@ def test_two_gain_crossovers_in_adjacent_cells_of_the_grid_are_both_found():
     response = mg._Modal(lam[None], mg._residues(V[None], B[None], C[None]))
     [(gm, pm, wpc, wgc, alpha, w_alpha, turns)] = mg._group_margins(response, W, 0.0)
     assert np.allclose(sorted(wgc), exact, rtol=1e-12)
+    # the second crossover in the grid's last cell
+    [(gm, pm, wpc, wgc, alpha, w_alpha, turns)] = mg._group_margins(response, W[:, :5], 0.0)
+    assert np.allclose(sorted(wgc), exact, rtol=1e-12)
 
 
 @pytest.mark.parametrize("z, tau", [(1.0, 0.2), (1.0 / 1.4, 0.3)])
@@ -809,3 +812,18 @@ def test_the_chord_ratio_of_short_chords_about_minus_one():
     brute = _brute_chord(L0, L1, n=40001)
     assert np.all(ours <= brute + 1e-12)
     assert np.allclose(ours, brute, rtol=1e-6, atol=1e-5)
+
+
+def test_two_dips_in_one_batch_each_take_their_own_lowest_refined_minimum():
+    """Two sharp dips (ω = 5 and 7 rad/s, ζ = 0.002) batched: each loop's disk margin is the
+    lowest of its refined minima, as alone."""
+    systems = []
+    for wn in (5.0, 7.0):
+        systems.append((np.array([[0.0, 1.0], [-wn * wn, -0.004 * wn]]), np.array([[0.0], [1.0]]),
+                        np.array([[wn * wn, 0.0]])))
+    batched = mg.many_loop_margins(systems, [("pitch", "elevator")] * 2)
+    alone = [mg.loop_margins(A, B, C, "pitch", "elevator") for A, B, C in systems]
+    assert batched == alone
+    for m, wn in zip(batched, (5.0, 7.0)):
+        w = np.linspace(1.38 * wn, 1.45 * wn, 400001)
+        assert m.disk_margin == pytest.approx(ratio(freq([wn * wn], [1.0, 0.004 * wn, wn * wn], w)).min(), rel=1e-5)
