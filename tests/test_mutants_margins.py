@@ -815,23 +815,29 @@ def test_the_chord_ratio_of_short_chords_about_minus_one():
 
 
 def test_two_dips_in_one_batch_each_take_their_own_lowest_refined_minimum():
-    """Two sharp dips (ω = 5 and 7 rad/s, ζ = 0.002) batched: each loop's disk margin is the
+    """Sharp dips (ω = 5 and 7 rad/s, ζ = 0.002) batched: each loop's disk margin is the
     lowest of its refined minima, as alone."""
     systems = []
     for wn in (5.0, 7.0):
         systems.append((np.array([[0.0, 1.0], [-wn * wn, -0.004 * wn]]), np.array([[0.0], [1.0]]),
                         np.array([[wn * wn, 0.0]])))
-    # and a loop with two dips of its own (modes at 3 and 20 rad/s side by side): both refined
-    # below its grid minimum, the lower one is its disk margin
-    A2 = np.zeros((4, 4))
-    A2[:2, :2], A2[2:, 2:] = [[0.0, 1.0], [-9.0, -0.012]], [[0.0, 1.0], [-400.0, -0.08]]
-    double = (A2, np.array([[0.0], [1.0], [0.0], [1.0]]), np.array([[9.0, 0.0, 400.0, 0.0]]))
-    batched = mg.many_loop_margins(systems + [double], [("pitch", "elevator")] * 3)
-    alone = [mg.loop_margins(A, B, C, "pitch", "elevator") for A, B, C in systems + [double]]
+    # and loops with two dips each (modes at 3 and 20 rad/s, then 3.2 and 21, side by side): both
+    # refined below the grid minimum, the lower one is the disk margin, the second loop's too
+    def double(w1, w2):
+        A = np.zeros((4, 4))
+        A[:2, :2], A[2:, 2:] = [[0.0, 1.0], [-w1 * w1, -0.004 * w1]], [[0.0, 1.0], [-w2 * w2, -0.004 * w2]]
+        return A, np.array([[0.0], [1.0], [0.0], [1.0]]), np.array([[w1 * w1, 0.0, w2 * w2, 0.0]])
+
+    doubles = [double(3.0, 20.0), double(3.2, 21.0)]
+    batched = mg.many_loop_margins(doubles, [("pitch", "elevator")] * 2)
+    assert batched == [mg.loop_margins(A, B, C, "pitch", "elevator") for A, B, C in doubles]
+    w = np.linspace(28.5, 30.5, 600001)
+    s = 1j * w
+    L = 3.2 ** 2 / (s * s + 0.0128 * s + 3.2 ** 2) + 441.0 / (s * s + 0.084 * s + 441.0)
+    assert batched[1].disk_margin == pytest.approx(ratio(L).min(), rel=1e-5)
+    batched = mg.many_loop_margins(systems, [("pitch", "elevator")] * 2)
+    alone = [mg.loop_margins(A, B, C, "pitch", "elevator") for A, B, C in systems]
     assert batched == alone
-    w = np.linspace(27.0, 30.0, 600001)
-    L = 9.0 / ((1j * w) ** 2 + 0.012j * w + 9.0) + 400.0 / ((1j * w) ** 2 + 0.08j * w + 400.0)
-    assert alone[2].disk_margin == pytest.approx(ratio(L).min(), rel=1e-5)
     for m, wn in zip(batched, (5.0, 7.0)):
         w = np.linspace(1.38 * wn, 1.45 * wn, 400001)
         assert m.disk_margin == pytest.approx(ratio(freq([wn * wn], [1.0, 0.004 * wn, wn * wn], w)).min(), rel=1e-5)
