@@ -159,7 +159,10 @@ def test_a_compensator_reading_the_attitude_is_fed_its_error_at_each_condition()
     A_cl = [[A + B (K + Dc) e_θᵀ, B Cc], [Bc e_θᵀ, Ac]] and b = −[B (K + Dc); Bc]."""
     from fcs_design.laws.elements.state_space import StateSpace
 
-    model = _second_order(1.2)
+    # with a decoupled third state (u) ahead of the compensator's two: the slices differ
+    A3 = np.zeros((3, 3))
+    A3[:2, :2], A3[2, 2] = _second_order(1.2).A, -0.05
+    model = LinearModel("longitudinal", ("theta", "q", "u"), ("elevator",), A3, np.array([[0.0], [B_ELEVATOR], [0.0]]))
     mats = {"C1": (((-2.0, 0.5), (0.0, -3.0)), ((1.0,), (0.5,)), ((0.2, -0.1),), ((-0.3,),)),
             "C2": (((-1.0, 0.0), (0.4, -4.0)), ((0.5,), (1.0,)), ((0.4, 0.2),), ((-0.6,),))}
     comp = StateSpace("longitudinal", ("K_theta",), ("elevator",),
@@ -169,11 +172,11 @@ def test_a_compensator_reading_the_attitude_is_fed_its_error_at_each_condition()
     for name, (Ac, Bc, Cc, Dc) in mats.items():
         Ac, Bc, Cc, Dc = (np.array(m, dtype=float) for m in (Ac, Bc, Cc, Dc))
         K = gains[name]["K_theta"] + Dc[0, 0]
-        e = np.array([1.0, 0.0])
+        e = np.array([1.0, 0.0, 0.0])
         A_cl = np.block([[model.A + K * np.outer(model.B[:, 0], e), np.outer(model.B[:, 0], Cc[0])],
                          [np.outer(Bc[:, 0], e), Ac]])
         b = -np.concatenate([K * model.B[:, 0], Bc[:, 0]])
-        c = np.array([1.0, 0.0, 0.0, 0.0])
+        c = np.array([1.0, 0.0, 0.0, 0.0, 0.0])
         f = out[name]["K_theta"]
         assert f["steady_state"] == pytest.approx(float(-c @ np.linalg.solve(A_cl, b)), rel=1e-12)
         assert f["final"] == pytest.approx(_exact(A_cl, b, c, DURATION_S)[0], rel=1e-9)
