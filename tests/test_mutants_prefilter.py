@@ -83,3 +83,14 @@ def test_the_incidence_lag_is_the_slowest_real_zero_and_speed_is_held():
 def test_the_goal_is_gibsons_maximum_less_the_margin():
     assert dropback_goal_s(0.0) == 0.25 and dropback_goal_s(0.2) == 0.2 and dropback_goal_s(0.1) == 0.225
     assert SECANT_STEPS >= 2
+
+
+def test_where_the_rule_is_exact_the_lead_is_the_rule_itself():
+    """On the plain second-order loop (ω = 4, ζ = 0.6) the closed-form lead Tθ2 − DB₀ + DB_goal
+    already meets the goal within the tolerance: it is returned as it is, not refined."""
+    path = _path()
+    goal = dropback_goal_s(0.10)
+    base = path_dropback(path)["dropback_over_qss_s"]
+    lead, lag = prefilter_for_dropback(path, goal)
+    assert lead == pytest.approx(1.2 - base + goal, abs=1e-12)
+    assert abs(path_dropback(with_prefilter(path, "elevator", lead, lag))["dropback_over_qss_s"] - goal) < 1e-4
