@@ -34,9 +34,16 @@ loop:
 # stick reaches the aileron through a command gain designed with the dampers, so that the
 # roll damper does not cost the roll performance of MIL-F-8785C 3.3.4 (Class IV, Category A);
 # the pitch stick through a prefilter set per condition for Gibson's dropback.
+# Stick-force gradients (the stick-force criteria, MIL-F-8785C 3.2.2.2.1 Table V and the 3.3.4
+# roll-control force, Table X, both unverified): the seed's data have no feel system, so these
+# are a feel-system choice, stated: 2 N per degree of lateral stick (40 N = 9 lb at full stick;
+# a fighter's lateral stick is ~1-3 N/deg) and 6 N per degree of pitch stick (150 N = 34 lb at
+# full aft stick), for which Fs/n is 4.2 / 8.3 / 9.6 lb/g at C1 / C2 / C3, inside Table V's
+# Level 1 (centerstick, n_L = 7.33 g: 3.3 lb/g up to 9.1 / 13.4 / 12.4 lb/g); the fixed pitch
+# command gain makes it grow with altitude (less load factor per stick degree).
 pilot:
-  roll: {command: {designed: true, gain: 1.0, gain_limits: [0.5, 4.0]}}
-  pitch: {prefilter: {designed: true}}
+  roll: {stick_force_gradient_n_per_deg: 2.0, command: {designed: true, gain: 1.0, gain_limits: [0.5, 4.0]}}
+  pitch: {stick_force_gradient_n_per_deg: 6.0, prefilter: {designed: true}}
   yaw: {}
 design:
   feedback: {pitch: [q, alpha], roll: [p], yaw: [r]}

@@ -126,6 +126,12 @@ def _inapplicable(spec):
             for c in selection(spec) if set(c.needs) & _COCKPIT and not c.applies(spec)}
 
 
+def _trim_speed(condition):
+    """(U0 [m/s], g [m/s^2]) of a condition's trim, or (None, None) (a user's model without one)."""
+    trim = None if condition is None else getattr(condition, "condition", None)
+    return (None, None) if trim is None else (trim.airspeed_mps, trim.gravity_mps2)
+
+
 def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None):
     """Grade the loop criteria (margins, equivalent systems, the pilot's) of every checked condition.
 
@@ -171,7 +177,8 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes,
                             None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,
                             modal.longitudinal, modal.lateral, margins.get(c.name), equivalents.get(c.name),
-                            authority_record(authority, c.name) if authority else None, paths)
+                            authority_record(authority, c.name) if authority else None, paths,
+                            getattr(problem, "pilot", None), *_trim_speed(conditions.get(c.name)))
         graded, extra = dict(inapplicable), {}
         for criterion in chosen:
             grade = criterion.evaluate(evidence, spec) if all(evidence.has(n) for n in criterion.needs) else None

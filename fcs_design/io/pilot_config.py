@@ -24,13 +24,16 @@ from __future__ import annotations
 
 import math
 
-from fcs_design.laws.command import COMMAND_GAIN_MAX, DESIGNED_AXES, SURFACE_OF_AXIS, PilotAxis, PilotSide
+from fcs_design.laws.command import COMMAND_GAIN_MAX, CONTROLLERS, DESIGNED_AXES, SURFACE_OF_AXIS, PilotAxis, PilotSide
 from fcs_design.laws.elements.actuator import POSITION_LIMIT_MAX_DEG
 
 __all__ = ["PILOT_KEYS", "parse_pilot", "pilot_record"]
 
 PILOT_KEYS = tuple(SURFACE_OF_AXIS)                   # pitch, roll, yaw
-_AXIS_KEYS = ("full_deflection_deg", "stick_force_gradient_n_per_deg", "command", "prefilter")
+_AXIS_KEYS = ("full_deflection_deg", "stick_force_gradient_n_per_deg", "controller", "limit_load_factor_g", "command",
+              "prefilter")
+# n_L [g]: beyond 1 (Table V divides by n_L - 1), at most 15 (anything past a fighter's ~9 g is a slip)
+LIMIT_LOAD_FACTOR_MAX_G = 15.0
 _PREFILTER_KEYS = ("designed", "lead_s", "lag_s")
 PREFILTER_MAX_S = 10.0       # a prefilter time constant beyond this is a unit slip (ms for s)
 _COMMAND_KEYS = ("gain", "designed", "gain_limits")
@@ -48,6 +51,14 @@ def _axis(f, axis):
                     high=POSITION_LIMIT_MAX_DEG, unit="deg")
     force = f.number("stick_force_gradient_n_per_deg", default=None, low=0.0, low_inclusive=False,
                      high=FORCE_GRADIENT_MAX, unit="N/deg")
+    controller = f.string("controller", default=None, choices=CONTROLLERS)
+    if controller is not None and axis == "yaw":
+        raise f.error("controller", "expected no controller on yaw (the pedals): centerstick or wheel on pitch or "
+                                    "roll only")
+    n_l = f.number("limit_load_factor_g", default=None, low=1.0, low_inclusive=False, high=LIMIT_LOAD_FACTOR_MAX_G,
+                   unit="g")
+    if n_l is not None and axis != "pitch":
+        raise f.error("limit_load_factor_g", "expected on pitch only (n_L of MIL-F-8785C Table V, stick force per g)")
     gain, designed, limits = 1.0, axis in DESIGNED_AXES, (0.5, 4.0)
     if f.has("command"):
         c = f.mapping("command", _COMMAND_KEYS)
@@ -68,7 +79,7 @@ def _axis(f, axis):
                                   f"(the designer's initial guess), got {gain:g}")
     prefilter = _prefilter(f.mapping("prefilter", _PREFILTER_KEYS), axis) if f.has("prefilter") else None
     return PilotAxis(axis, SURFACE_OF_AXIS[axis], None if full is None else math.radians(full), force,
-                     float(gain), bool(designed), limits, prefilter)
+                     float(gain), bool(designed), limits, prefilter, controller, n_l)
 
 
 def _prefilter(f, axis):
@@ -112,6 +123,9 @@ def pilot_record(side):
                        "stick_force_gradient_n_per_deg": a.stick_force_gradient_n_per_deg,
                        "command": {"designed": a.designed, "gain": a.command_gain,
                                    "gain_limits": list(a.command_gain_limits)}}
+        for key in ("controller", "limit_load_factor_g"):      # only where declared: records unchanged otherwise
+            if getattr(a, key) is not None:
+                out[a.axis][key] = getattr(a, key)
         if a.prefilter is not None:
             out[a.axis]["prefilter"] = ({"designed": True} if a.prefilter == "designed" else
                                         {"lead_s": a.prefilter[0], "lag_s": a.prefilter[1]})

@@ -7,7 +7,10 @@ axis (``pitch``, ``roll``, ``yaw``):
   gain of 1 (default: the surface's position limit, else 20 deg; see
   :func:`fcs_design.qualities.authority.pilot_command_rad`);
 * ``stick_force_gradient_n_per_deg``: optional, the stick force per degree of that
-  command [N/deg], carried to results.json for the stick-force criteria;
+  command [N/deg], graded by the stick-force criteria
+  (:mod:`fcs_design.qualities.criteria.stick_force`), with ``controller``
+  (``centerstick``, the default, or ``wheel``) and, for pitch, ``limit_load_factor_g``
+  (n_L of MIL-F-8785C Table V; default by class);
 * the command path: the stick reaches the surface through a command gain K_c,
   ``surface command = K_c * stick + sum(K * signal)`` (the feedback laws of
   :mod:`fcs_design.laws.registry`). ``command_gain`` fixes it (default 1); with
@@ -31,7 +34,10 @@ from dataclasses import dataclass
 
 from fcs_design.laws.registry import LOOPS
 
-__all__ = ["PilotAxis", "PilotSide", "NO_PILOT", "COMMAND_GAIN_MAX", "DESIGNED_AXES"]
+__all__ = ["PilotAxis", "PilotSide", "NO_PILOT", "COMMAND_GAIN_MAX", "DESIGNED_AXES", "CONTROLLERS"]
+
+# the cockpit controllers MIL-F-8785C's force tables distinguish (Table V, Table X)
+CONTROLLERS = ("centerstick", "wheel")
 
 # A command gain beyond this is not a gearing but a unit slip (deg for rad, a missing 1/57.3).
 COMMAND_GAIN_MAX = 20.0
@@ -55,6 +61,10 @@ class PilotAxis:
     # the pitch stick's prefilter (T_lead s + 1)/(T_lag s + 1) before the command gain: None, a
     # fixed (T_lead, T_lag) [s], or "designed" (per condition, for Gibson's dropback: design.run)
     prefilter: object = None
+    # the cockpit controller for the stick-force criteria (MIL-F-8785C Tables V and X): None reads as
+    # "centerstick"; and the limit load factor n_L [g] of Table V (None: the class's default)
+    controller: str | None = None
+    limit_load_factor_g: float | None = None
 
 
 @dataclass(frozen=True)

@@ -5,6 +5,9 @@
   (MIL-STD-1797A 4.2.1.2; the Level 2 limits unverified);
 * ``dropback.png``: Gibson's q_m/q_ss against DB/q_ss, with the regions of
   :mod:`fcs_design.qualities.criteria.dropback` (unverified boundaries);
+* ``stick_force_per_g.png``: Fs/n against n/α with the Levels of MIL-F-8785C 3.2.2.2.1
+  Table V (:mod:`fcs_design.qualities.criteria.stick_force`, unverified) for the problem's
+  controller and n_L;
 * ``roll_performance.png``: the time to bank of the full-stick roll, open and closed loop,
   per condition, against the Levels of MIL-F-8785C 3.3.4.
 
@@ -15,7 +18,7 @@ Figure returned); a condition without the value is simply not drawn.
 from __future__ import annotations
 
 __all__ = ["bandwidth_points", "bandwidth_figure", "dropback_points", "dropback_figure", "roll_performance_points",
-           "roll_performance_figure", "pilot_figures"]
+           "roll_performance_figure", "stick_force_points", "stick_force_figure", "pilot_figures"]
 
 _COLOURS = {1: "#b7e4b0", 2: "#fbe7a1", 3: "#f9c29a"}
 
@@ -142,8 +145,45 @@ def roll_performance_figure(records, spec, ax=None):
     return fig
 
 
-def pilot_figures(records, spec):
-    """[(file name, caption, Figure)] of the charts whose criteria were graded."""
+def stick_force_points(records):
+    """[(condition, n/α [g/rad], Fs/n [N/g], n_L [g])] of the conditions graded on stick force per g."""
+    out = []
+    for r in records:
+        g = r.get("criteria", {}).get("stick_force_per_g")
+        if g and g.get("stick_force_per_g_n_per_g") is not None:
+            out.append((r["name"], g["n_alpha_g_per_rad"], g["stick_force_per_g_n_per_g"], g["limit_load_factor_g"]))
+    return out
+
+
+def stick_force_figure(records, controller="centerstick", ax=None):
+    import numpy as np
+
+    from fcs_design.qualities.criteria.stick_force import table_v_bounds_n_per_g
+
+    fig, ax = _axes(ax)
+    points = stick_force_points(records)
+    n_l = points[0][3] if points else 7.33
+    x = np.logspace(0.0, 2.0, 200)
+    bounds = [table_v_bounds_n_per_g(controller, v, n_l) for v in x]
+    ax.set_facecolor("#f4f4f4")
+    for level in (3, 2, 1):
+        ax.fill_between(x, [b[1][level - 1] for b in bounds], [b[0][level - 1] for b in bounds],
+                        color=_COLOURS[level], zorder=0, label=f"Level {level}")
+    for name, n_alpha, f, _ in points:
+        ax.plot([n_alpha], [f], "ko", zorder=3)
+        ax.annotate(name, (n_alpha, f), textcoords="offset points", xytext=(4, 4), fontsize=8)
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$n/\alpha$ [g/rad]")
+    ax.set_ylabel(r"stick force per g $F_s/n$ [N/g]")
+    ax.set_title(f"Stick force per g, {controller}, $n_L$ = {n_l:g} g (MIL-F-8785C Table V, unverified)")
+    ax.legend(loc="upper right", fontsize=8)
+    return fig
+
+
+def pilot_figures(records, spec, pilot=None):
+    """[(file name, caption, Figure)] of the charts whose criteria were graded (``pilot``: the problem's
+    pilot side, for the stick-force chart's controller)."""
     out = []
     if roll_performance_points(records):
         out.append(("roll_performance.png", "Time to bank with full stick, open and closed loop, against the "
@@ -153,4 +193,9 @@ def pilot_figures(records, spec):
                                      "4.2.1.2 boundaries", bandwidth_figure(records, spec.category)))
     if dropback_points(records):
         out.append(("dropback.png", "Gibson's pitch dropback and pitch-rate overshoot", dropback_figure(records)))
+    if stick_force_points(records):
+        axis = None if pilot is None else pilot.of("elevator")
+        controller = "centerstick" if axis is None or axis.controller is None else axis.controller
+        out.append(("stick_force_per_g.png", "Stick force per g against n/alpha with the MIL-F-8785C 3.2.2.2.1 "
+                                             "Table V Levels (unverified)", stick_force_figure(records, controller)))
     return out

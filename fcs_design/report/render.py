@@ -506,7 +506,7 @@ def _solve_report(outcome, record):
                                            spec.category, tuple(d["gains"])))
         from fcs_design.plotting.pilot import pilot_figures
 
-        figures += _rendered(pilot_figures(record["conditions"], spec))
+        figures += _rendered(pilot_figures(record["conditions"], spec, getattr(p, "pilot", None)))
         if envelope is not None:
             from fcs_design.plotting.envelope import envelope_figures
 

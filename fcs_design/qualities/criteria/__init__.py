@@ -21,6 +21,8 @@ ones, in registry (and report) order:
 ``bank_oscillation``      φ_osc/φ_av against ψβ (3.3.2.3)
 ``sideslip_excursion``    Δβ/k (3.3.2.4, reported only)
 ``olop``                  open-loop onset point per rate-limited actuator (Duda, reported only)
+``stick_force_per_g``     Fs/n of the augmented aircraft (3.2.2.2.1 Table V, reported only)
+``roll_stick_force``      the roll-control force the 3.3.4 roll needs (Table X, reported only)
 ========================  ==============================================================
 
 A user's own criterion is a :class:`Criterion` subclass registered with
@@ -53,6 +55,7 @@ from fcs_design.qualities.criteria.roll_spiral import RollSpiral
 from fcs_design.qualities.criteria.short_period import ShortPeriod
 from fcs_design.qualities.criteria.spiral import Spiral
 from fcs_design.qualities.criteria.stability_margins import StabilityMargins
+from fcs_design.qualities.criteria.stick_force import RollStickForce, StickForcePerG
 from fcs_design.qualities.flying_qualities import LEVELS, WORSE_THAN_LEVEL_3, level_bounds
 
 __all__ = ["EVIDENCE", "Evidence", "Criterion", "DesignRequirement", "register_criterion", "unregister_criterion",
@@ -64,7 +67,8 @@ for _criterion in (ShortPeriod(), Phugoid(), RollMode(), DutchRoll(), Spiral(), 
     register_criterion(_criterion)
 # the criteria written for augmented aircraft (issue 19): graded on the pilot's input as the loop delivers it
 for _criterion in (RollPerformance(), RollRatchetGuard(), PitchBandwidth(), RollBandwidth(), PitchDropback(),
-                   RollRateOscillation(), BankOscillation(), SideslipExcursion(), OpenLoopOnsetPoint()):
+                   RollRateOscillation(), BankOscillation(), SideslipExcursion(), OpenLoopOnsetPoint(),
+                   StickForcePerG(), RollStickForce()):
     register_criterion(_criterion)
 
 # the modes of MIL-F-8785C's modal checklist, in report order

@@ -68,6 +68,10 @@ class Evidence:
         (:func:`fcs_design.qualities.authority.authority_record`).
     pilot_paths : dict or None
         axis -> :class:`fcs_design.qualities.pilot_paths.PilotPath`, the closed loop per pilot input.
+    pilot : fcs_design.laws.command.PilotSide or None
+        The problem's pilot side (stick-force gradients, controllers), for the stick-force criteria.
+    airspeed_mps, gravity_mps2 : float or None
+        The condition's trim airspeed U0 and gravity (the load factor of a steady pull-up, U0 q/g).
     """
 
     longitudinal_modes: object = None
@@ -79,6 +83,9 @@ class Evidence:
     equivalents: object = None
     authority: dict | None = None
     pilot_paths: dict | None = None
+    pilot: object = None
+    airspeed_mps: float | None = None
+    gravity_mps2: float | None = None
 
     def has(self, need):
         """Whether the evidence ``need`` (one of :data:`EVIDENCE`) was computed."""
