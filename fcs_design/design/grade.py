@@ -106,7 +106,8 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
         diagnosis += list(margin_diagnosis(margins))
     if criteria.failures:
         diagnosis += ["the pilot's criteria are not all Level 1:"] + list(criteria.failures)
-    responses = condition_responses(analysis, gains, problem.loop, command_gains=command_gains or None)
+    responses = condition_responses(analysis, gains, problem.loop, command_gains=command_gains or None,
+                                    prefilters=prefilters or None)
     saturated = tuple(line for _, line in saturation_lines(responses))
     return CheckOutcome(problem, analysis, gains, tuple(dropped), checks, all_level1, margins, ok,
                         responses, tuple(diagnosis) + saturated, criteria, saturated, command_gains)

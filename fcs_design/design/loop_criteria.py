@@ -84,13 +84,14 @@ def _needs_beyond_modes(spec):
     return {n for c in selected(spec) for n in c.needs} - {"modes"}
 
 
-def _authority(problem, analysis, checks, needs, command_gains=None):
+def _authority(problem, analysis, checks, needs, command_gains=None, prefilters=None):
     from fcs_design.qualities.authority import condition_authority
 
     if analysis is None or "authority" not in needs:
         return {}
     return condition_authority(analysis, {c.name: c.gains for c in checks}, problem.loop,
-                               command_gains=command_gains or None, pilot=getattr(problem, "pilot", None))
+                               command_gains=command_gains or None, pilot=getattr(problem, "pilot", None),
+                               prefilters=prefilters or None)
 
 
 def _failure(name, condition, grade):
@@ -156,7 +157,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     spec = problem.flying_qualities
     needs = _needs_beyond_modes(spec)
     equivalents, limit = _equivalents(problem, checks)
-    authority = _authority(problem, analysis, checks, needs, command_gains)
+    authority = _authority(problem, analysis, checks, needs, command_gains, prefilters)
     conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
     chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
     inapplicable = _inapplicable(spec)

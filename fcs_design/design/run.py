@@ -928,7 +928,8 @@ def _with_loop_checks(outcome, problem):
                            + margin_diagnosis(margins))
     if criteria.failures:
         lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures
-    responses = condition_responses(outcome.analysis, gains, problem.loop, command_gains=commands or None)
+    responses = condition_responses(outcome.analysis, gains, problem.loop, command_gains=commands or None,
+                                    prefilters=outcome.prefilters or None)
     saturated = tuple(line for _, line in saturation_lines(responses))
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines + saturated, margins=margins,
                                margins_ok=ok, responses=responses, loop_criteria=criteria, saturated=saturated,

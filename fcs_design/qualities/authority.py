@@ -103,18 +103,20 @@ def manoeuvres_for(elements, manoeuvres=AUTHORITY_MANOEUVRES, pilot=None):
 
 
 def condition_authority(analysis, gains_by_condition, elements, manoeuvres=AUTHORITY_MANOEUVRES, method="composed",
-                        command_gains=None, pilot=None, per_row=None):
+                        command_gains=None, pilot=None, per_row=None, prefilters=None):
     """Every authority manoeuvre flown open and closed loop: as :func:`~fcs_design.qualities.time_response.condition_responses`.
 
     ``command_gains``: condition -> {surface: K_c}, the closed loops' command paths;
-    ``pilot``: the problem's pilot side (full deflection per axis). Only the first few
+    ``pilot``: the problem's pilot side (full deflection per axis); ``prefilters``: condition ->
+    {surface: (T_lead, T_lag)}, the closed loops' stick prefilters (the full pull flies through
+    the pitch one). Only the first few
     conditions' histories are kept: each condition's results.json record is made as it is
     flown (``"records"``), or ``per_row(response, k)`` instead."""
     from fcs_design.qualities.time_response import condition_responses
 
     # each condition's record is made as its block is flown: only the first few histories are kept
     flown = condition_responses(analysis, gains_by_condition, elements, manoeuvres_for(elements, manoeuvres, pilot),
-                                method, command_gains, per_row=per_row or _flown_record)
+                                method, command_gains, per_row=per_row or _flown_record, prefilters=prefilters)
     if command_gains:
         for name in flown:
             flown[name]["command_gains"] = command_gains

@@ -254,7 +254,8 @@ class _Limits:
         return x
 
 
-def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed", pilot_gains=None):
+def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed", pilot_gains=None,
+             pilot_prefilters=None):
     """Fly ``manoeuvre`` with every loop (one per condition, all of one structure).
 
     Parameters
@@ -272,18 +273,22 @@ def simulate(loops, gains, manoeuvre, elements=None, dt_s=None, method="composed
     pilot_gains : sequence of dict, optional
         Per loop, surface -> the command gain between the pilot's input and that surface
         (:mod:`fcs_design.laws.command`; default 1: the input is the surface command).
+    pilot_prefilters : sequence of dict, optional
+        Per loop, surface -> (T_lead, T_lag) [s]: the pilot's input through
+        (T_lead s + 1)/(T_lag s + 1) before the command gain (default none).
 
     Returns
     -------
     Response
     """
-    return simulate_many(loops, gains, (manoeuvre,), elements, dt_s, method, pilot_gains)[0]
+    return simulate_many(loops, gains, (manoeuvre,), elements, dt_s, method, pilot_gains, pilot_prefilters)[0]
 
 
 METHODS = ("composed", "plain")
 
 
-def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="composed", pilot_gains=None):
+def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="composed", pilot_gains=None,
+                  pilot_prefilters=None):
     """Fly several manoeuvres of one axis with every loop, in one integration.
 
     Each manoeuvre's rows are its own copy of the loops; the step is the one
@@ -302,7 +307,9 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
 
     The manoeuvre is the pilot's input: it reaches its surface's command through that
     loop's command gain (``pilot_gains``, per loop {surface: K_c}, default 1), a column of
-    its own beside the feedback, which the laws close inside A.
+    its own beside the feedback, which the laws close inside A; where ``pilot_prefilters``
+    (per loop {surface: (T_lead, T_lag)}) gives its surface a prefilter, first through it (one
+    state appended to each row, :func:`_with_prefilters`; without prefilters nothing is appended).
 
     Returns
     -------
@@ -311,7 +318,7 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
     """
     if method not in METHODS:
         raise ValueError(f"method must be one of {METHODS}, not {method!r}")
-    rk4, t, steps, slots = _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains)
+    rk4, t, steps, slots = _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains, pilot_prefilters)
     n, n_steps = len(loops), max(steps)
     with np.errstate(over="ignore", invalid="ignore"):   # an unstable loop may diverge: its peaks become None
         if method == "plain":
@@ -319,7 +326,8 @@ def simulate_many(loops, gains, manoeuvres, elements=None, dt_s=None, method="co
         else:
             H, rates = _integrate_composed(rk4, n_steps)
         return [_response(m, t[:k + 1], H[i * n:(i + 1) * n, :, :k + 1], rates[i * n:(i + 1) * n, :, :k + 1],
-                          loops, gains, slots, _pilot_gain(pilot_gains, m.surface, n))
+                          loops, gains, slots, _pilot_gain(pilot_gains, m.surface, n),
+                          _prefilter_rows(pilot_prefilters, m.surface, n))
                 for i, (m, k) in enumerate(zip(manoeuvres, steps))]
 
 
@@ -330,11 +338,39 @@ def _pilot_gain(pilot_gains, surface, n):
     return np.array([float((g or {}).get(surface, 1.0)) for g in pilot_gains])
 
 
-def _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains=None):
+def _prefilter_rows(pilot_prefilters, surface, n):
+    """(n, 2) (T_lead, T_lag) of ``surface``'s prefilter per loop (NaN where none), or None without any."""
+    if not pilot_prefilters or all((p or {}).get(surface) is None for p in pilot_prefilters):
+        return None
+    return np.array([(p or {}).get(surface) or (math.nan, math.nan) for p in pilot_prefilters], dtype=float)
+
+
+def _with_prefilters(A, b, rows):
+    """(A, b) of the rows with one state appended: the prefilter x_f' = (δ − x_f)/T_lag, the command
+    T_lead/T_lag δ + (1 − T_lead/T_lag) x_f entering where the pilot's column did (as
+    :func:`fcs_design.qualities.pilot_paths.with_prefilter`); rows without one (NaN) keep
+    x_f = 0, decoupled, and their column as it was."""
+    R, n = b.shape
+    has = np.isfinite(rows[:, 1])
+    lag = np.where(has, rows[:, 1], 1.0)
+    ratio = np.where(has, rows[:, 0] / lag, 1.0)
+    A2 = np.zeros((R, n + 1, n + 1))
+    A2[:, :n, :n] = A
+    A2[:, :n, n] = b * (1.0 - ratio)[:, None]
+    A2[:, n, n] = -1.0 / lag
+    b2 = np.concatenate([b * ratio[:, None], np.where(has, 1.0 / lag, 0.0)[:, None]], axis=1)
+    return A2, b2
+
+
+def _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains=None, pilot_prefilters=None):
     """(the RK4 step of every row, sample times, steps per manoeuvre, actuator slots)."""
     first, n, M = loops[0], len(loops), len(manoeuvres)
     A1 = np.stack([loop.matrix(g) for loop, g in zip(loops, gains)])
+    filters = [_prefilter_rows(pilot_prefilters, m.surface, n) for m in manoeuvres]
     dt = dt_s or _step_s(A1)
+    lags = [f[:, 1][np.isfinite(f[:, 1])] for f in filters if f is not None]
+    if lags:        # the step also follows the fastest prefilter (its root −1/T_lag is in the rows flown)
+        dt = min(dt, max(_DT_MIN_S, _STEP_TIMES_POLE * float(np.min(np.concatenate(lags)))))
     steps = [int(math.ceil(m.end_s / dt)) for m in manoeuvres]
     n_steps = max(steps)
     t = np.arange(n_steps + 1) * dt
@@ -343,7 +379,11 @@ def _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains=None):
     # the pilot's input matrix: each row's command column times its loop's command gain
     b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops])
                         * _pilot_gain(pilot_gains, m.surface, n)[:, None] for m in manoeuvres])
-    rk4 = _RK4(np.tile(A1, (M, 1, 1)), b, _Commands(manoeuvres, t, dt, n), dt, limits)
+    A = np.tile(A1, (M, 1, 1))
+    if any(f is not None for f in filters):
+        nan = np.full((n, 2), math.nan)
+        A, b = _with_prefilters(A, b, np.concatenate([nan if f is None else f for f in filters]))
+    rk4 = _RK4(A, b, _Commands(manoeuvres, t, dt, n), dt, limits)
     return rk4, t, steps, slots
 
 
@@ -610,7 +650,7 @@ def _signal(H, C):
     return out
 
 
-def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None):
+def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None, prefilter=None):
     first = loops[0]
     states = {s: H[:, i] for i, s in enumerate(first.states[:first.n_airframe])}
     signals = {g: _signal(H, np.stack([loop.signal[g] for loop in loops])) for g in first.gains}
@@ -624,6 +664,10 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None):
         # an ideal surface deflects as commanded: pilot + Σ K y (no limits to apply)
         pilot = _command_values(manoeuvre, t) if surface == manoeuvre.surface else np.zeros(len(t))
         u = np.tile(pilot, (len(loops), 1))
+        if prefilter is not None and surface == manoeuvre.surface:      # the prefilter's output, its state last
+            has = np.isfinite(prefilter[:, 1])
+            ratio = np.where(has, prefilter[:, 0] / np.where(has, prefilter[:, 1], 1.0), 1.0)[:, None]
+            u = ratio * u + (1.0 - ratio) * H[:, -1]
         if pilot_gain is not None and surface == manoeuvre.surface:
             u = u * pilot_gain[:, None]
         for g in first.gains:
@@ -646,11 +690,12 @@ BLOCK_CONDITIONS = 256
 
 
 def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOEUVRES, method="composed",
-                        command_gains=None, histories=KEPT_HISTORIES, per_row=None):
+                        command_gains=None, histories=KEPT_HISTORIES, per_row=None, prefilters=None):
     """Every manoeuvre, open and closed loop, over the conditions that model its axis.
 
     ``method`` is :func:`simulate_many`'s. ``command_gains`` (condition -> {surface: K_c},
-    default none: 1) is the closed loop's command path; the open loop (the bare
+    default none: 1) is the closed loop's command path, ``prefilters`` (condition ->
+    {surface: (T_lead, T_lag)}, default none) its prefilters; the open loop (the bare
     airframe with its actuators) flies the pilot's input on the surface itself.
 
     The conditions are flown :data:`BLOCK_CONDITIONS` at a time (the same step for all,
@@ -695,8 +740,12 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
         # the open loop: every gain zero and any dynamic compensator's command not applied
         opened = [loop.disengaged() for loop in loops]
         pilot = (None if not command_gains else [command_gains.get(c.name, {}) for c in conditions])
+        filters = None if not prefilters else [prefilters.get(c.name) or {} for c in conditions]
         # the step of all the loops flown together, whichever block a loop is flown in
         dt = _step_s(np.stack([loop.matrix(g) for loop, g in zip(opened + loops, [{} for _ in loops] + gains)]))
+        lags = [f[1] for p in filters or () for f in p.values() if f is not None]
+        if lags:        # and of their prefilters (as simulate_many takes it), one step for every block
+            dt = min(dt, max(_DT_MIN_S, _STEP_TIMES_POLE * min(lags)))
         parts = {m.name: {"open_loop": [], "closed_loop": []} for m in flown}
         records = {m.name: {"open_loop": [], "closed_loop": []} for m in flown}
         for lo in range(0, n, BLOCK_CONDITIONS):
@@ -704,7 +753,9 @@ def condition_responses(analysis, gains_by_condition, elements, manoeuvres=MANOE
             nb = hi - lo
             responses = simulate_many(opened[lo:hi] + loops[lo:hi], [{} for _ in range(nb)] + gains[lo:hi], flown,
                                       elements, dt_s=dt, method=method,
-                                      pilot_gains=None if pilot is None else [{} for _ in range(nb)] + pilot[lo:hi])
+                                      pilot_gains=None if pilot is None else [{} for _ in range(nb)] + pilot[lo:hi],
+                                      pilot_prefilters=None if filters is None else [{} for _ in range(nb)]
+                                      + filters[lo:hi])
             for m, both in zip(flown, responses):
                 for which, rows in (("open_loop", slice(0, nb)), ("closed_loop", slice(nb, 2 * nb))):
                     r = _rows(both, rows)
