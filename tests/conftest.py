@@ -116,6 +116,8 @@ SLOW_TESTS = {
     "tests/test_layers.py::test_no_cycle_between_packages",
     "tests/test_lqg_ltr_solve.py::test_the_check_closes_the_compensator_assembled_by_hand",
     "tests/test_cockpit_design.py::test_jsbsim_computes_the_exported_prefilter",
+    "tests/test_lateral_prefilters.py::test_jsbsim_computes_the_exported_roll_and_yaw_prefilters",
+    "tests/test_prefilter_responses.py::test_condition_responses_and_the_full_pull_take_the_prefilters",
     "tests/test_cli_bad_input.py::test_two_conditions_at_one_point_are_refused_before_designing",
     "tests/test_fit.py::test_a_pair_stays_a_pair",
     "tests/test_fit.py::test_two_pairs_and_two_real_roots_each_found",

@@ -78,18 +78,23 @@ def _axis(f, axis):
             raise c.error("gain", f"expected within gain_limits [{limits[0]:g}, {limits[1]:g}] "
                                   f"(the designer's initial guess), got {gain:g}")
     prefilter = _prefilter(f.mapping("prefilter", _PREFILTER_KEYS), axis) if f.has("prefilter") else None
+    if prefilter is not None and designed and axis in DESIGNED_AXES:
+        # the posed roll performance (pole matching's linear φ(T)) does not carry a prefilter
+        raise f.error("prefilter", f"expected no prefilter with a designed {axis} command gain (the roll performance "
+                                   "posed in the design does not carry it): give command: {designed: false, gain: K}")
     return PilotAxis(axis, SURFACE_OF_AXIS[axis], None if full is None else math.radians(full), force,
                      float(gain), bool(designed), limits, prefilter, controller, n_l)
 
 
 def _prefilter(f, axis):
-    """``prefilter: {designed: true}`` (pitch: set per condition for Gibson's dropback) or
-    ``{lead_s: T_lead, lag_s: T_lag}``, (T_lead s + 1)/(T_lag s + 1)."""
-    if axis != "pitch":
-        raise f.error("designed", "expected a prefilter on the pitch stick only (for Gibson's dropback)")
+    """``prefilter: {designed: true}`` (pitch only: set per condition for Gibson's dropback) or
+    ``{lead_s: T_lead, lag_s: T_lag}``, (T_lead s + 1)/(T_lag s + 1), fixed, on any axis."""
     designed = f.raw("designed", default=False)
     if not isinstance(designed, bool):
         raise f.error("designed", "expected true or false")
+    if designed and axis != "pitch":
+        raise f.error("designed", f"expected false: only the pitch prefilter is designed (for Gibson's dropback); "
+                                  f"give the {axis} one fixed {{lead_s, lag_s}}")
     if designed:
         if f.has("lead_s") or f.has("lag_s"):
             raise f.error("lead_s", "expected no time constants with designed: true (the design sets them)")

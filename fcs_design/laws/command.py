@@ -58,8 +58,8 @@ class PilotAxis:
     command_gain: float = 1.0                  # the fixed gain, or the designer's initial guess
     designed: bool = False
     command_gain_limits: tuple = (0.5, 4.0)    # [low, high] when designed
-    # the pitch stick's prefilter (T_lead s + 1)/(T_lag s + 1) before the command gain: None, a
-    # fixed (T_lead, T_lag) [s], or "designed" (per condition, for Gibson's dropback: design.run)
+    # the stick's (or pedals') prefilter (T_lead s + 1)/(T_lag s + 1) before the command gain: None, a
+    # fixed (T_lead, T_lag) [s], or "designed" (pitch only: per condition, for Gibson's dropback: design.run)
     prefilter: object = None
     # the cockpit controller for the stick-force criteria (MIL-F-8785C Tables V and X): None reads as
     # "centerstick"; and the limit load factor n_L [g] of Table V (None: the class's default)

@@ -230,22 +230,35 @@ def _pair_fit(t, y, mode, loop_osc, loop_real):
     return {"damping_ratio": -(r1 + r2) / (2.0 * wn), "natural_frequency_radps": wn}, fit.rms_residual
 
 
-def _fit_history(history, maneuver, predicted, flown=None):
+def _with_prefilter_root(guesses, prefilters, surface):
+    """The loop's real-root guesses and the root −1/T_lag of the prefilter the test input goes through
+    on ``surface`` (the input enters with the pilot's command: the prefilter is part of the flown loop;
+    without it a roll prefilter of lag 0.1 s made the open-loop roll mode fit 50 % off)."""
+    osc, real = guesses
+    pre = (prefilters or {}).get(surface)
+    return osc, (real + [-1.0 / pre[1]] if pre is not None else real)
+
+
+def _fit_history(history, maneuver, predicted, flown=None, prefilters=None):
     """ModeComparison inputs {mode: (fitted, rms)} from one flight.
 
     ``flown`` is the ModalAnalysis of the loop as flown: its own roots (:func:`loop_roots`)
-    are fitted beside the modes wherever they have not died out by the start of the window.
+    are fitted beside the modes wherever they have not died out by the start of the window,
+    and so is each pilot prefilter's (``prefilters``: {surface: (T_lead, T_lag)}).
     """
     t, c = history.time_s, history.columns
     if maneuver.name == "elevator_pulse" and "short_period" in predicted:
         ev = predicted["short_period"]["eigenvalue"]
         w = t >= maneuver.input_end_s
+        # the pitch prefilter's root is not added: the pulse's window opens after the input, and with
+        # it the fits of seed_fighter_combat_full moved by < 0.03 % (kept as they were)
         osc, real = _loop_guesses(flown, "longitudinal", "elevator", "q", 0.0)
         return {"short_period": _pair_fit(t[w], c["q_radps"][w], predicted["short_period"], osc, real)}
     if maneuver.name == "rudder_doublet" and "dutch_roll" in predicted:
         ev = predicted["dutch_roll"]["eigenvalue"]
         w = t >= maneuver.input_end_s + _DR_WINDOW_DELAY_S
-        osc, real = _loop_guesses(flown, "lateral", "rudder", "beta", _DR_WINDOW_DELAY_S)
+        osc, real = _with_prefilter_root(_loop_guesses(flown, "lateral", "rudder", "beta", _DR_WINDOW_DELAY_S),
+                                         prefilters, "rudder")
         fit = _fit(t[w], c["beta_rad"][w], [(ev.real, abs(ev.imag))], osc, [], real, 2)
         o = fit.oscillatory[0]
         return {"dutch_roll": ({"damping_ratio": o.damping_ratio,
@@ -256,7 +269,8 @@ def _fit_history(history, maneuver, predicted, flown=None):
         if "dutch_roll" in predicted:
             ev = predicted["dutch_roll"]["eigenvalue"]
             osc = [(ev.real, abs(ev.imag))]
-        loop_osc, loop_real = _loop_guesses(flown, "lateral", "aileron", "p", 0.0)
+        loop_osc, loop_real = _with_prefilter_root(_loop_guesses(flown, "lateral", "aileron", "p", 0.0), prefilters,
+                                                   "aileron")
         guess = -1.0 / predicted["roll_subsidence"]["time_constant_s"]
         fit = _fit(t[w], c["p_radps"][w], osc, loop_osc, [guess], loop_real, 1)
         # the fitted real root nearest the predicted one (the roots are free to swap places)
@@ -267,13 +281,14 @@ def _fit_history(history, maneuver, predicted, flown=None):
 
 def fly_condition(aircraft_path, name, flown, condition, open_modal, closed_modal,
                   dt_s=DEFAULT_DT_S, integrator=DEFAULT_INTEGRATOR, maneuvers=None, loops=(False, True),
-                  open_flown=None):
+                  open_flown=None, prefilters=None):
     """Trim and fly one condition with the SAS off and on; fit and compare the modes.
 
     ``open_modal`` is our open-loop model (what the open-loop flights are compared with),
     ``closed_modal`` the independent check's closed loop with the loop's elements;
     ``open_flown`` the open loop as flown (:func:`flown_loop` with zero gains), whose
-    actuator and filter roots are fitted beside the modes (default: none, ideal loops).
+    actuator and filter roots are fitted beside the modes (default: none, ideal loops);
+    ``prefilters`` ({surface: (T_lead, T_lag)}) the pilot's, whose roots are fitted too.
     """
     maneuvers = maneuvers or tuple(flight.MANEUVERS.values())
     trims, histories, modes = {}, [], []
@@ -286,7 +301,7 @@ def fly_condition(aircraft_path, name, flown, condition, open_modal, closed_moda
             trims[sas] = flight.trim(fdm)
             history = flight.fly(fdm, maneuver, flown.name, sas)
             histories.append(history)
-            for mode, (fitted, rms) in _fit_history(history, maneuver, predicted, flown_modal).items():
+            for mode, (fitted, rms) in _fit_history(history, maneuver, predicted, flown_modal, prefilters).items():
                 modes.append(_compare(mode, sas, fitted, predicted[mode], rms,
                                       _note(closed_modal if sas else open_modal, mode)))
     trim_ok = all(abs(t.alpha_rad) <= TRIM_TOLERANCE_RAD and abs(t.elevator_rad) <= TRIM_TOLERANCE_RAD
@@ -356,7 +371,8 @@ def fly_campaign(problem, outcome, aircraft_path, **options):
                                             outcome.analysis.conditions, outcome.checks):
         open_flown = flown_loop(analysed, {g: 0.0 for g in check.gains}, problem.loop, problem.flying_qualities)
         flights.append(fly_condition(aircraft_path, problem.aircraft.name, flown, spec.condition,
-                                     analysed.open_loop, check.closed_loop, open_flown=open_flown, **options))
+                                     analysed.open_loop, check.closed_loop, open_flown=open_flown,
+                                     prefilters=outcome.prefilters.get(check.name) or None, **options))
     return tuple(flights)
 
 
