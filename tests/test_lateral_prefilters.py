@@ -124,3 +124,24 @@ def test_a_rudder_prefilter_in_the_lateral_pilot_path_and_the_pedal_step():
     exact = filtered.step("rudder", math.radians(0.5), flown.time_s)[:, filtered.states.index("beta")]
     beta = flown.states["beta"][0]
     assert np.max(np.abs(beta - exact)) < 2e-4 * np.max(np.abs(beta))
+
+
+def test_fly_fits_the_roll_prefilters_root_beside_the_roll_mode():
+    """A roll-rate step response through (0.2 s + 1)/(0.1 s + 1) of a T_R = 0.37 s roll mode: the fit
+    finds T_R only when the prefilter's root is fitted beside it (as fly now does)."""
+    from types import SimpleNamespace
+
+    from fcs_design.sim.campaign import _fit_history
+
+    tau, lead, lag = 0.37, 0.2, 0.1
+    t = np.arange(0.0, 3.0, 0.01)
+    # p = L/(tau s + 1) * (lead s + 1)/(lag s + 1) for a unit step, by partial fractions
+    a = (lead - tau) / (lag - tau)          # residue share of the roll root
+    p = 1.0 - a * np.exp(-t / tau) - (1.0 - a) * np.exp(-t / lag)
+    history = SimpleNamespace(time_s=t, columns={"p_radps": p})
+    maneuver = SimpleNamespace(name="aileron_step", start_s=0.0)
+    predicted = {"roll_subsidence": {"time_constant_s": tau}}
+    with_root = _fit_history(history, maneuver, predicted, None, {"aileron": (lead, lag)})
+    assert with_root["roll_subsidence"][0]["time_constant_s"] == pytest.approx(tau, rel=1e-3)
+    without = _fit_history(history, maneuver, predicted, None)
+    assert abs(without["roll_subsidence"][0]["time_constant_s"] / tau - 1.0) > 0.05
