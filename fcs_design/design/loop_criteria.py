@@ -160,7 +160,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         if n % _PATH_BLOCK == 0 and "pilot_paths" in needs:
             # the pilot paths of a block of conditions built and primed together (batched numpy), then dropped
             block = {d.name: pilot_paths(conditions[d.name], d.gains, problem.loop, (command_gains or {}).get(d.name),
-                                         (prefilters or {}).get(d.name))
+                                         (prefilters or {}).get(d.name), problem.pilot)
                      for d in checks[n:n + _PATH_BLOCK] if d.name in conditions}
             prime_paths([p for ps in block.values() for p in ps.values()])
             for criterion in chosen:

@@ -44,6 +44,9 @@ class PilotPath:
         surface -> (n,) column of the pilot's command on it.
     elements : fcs_design.laws.closed_loop.LoopElements or None
         The loop elements it was built with (the actuators' limits for OLOP).
+    pilot : fcs_design.laws.command.PilotSide or None
+        The pilot's side (full deflection per axis: OLOP's full-stick sinusoid); None: the
+        surfaces' position limits.
     """
 
     axis: str
@@ -51,6 +54,7 @@ class PilotPath:
     A: np.ndarray
     inputs: dict
     elements: object = None
+    pilot: object = None
     # what the criteria computed on this path (several read the same responses)
     cache: dict = field(default_factory=dict, repr=False, compare=False)
 
@@ -117,7 +121,7 @@ class PilotPath:
     def _held(self, states):
         keep = [i for i, s in enumerate(self.states) if s not in states]
         return PilotPath(self.axis, tuple(self.states[i] for i in keep), self.A[np.ix_(keep, keep)],
-                         {k: np.asarray(v, dtype=float)[keep] for k, v in self.inputs.items()}, self.elements)
+                         {k: np.asarray(v, dtype=float)[keep] for k, v in self.inputs.items()}, self.elements, self.pilot)
 
     @property
     def stable(self):
@@ -224,11 +228,11 @@ def _prime_group(group, responses):
         p.cache[("response", o, s)] = G[j]
 
 
-def pilot_paths(condition, gains, elements, command_gains=None, prefilters=None):
+def pilot_paths(condition, gains, elements, command_gains=None, prefilters=None, pilot=None):
     """{axis: PilotPath} of one condition (its open-loop models, closed with ``gains``); each input
     column times its surface's command gain (``command_gains``: {surface: K_c}, default 1), and
     behind the prefilter of its surface where one is given (``prefilters``: {surface:
-    (T_lead, T_lag) [s]}, :func:`with_prefilter`)."""
+    (T_lead, T_lag) [s]}, :func:`with_prefilter`); ``pilot`` the pilot's side the paths carry."""
     from fcs_design.laws.closed_loop import build
     from fcs_design.laws.registry import LAWS
 
@@ -240,7 +244,7 @@ def pilot_paths(condition, gains, elements, command_gains=None, prefilters=None)
         loop = build(model, tuple(g for g in gains if LAWS[g].axis == model.axis), elements.at(condition.name))
         out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
                               {s: np.array(loop.command[s], dtype=float) * float((command_gains or {}).get(s, 1.0))
-                               for s in loop.surfaces}, elements)
+                               for s in loop.surfaces}, elements, pilot)
         for surface, (lead, lag) in (prefilters or {}).items():
             if surface in out[axis].inputs:
                 out[axis] = with_prefilter(out[axis], surface, lead, lag)
@@ -269,4 +273,4 @@ def with_prefilter(path, surface, lead_s, lag_s):
     A[n, n] = -1.0 / lag_s
     inputs = {k: np.append(np.asarray(v, dtype=float), 0.0) for k, v in path.inputs.items()}
     inputs[surface] = np.append(b * ratio, 1.0 / lag_s)
-    return PilotPath(path.axis, tuple(path.states) + (f"prefilter_{surface}",), A, inputs, path.elements)
+    return PilotPath(path.axis, tuple(path.states) + (f"prefilter_{surface}",), A, inputs, path.elements, path.pilot)

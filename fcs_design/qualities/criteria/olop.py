@@ -215,7 +215,9 @@ def _jobs(paths, elements):
                 continue
             at = complex(np.interp(math.log(bw), np.log(w), G.real) + 1j * np.interp(math.log(bw), np.log(w), G.imag))
             gain = 1.0 / abs(at) * (1.0 if _negative_feedback_sign(path, surface, attitude) > 0 else -1.0)
-        jobs.append((surface, (path, surface, a.rate_limit_radps, pilot_command_rad(surface, elements), gain, attitude)))
+        # full stick as the pilot's side declares it (path.inputs already carry the command gain)
+        full = pilot_command_rad(surface, elements, pilot=path.pilot)
+        jobs.append((surface, (path, surface, a.rate_limit_radps, full, gain, attitude)))
     return jobs
 
 
