@@ -296,7 +296,12 @@ def _designer_section(f, entry):
     settings = {}
     section = f.mapping(entry.name, tuple(entry.settings))
     for key, (default, low, high) in entry.settings.items():
-        if section.has(key) and isinstance(default, float):   # a real-valued setting
+        if section.has(key) and isinstance(default, bool):    # a switch
+            value = section.raw(key)
+            if not isinstance(value, bool):
+                raise section.error(key, f"expected true or false, got {excerpt(value)}")
+            settings[key] = value
+        elif section.has(key) and isinstance(default, float):   # a real-valued setting
             settings[key] = float(section.number(key, low=low, high=high))
         elif section.has(key):
             settings[key] = int(section.integer(key, low=low, high=high))

@@ -258,7 +258,10 @@ def robustness(problem, designed, spec):
 LQG_SETTINGS = {**{k: v for k, v in lqr.LQR_SETTINGS.items() if k != "max_iter"},
                 "recovery": (100.0, 0.0, 1e8),
                 "measurement_noise_deg": (float(np.degrees(MEASUREMENT_NOISE)), 1e-6, 100.0),
-                "max_pole_radps": (100.0, 1.0, 1e6)}
+                "max_pole_radps": (100.0, 1.0, 1e6),
+                # the estimator told the pilot's commands (true), or not (false: the design before
+                # issue 21's fix, in which the recovered loop fights the pilot)
+                "pilot_to_estimator": (True, False, True)}
 
 
 def residualise(A, B, C, D, max_pole_radps):
@@ -296,15 +299,22 @@ def _points_axis(loop, settings, limits):
     noise = math.radians(float(settings.get("measurement_noise_deg", np.degrees(MEASUREMENT_NOISE))))
     comp = design_compensator(loop, q, settings, limits, noise)
     surfaces, B = lqr.law_inputs(loop)
-    # the observer is not told the pilot's command: the element reads the measured signals only
-    Ar, Br, Cr, Dr, removed = residualise(comp.A, comp.B, comp.C, np.zeros((comp.C.shape[0], comp.B.shape[1])),
+    # the estimator is told the pilot's commands on the surfaces the pilot flies (its known
+    # input, x̂' = A x̂ + B u_total + L (y − C x̂)) unless the problem says not to: then the
+    # pilot's command is a disturbance the recovered loop rejects (the pilot is fought)
+    pilot = tuple(loop.surfaces) if settings.get("pilot_to_estimator", True) else ()
+    columns = [loop.surfaces.index(s) for s in pilot]
+    Bin = np.hstack([comp.B, comp.B_pilot[:, columns]])
+    Ar, Bi, Cr, Di, removed = residualise(comp.A, Bin, comp.C, np.zeros((comp.C.shape[0], Bin.shape[1])),
                                           float(settings.get("max_pole_radps", 100.0)))
+    m = comp.B.shape[1]
+    Br, Dr, Bp, Dp = Bi[:, :m], Di[:, :m], Bi[:, m:], Di[:, m:]
     record = {"full_order": comp.order, "order": int(Ar.shape[0]),
               "regulator_norm": float(np.linalg.norm(comp.regulator)),
               "kalman_gain_norm": float(np.linalg.norm(comp.filter)),
               "residualised_poles_radps": sorted(float(abs(p)) for p in removed),
               "fastest_pole_kept_radps": float(np.max(np.abs(np.linalg.eigvals(Ar)), initial=0.0))}
-    return tuple(loop.gains), surfaces, (Ar, Br, Cr, Dr), record
+    return tuple(loop.gains), surfaces, pilot, (Ar, Br, Cr, Dr) + ((Bp, Dp) if pilot else ()), record
 
 
 class LQGLTR:
@@ -329,13 +339,13 @@ class LQGLTR:
                 continue
             points, io = [], None
             for i, name in enumerate(plants.names):
-                inputs, outputs, matrices, record = _points_axis(ap.loops[i], settings, limits)
-                if io not in (None, (inputs, outputs)):
+                inputs, outputs, pilot, matrices, record = _points_axis(ap.loops[i], settings, limits)
+                if io not in (None, (inputs, outputs, pilot)):
                     raise ValueError(f"the {axis} loops differ between conditions")
-                io = (inputs, outputs)
+                io = (inputs, outputs, pilot)
                 points.append((name,) + tuple(matrices_tuple(M) if M.size else () for M in matrices))
                 conditions[i][axis] = record
-            compensators.append(StateSpace(axis, io[0], io[1], tuple(points)))
+            compensators.append(StateSpace(axis, io[0], io[1], tuple(points), io[2]))
         solve = time.perf_counter() - t0
         orders = ", ".join(f"{c.axis} order {c.order}" for c in compensators)
         report = {"name": "LQG/LTR (scipy solve_continuous_are: regulator and Kalman filter), fast modes residualised",

@@ -306,10 +306,15 @@ def _compensator_fields(elements, condition):
     out = []
     for c in found:
         rec = c.at(condition).record()
+        form = ("x' = A x + B y, u = C x + D y (y: the input laws' measured signals, u: added to "
+                "the outputs' surface commands; rad, rad/s)")
+        if c.pilot:
+            form = ("x' = A x + B y + B_pilot d, u = C x + D y + D_pilot d (y: the input laws' measured signals, "
+                    "d: the pilot's commands on pilot_inputs after their command gains, u: added to the outputs' "
+                    "surface commands; rad, rad/s)")
         out.append({"axis": rec["axis"], "inputs": rec["inputs"], "outputs": rec["outputs"],
-                    "order": rec["order"], **rec["conditions"][condition],
-                    "form": "x' = A x + B y, u = C x + D y (y: the input laws' measured signals, u: added to "
-                            "the outputs' surface commands; rad, rad/s)"})
+                    **({"pilot_inputs": rec["pilot_inputs"]} if c.pilot else {}),
+                    "order": rec["order"], **rec["conditions"][condition], "form": form})
     return {"compensators": out}
 
 
@@ -318,8 +323,9 @@ def _compensator_columns(elements):
     columns = []
     for c in _compensators(elements):
         tag = {"longitudinal": "lon", "lateral": "lat"}.get(c.axis, c.axis)
-        n, m, p = c.order, len(c.inputs), len(c.outputs)
-        for k, (letter, rows, cols) in enumerate((("A", n, n), ("B", n, m), ("C", p, n), ("D", p, m))):
+        n, m, p, d = c.order, len(c.inputs), len(c.outputs), len(c.pilot)
+        blocks = (("A", n, n), ("B", n, m), ("C", p, n), ("D", p, m)) + ((("Bp", n, d), ("Dp", p, d)) if d else ())
+        for k, (letter, rows, cols) in enumerate(blocks):
             for i in range(rows):
                 for j in range(cols):
                     columns.append((f"compensator_{tag}_{letter}{i + 1}{j + 1}", (c, k, i, j)))
@@ -360,7 +366,7 @@ def gains_csv(schedule):
     writer.writerow(("name", "altitude_m", "mach", "dynamic_pressure_pa") + names + commands
                     + tuple(n for n, _ in extra))
     for c in merged.conditions:
-        entries = [c_.at(c.name).statespace()[k][i, j] for _, (c_, k, i, j) in extra]
+        entries = [c_.at(c.name).matrices()[k][i, j] for _, (c_, k, i, j) in extra]
         writer.writerow([c.name] + [repr(float(v)) for v in
                                     (c.altitude_m, c.mach, c.dynamic_pressure_pa,
                                      *(c.gains[g] for g in names + commands), *entries)])
@@ -797,13 +803,32 @@ def jsbsim_system(schedule):
             pilot_source = _command_gain(system, channel, axis, surface, schedule, table, merged)
         _actuator(system, channel, axis, surface, schedule.loop, pilot_source)
     for c in compensators:
-        _compensator(system, c, measured, compensated, schedule)
+        _compensator(system, c, measured, compensated, schedule, _compensator_pilot(system, c, schedule))
 
     ET.indent(system, space="  ")
     return '<?xml version="1.0"?>\n' + ET.tostring(system, encoding="unicode") + "\n"
 
 
-def _compensator(system, compensator, measured, outputs, schedule):
+def _compensator_pilot(system, compensator, schedule):
+    """surface -> the property of the pilot's command a compensator reads, as the command path uses it:
+    the command gain's output (after the prefilter, times K_c) where the surface has a command path,
+    else the pilot's command itself (declared, for the aircraft's FCS to write). The linear models'
+    command is a perturbation from trim: on an aircraft trimmed with the surface deflected, the
+    compensator must read the stick's change from trim (fly's generated aircraft trims at zero)."""
+    out = {}
+    for surface in compensator.pilot:
+        if surface in schedule.command_surfaces:
+            out[surface] = command_property(surface)
+            continue
+        out[surface] = pilot_property(surface)
+        if pilot_property(surface) not in [p.text for p in system.findall("property")]:
+            declared = ET.Element("property", value="0")
+            declared.text = pilot_property(surface)
+            system.insert(len(system.findall("property")), declared)
+    return out
+
+
+def _compensator(system, compensator, measured, outputs, schedule, pilot=None):
     """A dynamic compensator's channel (:meth:`~fcs_design.laws.elements.state_space.StateSpace.jsbsim`).
 
     It runs after the laws' channels, which compute the measured signals it reads; their
@@ -841,8 +866,12 @@ def _compensator(system, compensator, measured, outputs, schedule):
     channel = _sub(system, "channel", name=f"SAS {compensator.axis} compensator")
     _comment(channel, f"{compensator.describe()}: x' = A x + B y, u = C x + D y, realised per state by a "
                       "summer of gained signals feeding an integrator (JSBSim has no state-space component).")
+    if compensator.pilot:
+        _comment(channel, "The pilot's commands (" + ", ".join(f"{s}: {p}" for s, p in (pilot or {}).items())
+                 + ") feed its states: the estimator's known input, so that it does not take the pilot's "
+                   "command for a disturbance to reject.")
     compensator.jsbsim(channel, {g: measured[g] for g in compensator.inputs},
-                       {s: outputs[s] for s in compensator.outputs}, coefficient)
+                       {s: outputs[s] for s in compensator.outputs}, coefficient, pilot)
 
 
 def export_files(schedule):

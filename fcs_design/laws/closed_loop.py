@@ -197,6 +197,11 @@ class Interconnection:
     # ``compensator_rows`` is its command to each surface it drives as a row on the states
     coupling: np.ndarray | None = None
     compensator_rows: tuple = ()          # (surface, (n,) row)
+    # the pilot's command per surface where it is not ``command`` alone: a compensator told the
+    # pilot's commands (its Bp rows, and its Dp feedthrough through the surfaces' columns);
+    # ``pilot_feedthrough`` its Dp as (surface driven, pilot's surface, coefficient)
+    pilot: dict | None = None
+    pilot_feedthrough: tuple = ()
 
     def own_factor_rates(self):
         """Open-loop decay rates [1/s] of the elements' roots that want a real factor of their
@@ -221,7 +226,7 @@ class Interconnection:
             return self
         import dataclasses
 
-        return dataclasses.replace(self, coupling=None, compensator_rows=())
+        return dataclasses.replace(self, coupling=None, compensator_rows=(), pilot=None, pilot_feedthrough=())
 
     def term(self, gain):
         """The constant matrix that multiplies K_gain in A_cl."""
@@ -234,9 +239,14 @@ class Interconnection:
             A += float(gains.get(g, 0.0)) * self.term(g)
         return A
 
+    def pilot_column(self, surface):
+        """(n,) column of the pilot's command on ``surface``: its command column, and a compensator's
+        rows where the compensator is told the pilot's commands."""
+        return self.command[surface] if self.pilot is None or surface not in self.pilot else self.pilot[surface]
+
     def input_matrix(self):
         """(n, surfaces) columns of the pilot's surface commands."""
-        return np.column_stack([self.command[s] for s in self.surfaces])
+        return np.column_stack([self.pilot_column(s) for s in self.surfaces])
 
     def feedback(self, gains):
         """The laws as a full state feedback: K (surfaces × states) with A_cl = A + input_matrix() K."""
@@ -331,8 +341,10 @@ def build(model, gains, elements=IDEAL):
 def _with_compensator(loop, compensator):
     """The loop with a dynamic compensator's states appended: open in ``A``, closed by ``coupling``.
 
-    The compensator ẋc = Ac xc + Bc y, u = Cc xc + Dc y reads y = the measured rows of its
-    input laws and adds u to its surfaces' commands. The open loop (``A``) holds Ac alone,
+    The compensator ẋc = Ac xc + Bc y + Bp δp, u = Cc xc + Dc y + Dp δp reads y = the measured
+    rows of its input laws (and, where it has ``pilot`` surfaces, the pilot's commands δp on
+    them: the pilot's columns gain its Bp rows and, through Dp, its surfaces' columns) and adds
+    u to its surfaces' commands. The open loop (``A``) holds Ac alone,
     so the check follows each root from the airframe's, the elements' or the compensator's
     own pole as the coupling grows from 0 to 1, as it follows the laws' gains.
     """
@@ -355,6 +367,18 @@ def _with_compensator(loop, compensator):
         row = np.concatenate([Dc[r] @ Y, Cc[r]])
         coupling += np.outer(command[surface], row)
         rows.append((surface, row))
+    pilot, through = None, ()
+    if compensator.pilot:
+        Bp, Dp = compensator.pilot_matrices()
+        pilot = {s: command[s].copy() for s in loop.surfaces}
+        for j, s in enumerate(compensator.pilot):
+            if s not in pilot:
+                raise ValueError(f"the {loop.axis} compensator reads the pilot's {s} command; the loop's "
+                                 f"surfaces are {list(loop.surfaces)}")
+            pilot[s][n:] += Bp[:, j]
+            for r, driven in enumerate(compensator.outputs):
+                pilot[s] = pilot[s] + Dp[r, j] * command[driven]
+                through += ((driven, s, float(Dp[r, j])),)
     states = tuple(loop.states) + tuple(compensator.state_names())
     slot = ElementSlot(compensator, ("c", loop.axis), n, k)
     return Interconnection(axis=loop.axis, states=states, n_airframe=loop.n_airframe, gains=loop.gains, A=A,
@@ -362,7 +386,7 @@ def _with_compensator(loop, compensator):
                            surfaces=loop.surfaces,
                            element_poles=np.concatenate([loop.element_poles, compensator.poles()]),
                            airframe_B=loop.airframe_B, parts=tuple(loop.parts) + (slot,), coupling=coupling,
-                           compensator_rows=tuple(rows))
+                           compensator_rows=tuple(rows), pilot=pilot, pilot_feedthrough=through)
 
 
 @dataclass(frozen=True)

@@ -243,7 +243,7 @@ def pilot_paths(condition, gains, elements, command_gains=None, prefilters=None,
             continue
         loop = build(model, tuple(g for g in gains if LAWS[g].axis == model.axis), elements.at(condition.name))
         out[axis] = PilotPath(axis, tuple(loop.states), loop.matrix(gains),
-                              {s: np.array(loop.command[s], dtype=float) * float((command_gains or {}).get(s, 1.0))
+                              {s: np.array(loop.pilot_column(s), dtype=float) * float((command_gains or {}).get(s, 1.0))
                                for s in loop.surfaces}, elements, pilot)
         for surface, (lead, lag) in (prefilters or {}).items():
             if surface in out[axis].inputs:

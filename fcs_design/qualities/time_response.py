@@ -341,7 +341,7 @@ def _setup(loops, gains, manoeuvres, elements, dt_s, pilot_gains=None):
     slots = _actuator_slots(first, elements)
     limits = _Limits(slots)
     # the pilot's input matrix: each row's command column times its loop's command gain
-    b = np.concatenate([np.stack([loop.command[m.surface] for loop in loops])
+    b = np.concatenate([np.stack([loop.pilot_column(m.surface) for loop in loops])
                         * _pilot_gain(pilot_gains, m.surface, n)[:, None] for m in manoeuvres])
     rk4 = _RK4(np.tile(A1, (M, 1, 1)), b, _Commands(manoeuvres, t, dt, n), dt, limits)
     return rk4, t, steps, slots
@@ -633,6 +633,11 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None):
         if any(loop.compensator_rows for loop in loops):         # + a dynamic compensator's command
             u = u + _signal(H, np.stack([dict(loop.compensator_rows).get(surface, np.zeros(H.shape[1]))
                                          for loop in loops]))
+        through = np.array([sum(d for r, s, d in loop.pilot_feedthrough if r == surface and s == manoeuvre.surface)
+                            for loop in loops])
+        if np.any(through != 0.0):        # + its feedthrough of the pilot's command (residualised modes)
+            pilot_u = np.tile(_command_values(manoeuvre, t), (len(loops), 1))
+            u = u + through[:, None] * pilot_u * (1.0 if pilot_gain is None else pilot_gain[:, None])
         surfaces[surface] = SurfaceHistory(surface, u, None, None, None)
     return Response(manoeuvre, t, states, signals, surfaces)
 

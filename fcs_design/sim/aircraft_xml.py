@@ -431,12 +431,17 @@ def surfaces_record(problem, sas_xml=None, surfaces=None):
     return out
 
 
+def sas_declared_of(sas_xml):
+    """Every property the SAS file declares (the inputs it expects the aircraft to write, among them)."""
+    return set() if sas_xml is None else {e.text.strip() for e in ET.fromstring(sas_xml).findall("property")}
+
+
 def exported_paths(sas_outputs):
     """Surfaces whose actuator (and limits) the exported SAS file holds: it writes their position."""
     return tuple(s for s in _SAS if position_property(s) in sas_outputs)
 
 
-def _flight_control(root, surfaces, sas_outputs):
+def _flight_control(root, surfaces, sas_outputs, sas_declared=frozenset()):
     """The surfaces: each either the aircraft's own actuator or the exported SAS's.
 
     Where the SAS file holds a surface's actuator, the pilot's command plus the test
@@ -470,17 +475,26 @@ def _flight_control(root, surfaces, sas_outputs):
         _sas_record(ch, s)
         if s.name not in exported:
             _own_actuator(ch, s)
+            if pilot_property(s.name) in sas_declared:
+                # a compensator told the pilot's command (LQG/LTR) reads it: the pilot's and the
+                # test input, as the aircraft's own actuator flies them (read one frame late)
+                _pilot_input(ch, s)
             continue
         _comment(ch, "the exported SAS holds this surface's actuator and limits: the pilot's command goes "
                      "in, the surface is its output")
-        total = _sub(ch, "summer", name=f"{s.name} pilot and test input")
-        _sub(total, "input", f"fcs/{s.name}-pilot-rad")
-        _sub(total, "input", TEST_INPUT[s.name])
-        _sub(total, "output", pilot_property(s.name))
+        _pilot_input(ch, s)
         g = _sub(ch, "pure_gain", name=f"{s.name} position")
         _sub(g, "input", position_property(s.name))
         _sub(g, "gain", "1")
         _sub(g, "output", SURFACE_POSITION[s.name])
+
+
+def _pilot_input(ch, s):
+    """The export's pilot input: the pilot's command plus the test input [rad]."""
+    total = _sub(ch, "summer", name=f"{s.name} pilot and test input")
+    _sub(total, "input", f"fcs/{s.name}-pilot-rad")
+    _sub(total, "input", TEST_INPUT[s.name])
+    _sub(total, "output", pilot_property(s.name))
 
 
 def _propulsion(root, name):
@@ -573,7 +587,7 @@ def aircraft_files(problem, sas_xml=None, surfaces=None):
     _propulsion(root, name)
     if sas_xml is not None:
         _sub(root, "system", file="fcs_jsbsim")
-    _flight_control(root, surfaces, sas_outputs)
+    _flight_control(root, surfaces, sas_outputs, sas_declared_of(sas_xml))
     _aerodynamics(root, aircraft, problem, conditions)
 
     max_drag_n = max(c.trim_drag_coefficient * c.dynamic_pressure_pa * aircraft.wing_area_m2 for c in conditions)

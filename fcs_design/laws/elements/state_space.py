@@ -1,9 +1,13 @@
-"""A dynamic compensator ẋc = A xc + B y, u = C xc + D y on one axis, scheduled over conditions.
+"""A dynamic compensator ẋc = A xc + B y + Bp δp, u = C xc + D y + Dp δp on one axis, scheduled over conditions.
 
 A compensator is the loop-element protocol's multi-input, multi-output element: it reads
 the measured signals of the laws it names (each after that law's own measurement path:
 sensor lag, washout, filters) and adds its outputs to the commands of the surfaces it
-names, like the laws' gains do (``surface += Σ K y + (C xc + D y)``). The LQG/LTR designer
+names, like the laws' gains do (``surface += Σ K y + (C xc + D y)``). An observer-based
+compensator is also told the pilot's surface commands δp of ``pilot`` (the estimator's
+known input: without it the pilot's command is a disturbance to the estimator, which a
+loop recovered at the plant input rejects): ``Bp`` into its states and, where its fast
+modes were residualised, ``Dp`` straight to its surfaces. The LQG/LTR designer
 (:mod:`fcs_design.design.lqg_ltr`) produces one per axis. Its matrices differ per
 condition: :class:`StateSpace` holds one matrix set per design condition (``points``)
 and :meth:`StateSpace.at` gives the element of one condition, which is what
@@ -13,7 +17,7 @@ disconnected in the open loop, closed by the loop: see ``Interconnection.couplin
 JSBSim has no state-space component, so :meth:`StateSpace.jsbsim` realises it from
 JSBSim components: per compensator state a ``<summer>`` of gained signals (the other
 states and the inputs, each coefficient a ``<pure_gain>`` or a ``<scheduled_gain>``
-tabulated over ``aero/qbar-psf`` like the laws' gains) feeding an ``<integrator>``
+tabulated over ``aero/qbar-psf`` like the laws' gains; the pilot's commands among them) feeding an ``<integrator>``
 (JSBSim's integrator is trapezoidal, ``c1`` = 1), and per output a summer of
 ``C xc + D y``. The summers read the integrators' outputs of the previous frame, so the
 realisation is explicit: a compensator pole p needs |p| dt well below 1 (the designer
@@ -65,14 +69,19 @@ class StateSpace(LoopElement):
         The laws whose measured signals it reads, in the order of B's and D's columns.
     outputs : tuple of str
         The surfaces it commands, in the order of C's and D's rows.
-    points : tuple of (condition, A, B, C, D)
-        One matrix set per design condition (SI: rad, rad/s), matrices as nested tuples.
+    points : tuple of (condition, A, B, C, D) or (condition, A, B, C, D, Bp, Dp)
+        One matrix set per design condition (SI: rad, rad/s), matrices as nested tuples;
+        Bp and Dp (columns: ``pilot``) where it reads the pilot's commands.
+    pilot : tuple of str
+        The surfaces whose pilot's command [rad, after the command gain] it reads (none: the
+        measured signals only).
     """
 
     axis: str
     inputs: tuple
     outputs: tuple
     points: tuple
+    pilot: tuple = ()
 
     kind: ClassVar[str] = "state_space"
     placement: ClassVar[str] = "compensator"
@@ -94,11 +103,23 @@ class StateSpace(LoopElement):
         if len(self.points) != 1:
             raise ValueError(f"the {self.axis} compensator is scheduled over {len(self.points)} conditions: "
                              "take one condition's with .at(name) (LoopElements.at) before building a loop")
-        _, A, B, C, D = self.points[0]
-        n, m, p = len(A), len(self.inputs), len(self.outputs)
-        A = np.array(A, dtype=float).reshape(n, n)
-        return A, np.array(B, dtype=float).reshape(n, m), np.array(C, dtype=float).reshape(p, n), \
-            np.array(D, dtype=float).reshape(p, m)
+        return self.matrices()[:4]
+
+    def matrices(self, point=None):
+        """(A, B, C, D, Bp, Dp) of one point (the single one by default); Bp, Dp empty without ``pilot``."""
+        _, A, B, C, D, *pilot = point or self.points[0]
+        n, m, p, k = len(A), len(self.inputs), len(self.outputs), len(self.pilot)
+        Bp, Dp = pilot if pilot else ((), ())
+        return (np.array(A, dtype=float).reshape(n, n), np.array(B, dtype=float).reshape(n, m),
+                np.array(C, dtype=float).reshape(p, n), np.array(D, dtype=float).reshape(p, m),
+                np.array(Bp, dtype=float).reshape(n, k), np.array(Dp, dtype=float).reshape(p, k))
+
+    def pilot_matrices(self):
+        """(Bp, Dp) of the single point: the pilot's commands into its states and its surfaces."""
+        if len(self.points) != 1:
+            raise ValueError(f"the {self.axis} compensator is scheduled over {len(self.points)} conditions: "
+                             "take one condition's with .at(name) first")
+        return self.matrices()[4:]
 
     @property
     def order(self):
@@ -117,23 +138,26 @@ class StateSpace(LoopElement):
 
     def record(self):
         """Its entry of gains.json / results.json: the matrices of every condition (SI)."""
+        names = ("A", "B", "C", "D", "B_pilot", "D_pilot")
         return {"kind": self.kind, "axis": self.axis, "inputs": list(self.inputs), "outputs": list(self.outputs),
-                "order": self.order,
-                "conditions": {name: {"A": [list(r) for r in A], "B": [list(r) for r in B],
-                                      "C": [list(r) for r in C], "D": [list(r) for r in D]}
-                               for name, A, B, C, D in self.points}}
+                "order": self.order, **({"pilot_inputs": list(self.pilot)} if self.pilot else {}),
+                "conditions": {point[0]: {k: [list(r) for r in M] for k, M in zip(names, point[1:])}
+                               for point in self.points}}
 
     def describe(self):
+        told = f" and the pilot's {', '.join(self.pilot)} commands" if self.pilot else ""
         return (f"{self.axis} dynamic compensator of order {self.order}: reads "
-                f"{', '.join(self.inputs)}'s signals, commands {', '.join(self.outputs)}")
+                f"{', '.join(self.inputs)}'s signals{told}, commands {', '.join(self.outputs)}")
 
-    def jsbsim(self, channel, sources, outputs, coefficient):
+    def jsbsim(self, channel, sources, outputs, coefficient, pilot_sources=None):
         """Write the components computing it into ``channel``.
 
         Parameters
         ----------
         sources : dict
             input law -> the property holding its measured signal (after its path).
+        pilot_sources : dict
+            surface of ``pilot`` -> the property holding the pilot's command on it [rad].
         outputs : dict
             surface -> the property to write that output to [rad].
         coefficient : callable
@@ -142,9 +166,10 @@ class StateSpace(LoopElement):
         """
         tag = _SHORT.get(self.axis, self.axis)
         n = self.order
-        stack = [[np.array(M, dtype=float) for M in point[1:]] for point in self.points]
+        stack = [self.matrices(point) for point in self.points]
         state = [f"fcs/sas/compensator-{tag}-x{i + 1}" for i in range(n)]
         inputs = [sources[g] for g in self.inputs]
+        pilots = [(pilot_sources or {})[s] for s in self.pilot]
 
         def summed(name, terms, output):
             """output = Σ coefficient · source over the terms whose coefficients are not all zero."""
@@ -165,6 +190,7 @@ class StateSpace(LoopElement):
         for i in range(n):
             terms = [(f"x{j + 1}", state[j], [float(M[0][i, j]) for M in stack]) for j in range(n)]
             terms += [(f"y{k + 1}", inputs[k], [float(M[1][i, k]) for M in stack]) for k in range(len(inputs))]
+            terms += [(f"pilot{k + 1}", pilots[k], [float(M[4][i, k]) for M in stack]) for k in range(len(pilots))]
             rate = summed(f"SAS {self.axis} compensator x{i + 1} rate", terms,
                           f"fcs/sas/compensator-{tag}-x{i + 1}-rate")
             integrator = sub_element(channel, "integrator", name=f"SAS {self.axis} compensator x{i + 1}")
@@ -174,5 +200,6 @@ class StateSpace(LoopElement):
         for r, surface in enumerate(self.outputs):
             terms = [(f"x{j + 1}", state[j], [float(M[2][r, j]) for M in stack]) for j in range(n)]
             terms += [(f"y{k + 1}", inputs[k], [float(M[3][r, k]) for M in stack]) for k in range(len(inputs))]
+            terms += [(f"pilot{k + 1}", pilots[k], [float(M[5][r, k]) for M in stack]) for k in range(len(pilots))]
             summed(f"SAS {self.axis} compensator {surface} output", terms, outputs[surface])
         return outputs
