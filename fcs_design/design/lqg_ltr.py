@@ -30,8 +30,17 @@ compensator's modes faster than ``max_pole_radps`` (default 100 rad/s, a tenth o
 1 kHz at which ``fly`` flies JSBSim) are residualised (their states held at their quasi-
 steady value: a feedthrough D instead, the DC gain kept; :func:`residualise`). The
 reduced compensator is the one checked and exported; the full-order one's LTR
-convergence is tested separately (:func:`loop_at_input`). Without the pilot's command
-(``u_pilot``) told to the observer: the exported element reads only the measured signals.
+convergence is tested separately (:func:`loop_at_input`).
+
+The estimator is told the pilot's surface commands (its known input: x̂' = A x̂ +
+B u_total + L (y − C x̂), u_total = u_pilot − K x̂; Stevens & Lewis, the LQG tracker;
+Skogestad & Postlethwaite on observer-based compensators): the exported element reads
+them (``StateSpace.pilot``, its Bp rows and, after residualisation, a feedthrough Dp),
+the estimation error is not excited by the pilot and the response to the pilot is the
+LQR loop's at any recovery gain. ``design.lqg_ltr: {pilot_to_estimator: false}`` keeps
+the element on the measured signals alone (the design before this fix): the pilot's
+command is then an input disturbance, which the recovered loop rejects as the LQR loop
+does (the two agree as q grows; measured on the seed at q = 100 within 2e-5).
 
 :func:`design_problem` and :func:`check_compensators` build the full-order compensator's
 closed loop themselves (the separation principle's check, the recovery study).
