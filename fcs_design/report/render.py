@@ -422,9 +422,21 @@ def loop_markdown(loop):
 
 def _compensator_lines(records):
     """A line per dynamic compensator (LQG/LTR) of a loop record: what it reads and drives, its order."""
-    return [f"- {r['axis']} dynamic compensator (x' = A x + B y, u = C x + D y, per condition; matrices in "
+    return [f"- {r['axis']} dynamic compensator ({_compensator_form(r)}, per condition; matrices in "
             f"results.json and gains.json): order {r['order']}, reads {', '.join(r['inputs'])}'s measured "
-            f"signals, adds its command to {', '.join(r['outputs'])}'s" for r in records or ()]
+            f"signals{_told(r)}, adds its command to {', '.join(r['outputs'])}'s" for r in records or ()]
+
+
+def _compensator_form(record):
+    if record.get("pilot_inputs"):
+        return "x' = A x + B y + B_pilot d, u = C x + D y + D_pilot d"
+    return "x' = A x + B y, u = C x + D y"
+
+
+def _told(record):
+    """The pilot's commands an estimator is told (issue 21), if any."""
+    pilot = record.get("pilot_inputs")
+    return f" and the pilot's {', '.join(pilot)} commands d" if pilot else ""
 
 
 def responses_markdown(record):
