@@ -154,11 +154,11 @@ def _full_stick_rolls(problem, outcome, aircraft_path, dt_s, integrator):
     bank, level1 = (90.0, None) if requirement is None else (requirement[0], requirement[1][0])
     stick = pilot_command_rad("aileron", problem.loop, pilot=problem.pilot)
     # with no aileron actuator in the loop the toolkit's surface is ideal (no limits), while the
-    # generated aircraft's keeps its default travel and rate (sim.aircraft_xml.SURFACES): two
-    # different aircraft, compared but not graded
+    # generated aircraft's keeps its default travel (sim.aircraft_xml.SURFACES; no rate limit):
+    # compared but not graded
     note = None if problem.loop.actuator("aileron") is not None else (
         "the loop has no aileron actuator: the toolkit flies an ideal aileron, the generated aircraft its "
-        "default travel and rate limit (sim.aircraft_xml.SURFACES): shown, not graded")
+        "default travel (sim.aircraft_xml.SURFACES, no rate limit): shown, not graded")
     rolls = []
     for flown, spec in zip(flown_conditions(problem), problem.conditions):
         roll = authority_record(authority, spec.name).get("full_stick_roll")

@@ -123,12 +123,15 @@ class Surface:
     damping_ratio: float | None = None
 
 
-# Typical fighter travel and rates, for surfaces the problem's loop gives no actuator:
-# ideal surfaces (no lag), as the design assumes there.
+# Typical fighter travel, for surfaces the problem's loop gives no actuator: ideal surfaces
+# (no lag and no rate limit), as the design and the toolkit's own responses assume there. The
+# travel stays: JSBSim scales the pilot's normalised command by it. (A default rate limit of
+# 80 deg/s on an ideal aileron once made JSBSim's full-stick roll of seed_fighter_lqg 6-7 %
+# slower than the toolkit's, two different aircraft.)
 SURFACES = (
-    Surface("elevator", math.radians(25.0), math.radians(60.0)),
-    Surface("aileron", math.radians(20.0), math.radians(80.0)),
-    Surface("rudder", math.radians(30.0), math.radians(60.0)),
+    Surface("elevator", math.radians(25.0), None),
+    Surface("aileron", math.radians(20.0), None),
+    Surface("rudder", math.radians(30.0), None),
 )
 
 
