@@ -422,9 +422,21 @@ def loop_markdown(loop):
 
 def _compensator_lines(records):
     """A line per dynamic compensator (LQG/LTR) of a loop record: what it reads and drives, its order."""
-    return [f"- {r['axis']} dynamic compensator (x' = A x + B y, u = C x + D y, per condition; matrices in "
+    return [f"- {r['axis']} dynamic compensator ({_compensator_form(r)}, per condition; matrices in "
             f"results.json and gains.json): order {r['order']}, reads {', '.join(r['inputs'])}'s measured "
-            f"signals, adds its command to {', '.join(r['outputs'])}'s" for r in records or ()]
+            f"signals{_told(r)}, adds its command to {', '.join(r['outputs'])}'s" for r in records or ()]
+
+
+def _compensator_form(record):
+    if record.get("pilot_inputs"):
+        return "x' = A x + B y + B_pilot d, u = C x + D y + D_pilot d"
+    return "x' = A x + B y, u = C x + D y"
+
+
+def _told(record):
+    """The pilot's commands an estimator is told (issue 21), if any."""
+    pilot = record.get("pilot_inputs")
+    return f" and the pilot's {', '.join(pilot)} commands d" if pilot else ""
 
 
 def responses_markdown(record):
@@ -506,7 +518,7 @@ def _solve_report(outcome, record):
                                            spec.category, tuple(d["gains"])))
         from fcs_design.plotting.pilot import pilot_figures
 
-        figures += _rendered(pilot_figures(record["conditions"], spec))
+        figures += _rendered(pilot_figures(record["conditions"], spec, getattr(p, "pilot", None)))
         if envelope is not None:
             from fcs_design.plotting.envelope import envelope_figures
 
