@@ -1,7 +1,16 @@
 import os
 from pathlib import Path
 
-import pytest
+# One OpenBLAS thread per test process, set before numpy is first imported (here, in the
+# process that starts the pytest-xdist workers, which inherit it, and in a `-n 0` run):
+# by default OpenBLAS starts a thread per core, so two workers on two cores run four,
+# which spin waiting for each other. Measured on 2026-12-20 under load 8: `fly` of
+# seed_fighter_lqg at two conditions (tests/test_lqg_ltr_solve.py), whose mode fits are
+# numpy.linalg.lstsq, 58.7 s of CPU with them and 20.4 s with one. A value set by the
+# user is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import pytest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SEED_PROBLEM = ROOT / "problems" / "seed_fighter.yaml"          # consistent model (default)
@@ -147,16 +156,22 @@ SHARED_GROUPS = {
     # seed_fighter_full at C1 with its whole report (solved_runs.full_c1_report)
     "tests/test_report_worker.py": "full_c1_report",
     "tests/test_robust_design.py": "full_c1_report",
+    # seed_fighter_full at its three conditions, solved and written with its report (solved_runs.full_written)
+    "tests/test_robust_vertices.py": "full_written",
+    "tests/test_pilot_criteria.py": "full_written",
+    "tests/test_criteria_registry.py": "full_written",
+    # and seed_fighter_combat_full solved (solved_runs.combat_full, with test_pilot_criteria.py)
+    "tests/test_cockpit_design.py": "full_written",
 }
 
 
 # The groups handed out first, the longest first (CPU measured per file on 2026-12-19), so
 # that the two workers share the rest and finish together instead of one waiting for the
 # other's last long file; every other file keeps its place after them.
-LONGEST_FIRST = ("tests/test_robust_vertices.py", "full_c1_report", "tests/test_design_figures.py",
+LONGEST_FIRST = ("full_written", "full_c1_report", "tests/test_design_figures.py",
                  "tests/test_solve_cli.py", "tests/test_loop_config.py", "tests/test_fly.py",
-                 "tests/test_envelope.py", "tests/test_fly_full_loop.py", "tests/test_criteria_registry.py",
-                 "README.md", "tests/test_api.py", "tests/test_pilot_criteria.py", "tests/test_margins_honest.py",
+                 "tests/test_envelope.py", "tests/test_fly_full_loop.py",
+                 "README.md", "tests/test_api.py", "tests/test_margins_honest.py",
                  "tests/test_jsbsim_source.py")
 
 

@@ -5,6 +5,10 @@
   ``main`` on a problem file written next to its output.
 * :func:`full_c1_report`: seed_fighter_full at C1 solved, its record and every file of its
   whole report (about 5 s of CPU to draw).
+* :func:`full_written` (``tmp_path_factory``): seed_fighter_full at its three conditions
+  solved through the API (``fd.solve``) and written with its whole report
+  (``fd.write_outputs``), as ``solve`` does: (design, folder), about 7 s of CPU.
+* :func:`combat_full`: seed_fighter_combat_full solved (``fd.solve``), about 3 s of CPU.
 
 A test file using one of them should be in the group of the files already using it
 (tests/conftest.py's ``SHARED_GROUPS``), so that both run on the worker that made it; a new
@@ -95,3 +99,35 @@ def full_c1_report():
         record = solve_record(outcome)
         _FULL_C1["run"] = (outcome, record, render.solve_files(outcome, record, with_report=True))
     return _FULL_C1["run"]
+
+
+_FULL = {}
+
+
+def full_written(tmp_path_factory):
+    """seed_fighter_full solved (fd.solve) and its whole report written (fd.write_outputs):
+    (design, folder), made once per worker; ``design.ready`` (what ``solve``'s exit code 0
+    says) asserted. Callers must not change the design or the folder."""
+    if not _FULL:
+        import fcs_design as fd
+
+        problem = fd.load_problem(ROOT / "problems" / "seed_fighter_full.yaml")
+        design = fd.solve(problem)
+        assert design.ready, design.outcome.diagnosis
+        folder = tmp_path_factory.mktemp("seed_fighter_full") / "with"
+        fd.write_outputs(design, folder)
+        _FULL["run"] = (design, folder)
+    return _FULL["run"]
+
+
+_COMBAT = {}
+
+
+def combat_full():
+    """seed_fighter_combat_full (every cockpit criterion designed for) solved by fd.solve, made
+    once per worker. Callers must not change it."""
+    if not _COMBAT:
+        import fcs_design as fd
+
+        _COMBAT["design"] = fd.solve(fd.load_problem(ROOT / "problems" / "seed_fighter_combat_full.yaml"))
+    return _COMBAT["design"]

@@ -244,9 +244,10 @@ def test_seed_fighter_combat_full_is_level1_on_every_graded_criterion_and_says_w
     """Ready (exit 0), every condition Level 1 on every graded criterion by the independent checks,
     pitch bandwidth posed (its rounds recorded), dropback through the designed prefilter, the
     oscillations re-solved; the prefilters are the ones the check flew."""
-    import fcs_design as fd
+    # solved once for this file and tests/test_pilot_criteria.py (tests/solved_runs.py)
+    from solved_runs import combat_full
 
-    design = fd.solve(fd.load_problem(COMBAT_FULL))
+    design = combat_full()
     outcome, record = design.outcome, design.record
     assert outcome.ready
     rounds = record["design"]["pilot_criteria"]

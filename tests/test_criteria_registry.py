@@ -110,11 +110,16 @@ def test_the_problem_file_selects_criteria_and_validates_them():
 # seed_fighter_robust was compared the same way by hand (its solve and report take over a minute)
 @pytest.mark.slow
 @pytest.mark.parametrize("name", ["seed_fighter_full"])
-def test_results_json_is_the_same_with_and_without_the_report(tmp_path, name):
-    design = fd.solve(fd.load_problem(ROOT / "problems" / f"{name}.yaml"))
-    fd.write_outputs(design, tmp_path / "with")
+def test_results_json_is_the_same_with_and_without_the_report(tmp_path, tmp_path_factory, name):
+    # seed_fighter_full solved and written with its report once (tests/solved_runs.py;
+    # tests/test_pilot_criteria.py reads the same set)
+    from solved_runs import full_written
+
+    design, written = full_written(tmp_path_factory)
+    assert design.problem.name == name
     fd.write_outputs(design, tmp_path / "without", with_report=False)
-    with_report = (tmp_path / "with" / "results.json").read_bytes()
+    assert (written / "report.md").is_file()
+    with_report = (written / "results.json").read_bytes()
     assert with_report == (tmp_path / "without" / "results.json").read_bytes()
     assert not (tmp_path / "without" / "report.md").exists()
     record = json.loads(with_report)

@@ -120,14 +120,25 @@ def test_the_surface_history_includes_the_compensators_command(lqg):
 
 @pytest.mark.slow
 def test_fly_flies_the_compensator_as_the_linear_model_predicts(tmp_path, capsys):
+    import yaml
+
     from fcs_design.commands import fly
 
-    rc = fly.main([str(LQG_PROBLEM), "--out", str(tmp_path / "fly"), "--no-study"])
+    # C1 and C3 (the subsonic and the supersonic end; the design is per condition, so theirs
+    # are the three-condition problem's compensators, exported as q-bar tables all the same):
+    # each condition flown costs about 4 s of CPU in JSBSim and the fits
+    data = yaml.safe_load(LQG_PROBLEM.read_text())
+    data["aircraft"] = str((LQG_PROBLEM.parent / data["aircraft"]).resolve())
+    data["conditions"] = [c for c in data["conditions"] if c["name"] in ("C1", "C3")]
+    path = tmp_path / "seed_fighter_lqg.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    rc = fly.main([str(path), "--out", str(tmp_path / "fly"), "--no-study"])
     assert rc == 0, capsys.readouterr()
     record = json.loads((tmp_path / "fly" / "fly.json").read_text())
+    assert [c["name"] for c in record["conditions"]] == ["C1", "C3"]
     closed = [m for c in record["conditions"] for m in c["modes"]
               if m["loop"] == "closed" and m["mode"] in ("short_period", "dutch_roll")]
-    assert len(closed) == 6
+    assert len(closed) == 4
     # measured on 2026-12-19: damping within 2.1 %, frequency within 1 % at every condition
     assert all(abs(m["relative_error"]["damping_ratio"]) < 0.05 for m in closed)
     assert all(abs(m["relative_error"]["natural_frequency_radps"]) < 0.03 for m in closed)

@@ -204,12 +204,13 @@ def test_dropback_boundaries_at_their_edges(db, qm, level):
 
 @pytest.fixture(scope="module")
 def full_run(tmp_path_factory):
-    from fcs_design.commands import cli, solve
+    # seed_fighter_full solved and written with its whole report once for the files that
+    # read it (tests/solved_runs.py; tests/test_criteria_registry.py compares it with the
+    # set written without the report): ready (solve's exit 0), and its gain files written
+    from solved_runs import full_written
 
-    out = tmp_path_factory.mktemp("pilot") / "full"
-    with pytest.raises(SystemExit) as info:
-        cli.run(solve.main, [str(ROOT / "problems" / "seed_fighter_full.yaml"), "--out", str(out)])
-    assert info.value.code == 0
+    _, out = full_written(tmp_path_factory)
+    assert (out / "gains.json").is_file()
     return out
 
 
@@ -346,9 +347,10 @@ def test_seed_fighter_combat_full_is_graded_on_every_criterion_and_says_what_it_
     """Flight Phase CO on the full loops (issue 19's problem): modes Level 1 with the CO Dutch-roll row,
     margins met, roll performance Level 1 (C3 banks 90 deg in about 1.2 s), and every cockpit criterion
     graded at every condition; those below Level 1 (pitch bandwidth, dropback) are unverified, so reported."""
-    import fcs_design as fd
+    # solved once for this file and tests/test_cockpit_design.py (tests/solved_runs.py)
+    from solved_runs import combat_full
 
-    design = fd.solve(fd.load_problem(ROOT / "problems" / "seed_fighter_combat_full.yaml"))
+    design = combat_full()
     assert design.outcome.ready
     record = design.record
     for c in record["conditions"]:

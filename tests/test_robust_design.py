@@ -24,7 +24,15 @@ def seed():
 
 @pytest.fixture(scope="module")
 def robust(seed):
-    return solve_problem(dataclasses.replace(seed, design=DesignConfig(robust=ROBUST)))
+    # without the LMI certificate solve_problem sets beside a robust design (cvxpy over up
+    # to 64 vertices per axis and condition, most of this fixture's CPU): no test of this
+    # fixture reads it; test_the_lmi_certificate_stands_beside_the_structured_design and
+    # tests/test_lmi.py test the certificate
+    import fcs_design.design.certificate as certificate
+
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(certificate, "certificates", lambda *args, **kwargs: ())
+        return solve_problem(dataclasses.replace(seed, design=DesignConfig(robust=ROBUST)))
 
 
 def test_every_plant_of_the_design_set_is_level1_by_the_check(seed, robust):

@@ -23,10 +23,12 @@ THREE = ("Cm_q", "Cl_p", "Cn_r")
 
 
 @pytest.fixture(scope="module")
-def designed():
-    problem = load_problem(ROOT / "problems" / "seed_fighter_full.yaml")
-    outcome = solve_problem(problem)
-    return problem, {c.name: c.gains for c in outcome.checks}
+def designed(tmp_path_factory):
+    # seed_fighter_full solved once for the files that read it (tests/solved_runs.py)
+    from solved_runs import full_written
+
+    design, _ = full_written(tmp_path_factory)
+    return design.problem, {c.name: c.gains for c in design.outcome.checks}
 
 
 def test_the_nine_default_derivatives_have_512_vertices_in_binary_order():
@@ -105,21 +107,31 @@ def test_a_plant_evaluator_counts_against_level1(designed, monkeypatch):
 
 
 @pytest.mark.slow
-def test_the_robust_seed_at_its_512_vertices_is_worse_than_its_samples():
-    """seed_fighter_robust.yaml: 100 % of 200 fresh samples Level 1, but not every vertex at C3."""
+def test_the_robust_seed_at_its_512_vertices_is_worse_than_its_samples(monkeypatch):
+    """seed_fighter_robust.yaml: 100 % of 200 fresh samples Level 1, but not every vertex at C3.
+
+    The LMI certificate solve_problem sets beside a robust design (cvxpy, about half this
+    test's CPU) is left out: nothing here reads it, and tests/test_robust_design.py and
+    tests/test_lmi.py test the certificate itself."""
     import time
 
+    import fcs_design.design.certificate as certificate
+
+    monkeypatch.setattr(certificate, "certificates", lambda *args, **kwargs: ())
     problem = load_problem(ROBUST)
     outcome = solve_problem(problem)
     r = {x.name: x for x in outcome.robustness}
     assert r["C3"].fraction_level1 == 1.0 and r["C3"].vertices.samples == 512
     assert r["C3"].vertices.fraction_level1 < 1.0
     assert not r["C3"].vertices.worst.level1
+    # the vertices graded again at C3 (the condition whose box is not all Level 1), with
+    # other samples: the same fraction, in seconds
     t = time.perf_counter()
     again = robustness(problem, {c.name: c.gains for c in outcome.checks}, PerturbationSpec(max_vertices=1, samples=1),
-                       elements=problem.loop, vertices=True)
-    assert time.perf_counter() - t < 120.0          # 3 x 513 plants: seconds on an idle machine
-    assert [x.vertices.fraction_level1 for x in again] == [r[x.name].vertices.fraction_level1 for x in again]
+                       conditions=["C3"], elements=problem.loop, vertices=True)
+    assert time.perf_counter() - t < 40.0          # 513 plants: seconds on an idle machine
+    assert [x.name for x in again] == ["C3"]
+    assert again[0].vertices.fraction_level1 == r["C3"].vertices.fraction_level1
 
 
 def test_roll_performance_is_flown_on_every_vertex(designed, monkeypatch):
