@@ -25,6 +25,18 @@ def _repo_cwd(monkeypatch):
     os.environ.setdefault("MPLBACKEND", "Agg")
 
 
+@pytest.fixture
+def unrendered_figures(monkeypatch):
+    """The report's figures made but not rasterised: fcs_design.report.render.png (Agg,
+    about a third of a second a figure) returns a stub. For a test that writes a whole
+    report but asserts nothing of its figures' pixels (an exit code, a diagnosis, which
+    files are written); the figures themselves are drawn by the figure tests and by the
+    tests reading a real report (tests/test_solve_cli.py's seed_solved, tests/solved_runs.py)."""
+    from fcs_design.report import render
+
+    monkeypatch.setattr(render, "png", lambda fig, dpi=110: b"\x89PNG\r\n\x1a\nnot rendered (tests/conftest.py)")
+
+
 # -- the slow marker -----------------------------------------------------------------------
 # `python -m pytest -m "not slow"` is the suite a developer runs often; the README's
 # `python -m pytest` (and CI) runs everything. A test is slow here when it takes more than

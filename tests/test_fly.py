@@ -178,7 +178,9 @@ def test_fly_command_end_to_end_on_one_condition(tmp_path, capsys):
     assert (tmp_path / "fly" / "aircraft" / "seed_fighter" / "seed_fighter.xml").exists()   # named after the aircraft
 
 
-def test_fly_flies_the_exported_washout_as_designed(tmp_path, capsys):
+# fly's figure per condition is made, not rasterised (conftest's unrendered_figures): its
+# pixels are not read here; tests/test_fly.py's end-to-end test renders and reads one
+def test_fly_flies_the_exported_washout_as_designed(tmp_path, capsys, unrendered_figures):
     """A yaw damper designed with a 1 s washout: JSBSim's Dutch roll damping is ours.
 
     JSBSim's filters take their coefficients from the step at load time: loaded at

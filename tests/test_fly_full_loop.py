@@ -127,7 +127,9 @@ def test_fits_separate_the_loop_roots_from_the_modes(solved):
     assert roots == [pytest.approx(-20.0)]
 
 
-def test_fly_full_loop_on_one_condition(tmp_path, capsys):
+# fly's figure per condition is made, not rasterised (conftest's unrendered_figures): its
+# pixels are not read here; tests/test_fly.py's end-to-end test renders and reads one
+def test_fly_full_loop_on_one_condition(tmp_path, capsys, unrendered_figures):
     """The command on seed_fighter_full's C1: the real loop flies as designed, and fly.json says what was flown."""
     data = yaml.safe_load(FULL.read_text())
     data["aircraft"] = str(SEED_AIRCRAFT)

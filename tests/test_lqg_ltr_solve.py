@@ -119,7 +119,9 @@ def test_the_surface_history_includes_the_compensators_command(lqg):
 
 
 @pytest.mark.slow
-def test_fly_flies_the_compensator_as_the_linear_model_predicts(tmp_path, capsys):
+# fly's figure per condition is made, not rasterised (conftest's unrendered_figures): its
+# pixels are not read here; tests/test_fly.py's end-to-end test renders and reads one
+def test_fly_flies_the_compensator_as_the_linear_model_predicts(tmp_path, capsys, unrendered_figures):
     import yaml
 
     from fcs_design.commands import fly

@@ -273,7 +273,9 @@ def test_jsbsim_multiplies_the_pilots_command_by_the_scheduled_gain(tmp_path, al
 # -- 6. JSBSim proves it: the full-stick roll through the exported command path ------------
 
 @pytest.mark.slow
-def test_jsbsim_banks_in_the_predicted_time_through_the_exported_command_path(tmp_path, capsys):
+# fly's figure per condition is made, not rasterised (conftest's unrendered_figures): its
+# pixels are not read here; tests/test_fly.py's end-to-end test renders and reads one
+def test_jsbsim_banks_in_the_predicted_time_through_the_exported_command_path(tmp_path, capsys, unrendered_figures):
     """C3 of seed_fighter_combat_full (the slowest roller) with half-travel stick, so that the
     designed command gain (about 1.7) is what makes the roll: fly's JSBSim flight through
     fcs_jsbsim.xml banks 90 deg within 5 % of the saturating simulation, and within 1.3 s."""

@@ -90,7 +90,8 @@ def test_report_links_its_figures(seed_solved):
     assert "Every condition reaches Level 1" in report
 
 
-def test_impossible_limits_exit_1_with_diagnosis_and_no_gain_files(tmp_path, capsys):
+def test_impossible_limits_exit_1_with_diagnosis_and_no_gain_files(tmp_path, capsys, unrendered_figures):
+    # the report is written (report.md asserted), its figures not rasterised: they are not read here
     path = problem_file(tmp_path, lambda d: d.update({"design": {"limits": {"K_r": [0.0, 0.05]}}}))
     out = tmp_path / "out"
     code, stdout, stderr = run_solve([path, "--out", out], capsys)
