@@ -127,8 +127,21 @@ def test_optional_gains_and_default_gain_names():
     for i, r in enumerate(records):
         r["gains"]["K_alpha"] = 0.4 + 0.1 * i
         r["gains"]["K_beta"] = -0.2 - 0.05 * i
-    _check(design_figures(records, BOUNDS, "A", ["K_q", "K_p", "K_r", "K_alpha", "K_beta"]))
-    _check(design_figures(records, BOUNDS, "A", None))
+    # the gains are drawn on gains_qbar.png alone: that one rendered (the other three, the
+    # seed's own, are rendered by test_seed_fighter_figures), all four made
+    for names in (["K_q", "K_p", "K_r", "K_alpha", "K_beta"], None):
+        figs = plotting.design_figures(records, BOUNDS, "A", names)
+        assert [name for name, _, _ in figs] == NAMES and all(caption for _, caption, _ in figs)
+        name, caption, fig = figs[-1]
+        panels = [ax.get_ylabel() for ax in fig.axes]       # one panel per gain, the optional ones too
+        assert len(panels) == 5 and any(r"K_\alpha" in y for y in panels) and any(r"K_\beta" in y for y in panels)
+        _check_one(name, caption, png(fig))
+
+
+def _check_one(name, caption, data):
+    assert isinstance(caption, str) and caption
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", name
+    assert len(data) > 5000, name
 
 
 def test_none_fields_are_skipped():
