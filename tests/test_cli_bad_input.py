@@ -343,7 +343,8 @@ def test_zero_B_says_no_control_power(tmp_path, capsys, monkeypatch):
                     "which are not Level 1 open loop")
 
 
-def test_utf8_bom_in_a_table_is_accepted(tmp_path, capsys):
+# analyze's figures made, not rasterised (conftest's unrendered_figures): only exit codes and file names are read
+def test_utf8_bom_in_a_table_is_accepted(tmp_path, capsys, unrendered_figures):
     path = problem_file(tmp_path)
     table = tmp_path / "data" / "seed_fighter" / "lateral.csv"
     table.write_bytes(b"\xef\xbb\xbf" + table.read_bytes())
@@ -416,7 +417,8 @@ def test_unstable_unidentified_condition_is_never_level1(tmp_path, capsys):
     assert not any(l.split()[:2] == ["C1", "worst"] and l.endswith("L1") for l in stdout.splitlines())
 
 
-def test_analyze_strict(tmp_path, capsys):
+# analyze's figures made, not rasterised (conftest's unrendered_figures): only exit codes and file names are read
+def test_analyze_strict(tmp_path, capsys, unrendered_figures):
     path = problem_file(tmp_path)       # the seed's open loop is Level 2 at C1
     code, _, err = run(analyze, [path, "--out", tmp_path / "a"], capsys)
     assert code == 0

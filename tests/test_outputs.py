@@ -165,7 +165,8 @@ def test_failing_solve_leaves_no_old_gain_files(tmp_path, capsys):
     assert names(out) == ["results.json"]
 
 
-def test_analyze_after_solve_leaves_no_gain_files(tmp_path, capsys):
+# analyze's figures made, not rasterised (conftest's unrendered_figures): only exit codes and file names are read
+def test_analyze_after_solve_leaves_no_gain_files(tmp_path, capsys, unrendered_figures):
     out = tmp_path / "out"
     path = problem_file(tmp_path)
     assert run(solve, [path, "--out", out, "--no-report"], capsys)[0] == 0
@@ -173,7 +174,8 @@ def test_analyze_after_solve_leaves_no_gain_files(tmp_path, capsys):
     assert not {"gains.csv", "gains.json", "fcs_jsbsim.xml"} & set(names(out))
 
 
-def test_write_error_exit_code_is_3(tmp_path, capsys, monkeypatch):
+# analyze's figures made, not rasterised (conftest's unrendered_figures): only exit codes and file names are read
+def test_write_error_exit_code_is_3(tmp_path, capsys, monkeypatch, unrendered_figures):
     path = problem_file(tmp_path)
     monkeypatch.setattr(outputs, "_write_tree", lambda *a: (_ for _ in ()).throw(OSError(13, "Permission denied")))
     code, _, err = run(analyze, [path, "--out", tmp_path / "o"], capsys)
