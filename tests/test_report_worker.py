@@ -43,10 +43,20 @@ def test_the_forked_worker_draws_the_same_figures_as_this_process(solved, monkey
 
 
 def test_a_failing_worker_leaves_the_figures_to_this_process(solved, monkeypatch):
+    """The worker's figures (the static derivatives and the responses) drawn here when it
+    fails: the report's own files. Taken from the pending worker itself (render._start_fixed,
+    render._finish_fixed: what _solve_report calls, the test above drawing the whole report
+    through them), so that only the figures the worker owed are drawn again here."""
     outcome, record, serial = solved
     monkeypatch.setattr(render, "PARALLEL_MIN_CONDITIONS", 1)
 
     def broken():
         raise MemoryError("the worker ran out of memory")
     monkeypatch.setattr(render, "_fixed_in_worker", broken)
-    assert _files(outcome, record) == serial
+    pending = render._start_fixed(outcome)
+    assert pending is not None                 # a worker started, and failed
+    drawn = render._finish_fixed(pending, outcome)
+    names = [name for name, _, _ in drawn]
+    assert any("response_" in n for n in names) and any("static_" in n for n in names)
+    for name, _, data in drawn:
+        assert serial[f"figures/{name}"] == data, name
