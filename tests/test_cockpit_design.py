@@ -345,6 +345,9 @@ def test_with_q_alone_posing_the_bandwidth_has_no_solution_and_the_solve_says_so
     data = yaml.safe_load(COMBAT_FULL.read_text())
     data["aircraft"] = str((ROOT / "problems" / data["aircraft"]).resolve())
     data["design"]["feedback"] = {"pitch": ["q"], "roll": ["p"], "yaw": ["r"]}
+    # C1 and C2, the two conditions whose checked bandwidth is read below (C3, supersonic, is
+    # left out: a third infeasible restart of IPOPT, about a third of this test's CPU)
+    data["conditions"] = [c for c in data["conditions"] if c["name"] in ("C1", "C2")]
     path = tmp_path / "qonly.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))
     with pytest.raises(SystemExit) as info:
@@ -359,5 +362,6 @@ def test_with_q_alone_posing_the_bandwidth_has_no_solution_and_the_solve_says_so
 
     record = json.loads((tmp_path / "out" / "results.json").read_text())
     assert record["design"]["pilot_criteria"]["pitch_bandwidth"]["designed"].startswith("checked only")
-    for c in record["conditions"][:2]:
+    assert [c["name"] for c in record["conditions"]] == ["C1", "C2"]
+    for c in record["conditions"]:
         assert c["criteria"]["pitch_bandwidth"]["omega_bw_radps"] < 6.5
