@@ -176,17 +176,20 @@ SHARED_GROUPS = {
     "tests/test_criteria_registry.py": "full_written",
     # and seed_fighter_combat_full solved (solved_runs.combat_full, with test_pilot_criteria.py)
     "tests/test_cockpit_design.py": "full_written",
+    # seed_fighter_lqg solved (solved_runs.lqg)
+    "tests/test_lqg_ltr_solve.py": "lqg",
+    "tests/test_lqg_pilot_command.py": "lqg",
 }
 
 
-# The groups handed out first, the longest first (CPU measured per file on 2026-12-19), so
+# The groups handed out first, the longest first (CPU measured per file on 2026-12-20), so
 # that the two workers share the rest and finish together instead of one waiting for the
 # other's last long file; every other file keeps its place after them.
-LONGEST_FIRST = ("full_written", "full_c1_report", "tests/test_design_figures.py",
-                 "tests/test_solve_cli.py", "tests/test_loop_config.py", "tests/test_fly.py",
-                 "tests/test_envelope.py", "tests/test_fly_full_loop.py",
-                 "README.md", "tests/test_api.py", "tests/test_margins_honest.py",
-                 "tests/test_jsbsim_source.py")
+LONGEST_FIRST = ("full_written", "full_c1_report", "tests/test_design_figures.py", "lqg",
+                 "tests/test_cli_bad_input.py", "tests/test_envelope.py", "README.md",
+                 "tests/test_jsbsim_source.py", "tests/test_api.py", "tests/test_margins_honest.py",
+                 "tests/test_designer_settings.py", "tests/test_fly.py", "tests/test_solve_cli.py",
+                 "tests/test_loop_config.py", "tests/test_pilot_command.py")
 
 
 def _group(item):

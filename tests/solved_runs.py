@@ -9,6 +9,7 @@
   solved through the API (``fd.solve``) and written with its whole report
   (``fd.write_outputs``), as ``solve`` does: (design, folder), about 7 s of CPU.
 * :func:`combat_full`: seed_fighter_combat_full solved (``fd.solve``), about 3 s of CPU.
+* :func:`lqg`: seed_fighter_lqg solved (``solve_problem``, the LQG/LTR designer), about 2 s.
 
 A test file using one of them should be in the group of the files already using it
 (tests/conftest.py's ``SHARED_GROUPS``), so that both run on the worker that made it; a new
@@ -131,3 +132,17 @@ def combat_full():
 
         _COMBAT["design"] = fd.solve(fd.load_problem(ROOT / "problems" / "seed_fighter_combat_full.yaml"))
     return _COMBAT["design"]
+
+
+_LQG = {}
+
+
+def lqg():
+    """seed_fighter_lqg (the LQG/LTR compensators) solved by solve_problem, made once per worker.
+    Callers must not change it."""
+    if not _LQG:
+        import fcs_design as fd
+        from fcs_design.design.run import solve_problem
+
+        _LQG["outcome"] = solve_problem(fd.load_problem(ROOT / "problems" / "seed_fighter_lqg.yaml"))
+    return _LQG["outcome"]

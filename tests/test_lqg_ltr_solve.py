@@ -20,7 +20,10 @@ LQG_PROBLEM = ROOT / "problems" / "seed_fighter_lqg.yaml"
 
 @pytest.fixture(scope="module")
 def lqg():
-    return solve_problem(fd.load_problem(LQG_PROBLEM))
+    # solved once for this file and tests/test_lqg_pilot_command.py (tests/solved_runs.py)
+    from solved_runs import lqg as solved_lqg
+
+    return solved_lqg()
 
 
 def test_it_is_registered_and_says_it_poses_nothing_it_cannot():

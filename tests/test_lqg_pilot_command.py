@@ -126,9 +126,10 @@ def test_the_setting_is_a_switch(tmp_path, capsys):
 
 @pytest.fixture(scope="module")
 def solved():
-    from fcs_design.design.run import solve_problem
+    # solved once for this file and tests/test_lqg_ltr_solve.py (tests/solved_runs.py)
+    from solved_runs import lqg
 
-    return solve_problem(fd.load_problem(LQG_PROBLEM))
+    return lqg()
 
 
 def test_the_full_stick_roll_banks_90_deg(solved):
