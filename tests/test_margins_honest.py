@@ -25,6 +25,8 @@ class _Control:
     pytest-xdist worker would pay while collecting this file, also the one not running it."""
 
     def __getattr__(self, name):
+        if name.startswith("_"):       # pytest's collection probes (__test__, __wrapped__, ...): not python-control's
+            raise AttributeError(name)
         import control
 
         return getattr(control, name)
