@@ -136,16 +136,32 @@ def _without_roll_performance(problem):
     return problem
 
 
-def test_solve_writes_every_design_point_and_the_checked_midpoints(tmp_path, capsys):
-    path = problem_file(tmp_path, text=yaml.safe_dump(_without_roll_performance(small_problem())))
-    code, out, err = run(solve, [path, "--out", tmp_path / "out", "--no-report"], capsys)
+@pytest.fixture(scope="module")
+def solved_envelope(tmp_path_factory):
+    """``solve --no-report`` of the small envelope problem, once for the two tests reading it:
+    (exit code, stdout, stderr, output folder)."""
+    import contextlib
+    import io
+
+    from fcs_design.commands import cli
+
+    tmp = tmp_path_factory.mktemp("envelope")
+    path = problem_file(tmp, text=yaml.safe_dump(_without_roll_performance(small_problem())))
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err), pytest.raises(SystemExit) as info:
+        cli.run(solve.main, [str(path), "--out", str(tmp / "out"), "--no-report"])
+    return info.value.code, out.getvalue(), err.getvalue(), tmp / "out"
+
+
+def test_solve_writes_every_design_point_and_the_checked_midpoints(solved_envelope):
+    code, out, err, folder = solved_envelope
     assert code == 0, err
     assert "points added" in out and "between design points:" in out and " s in all" in out
-    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    results = json.loads((folder / "results.json").read_text())
     env = results["envelope"]
     assert env["not_level1"] == 0 and env["checked"] == len(env["points"]) > 0 and env["added_points"]
     assert all(p["closed_loop_level"] == 1 and p["level1"] for p in env["points"])
-    with open(tmp_path / "out" / "gains.csv", newline="") as stream:
+    with open(folder / "gains.csv", newline="") as stream:
         rows = list(csv.DictReader(stream))
     assert [r["name"] for r in rows] == [c["name"] for c in results["conditions"]]
     assert set(env["added_points"]) <= {r["name"] for r in rows}
@@ -216,22 +232,21 @@ def test_progress_on_a_terminal_only(monkeypatch):
     assert [b.level1 for b in loud.between] == [b.level1 for b in quiet.between]
 
 
-def test_jsbsim_computes_the_gains_the_check_verified(tmp_path, capsys):
+def test_jsbsim_computes_the_gains_the_check_verified(tmp_path, solved_envelope):
     """The solve's own fcs_jsbsim.xml, flown at a checked point: the commands are the gains checked there."""
     import jsbsim  # a test dependency: its absence fails the suite, never skips it
 
     from test_export import M_PER_FT, fly, load_in_jsbsim
 
-    path = problem_file(tmp_path, text=yaml.safe_dump(_without_roll_performance(small_problem())))
-    code, _, err = run(solve, [path, "--out", tmp_path / "out", "--no-report"], capsys)
+    code, _, err, folder = solved_envelope   # the solve above, once for both tests
     assert code == 0, err
-    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    results = json.loads((folder / "results.json").read_text())
     conditions = [(c["name"], c["altitude_m"], c["mach"]) for c in results["conditions"]]
     gains = {g: {c["name"]: c["gains"][g] for c in results["conditions"]} for g in results["design"]["gains"]}
     point = next(p for p in results["envelope"]["points"] if p["kind"] == "cell")
     assert independent_gains(conditions, gains, point["altitude_m"], point["mach"]) == \
         pytest.approx(point["gains"], rel=1e-9)
-    fdm = load_in_jsbsim(jsbsim, tmp_path / "jsbsim", (tmp_path / "out" / "fcs_jsbsim.xml").read_text())
+    fdm = load_in_jsbsim(jsbsim, tmp_path / "jsbsim", (folder / "fcs_jsbsim.xml").read_text())
     fly(fdm, point["altitude_m"] / M_PER_FT, point["mach"],
         lambda state: independent_gains(conditions, gains, state["position/h-sl-ft"] * M_PER_FT,
                                         state["velocities/mach"]))
