@@ -114,7 +114,8 @@ def test_bad_aircraft_field(tmp_path, capsys):
     assert code == 2 and f"{ac}: mass.mass_kg: expected 0 < mass_kg <= 2e+06 kg, got -6000" in err
 
 
-def test_copied_problem_resolves_paths_from_its_own_folder(tmp_path, capsys):
+# analyze's figures made, not rasterised (conftest's unrendered_figures): only the exit code and results.json are read
+def test_copied_problem_resolves_paths_from_its_own_folder(tmp_path, capsys, unrendered_figures):
     path = problem_file(tmp_path)
     code, out, _ = run(analyze, [path, "--out", tmp_path / "o"], capsys)
     assert code == 0 and (tmp_path / "o" / "results.json").exists()
