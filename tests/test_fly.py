@@ -176,6 +176,16 @@ def test_fly_command_end_to_end_on_one_condition(tmp_path, capsys):
     assert set(dutch) == {"open", "closed"}
     assert (tmp_path / "fly" / "figures" / "fly_C1.png").read_bytes()[:4] == b"\x89PNG"
     assert (tmp_path / "fly" / "aircraft" / "seed_fighter" / "seed_fighter.xml").exists()   # named after the aircraft
+    # the integration study (the only test flying it; about 60 % of this test's CPU): at fly's own
+    # step (Adams-Bashforth 3 at 1000 Hz) every fitted mode is the 4000 Hz reference's to 0.5 %
+    # (measured on 2026-12-20: 0.05 % at most), open and closed loop
+    study = record["simulator"]["integration_study"]
+    assert study["condition"] == "C1" and study["reference"]["rate_hz"] == 4000.0
+    assert len(study["rows"]) == 2 * 3 * 2 * 2          # integrators x rates x loops x modes
+    own = [r for r in study["rows"] if r["integrator"] == "ab3" and r["rate_hz"] == 1000.0]
+    assert {(r["loop"], r["mode"]) for r in own} == {(loop, mode) for loop in ("open", "closed")
+                                                     for mode in ("short_period", "dutch_roll")}
+    assert all(abs(r["damping_error"]) < 5e-3 and abs(r["frequency_error"]) < 5e-3 for r in own)
 
 
 # fly's figure per condition is made, not rasterised (conftest's unrendered_figures): its
