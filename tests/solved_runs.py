@@ -7,7 +7,8 @@
   whole report (about 5 s of CPU to draw).
 * :func:`full_written` (``tmp_path_factory``): seed_fighter_full at its three conditions
   solved through the API (``fd.solve``) and written with its whole report
-  (``fd.write_outputs``), as ``solve`` does: (design, folder), about 7 s of CPU.
+  (``fd.write_outputs``), as ``solve`` does, the figures made but not rasterised:
+  (design, folder), about 5 s of CPU.
 * :func:`combat_full`: seed_fighter_combat_full solved (``fd.solve``), about 3 s of CPU.
 * :func:`lqg`: seed_fighter_lqg solved (``solve_problem``, the LQG/LTR designer), about 2 s.
 
@@ -116,7 +117,14 @@ def full_written(tmp_path_factory):
         design = fd.solve(problem)
         assert design.ready, design.outcome.diagnosis
         folder = tmp_path_factory.mktemp("seed_fighter_full") / "with"
-        fd.write_outputs(design, folder)
+        # the whole report's text and files, its figures made but not rasterised (the stub of
+        # conftest's unrendered_figures): its readers read results.json, report.md and which
+        # figure files are there, no pixels; full_c1_report above renders this problem's figures
+        from fcs_design.report import render
+
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setattr(render, "png", lambda fig, dpi=110: b"\x89PNG\r\n\x1a\nnot rendered (tests/solved_runs.py)")
+            fd.write_outputs(design, folder)
         _FULL["run"] = (design, folder)
     return _FULL["run"]
 

@@ -206,7 +206,8 @@ def test_dropback_boundaries_at_their_edges(db, qm, level):
 def full_run(tmp_path_factory):
     # seed_fighter_full solved and written with its whole report once for the files that
     # read it (tests/solved_runs.py; tests/test_criteria_registry.py compares it with the
-    # set written without the report): ready (solve's exit 0), and its gain files written
+    # set written without the report): ready (solve's exit 0), and its gain files written;
+    # its figures are made, not rasterised (only their files and links are read here)
     from solved_runs import full_written
 
     _, out = full_written(tmp_path_factory)
