@@ -119,9 +119,11 @@ def test_disk_brackets_take_an_interval_whose_chord_passes_near_minus_one():
 
 
 def test_the_chord_ratio_is_the_minimum_along_the_chord():
+    # 64 random chords against 200001 points along each (was 200 chords: the brute-force
+    # array of 200001 x 200 complex values, 0.6 GB and about 3 s of CPU)
     rng = np.random.default_rng(5)
-    L0 = rng.normal(size=200) + 1j * rng.normal(size=200)
-    L1 = rng.normal(size=200) + 1j * rng.normal(size=200)
+    L0 = rng.normal(size=64) + 1j * rng.normal(size=64)
+    L1 = rng.normal(size=64) + 1j * rng.normal(size=64)
     t = np.linspace(0.0, 1.0, 200001)[:, None]
     brute = ratio(L0 + t * (L1 - L0)).min(axis=0)
     ours = mg._chord_ratio(L0, L1)
