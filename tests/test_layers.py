@@ -10,6 +10,7 @@ other freely, so the cycle check takes it as one unit.
 """
 
 import ast
+import functools
 import itertools
 from pathlib import Path
 
@@ -35,8 +36,14 @@ def _unit(module):
     return parts[1] if len(parts) > 1 else "__init__"
 
 
+@functools.lru_cache(maxsize=None)
 def _imports():
-    """(importing module, imported module, line) of every fcs_design import in the package."""
+    """(importing module, imported module, line) of every fcs_design import in the package,
+    parsed once for the tests below (the package's ~27 000 lines: about half a second each time)."""
+    return tuple(_parsed_imports())
+
+
+def _parsed_imports():
     for path in PACKAGE.rglob("*.py"):
         rel = path.relative_to(PACKAGE.parent).with_suffix("")
         module = ".".join(rel.parts)
