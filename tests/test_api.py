@@ -63,7 +63,9 @@ def test_the_commands_run_as_modules_and_as_the_console_script_without_shadowing
     script = shutil.which("fcs-design")
     assert script, "the fcs-design console script is installed by `pip install -e .`"
     for cmd in (["solve", str(ROOT / "problems" / "seed_fighter.yaml"), "--no-report", "--out", str(tmp_path / "s")],
-                ["analyze", str(ROOT / "problems" / "seed_fighter.yaml"), "--out", str(tmp_path / "a")]):
+                # b747_yaw_damper: a lateral state-space model, no tables, so no static-derivative figures
+                # to draw (the seed's analyze draws six: about 3 s of CPU in each of the two runs)
+                ["analyze", str(ROOT / "problems" / "b747_yaw_damper.yaml"), "--out", str(tmp_path / "a")]):
         proc = subprocess.run([script, *cmd], capture_output=True, text=True, cwd=tmp_path)
         same = subprocess.run([sys.executable, "-m", f"fcs_design.{cmd[0]}", *cmd[1:-1], str(tmp_path / "m")],
                               capture_output=True, text=True, cwd=ROOT)
