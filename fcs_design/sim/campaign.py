@@ -418,5 +418,8 @@ def history_csv(history):
     """One flight as CSV text (SI, rad)."""
     names = ["time_s", "test_input_rad"] + list(history.columns)
     data = np.column_stack([history.time_s, history.test_input_rad] + [history.columns[n] for n in history.columns])
-    lines = [",".join(names)] + [",".join(repr(float(v)) for v in row) for row in data]
+    # one %-format per row on Python floats (tolist): "%r" is repr(float), the same shortest
+    # round-trip text as before, without a numpy scalar and a join per value
+    row = ",".join(["%r"] * data.shape[1])
+    lines = [",".join(names)] + [row % tuple(values) for values in data.tolist()]
     return "\n".join(lines) + "\n"
