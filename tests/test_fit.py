@@ -125,3 +125,47 @@ def test_a_start_beyond_a_decaying_bound_is_moved_inside_it():
     fit = fit_modes(t, y, [(0.1, 2.8)], real=[0.2], polynomial_degree=-1, decaying_oscillatory=[0], decaying_real=[0])
     assert fit.success and fit.oscillatory[0].real_1ps == pytest.approx(-0.5, rel=1e-6)
     assert fit.real[0] <= 0.0
+
+
+def _column_stack_fit(t, y, oscillatory, real, degree, decaying_real=()):
+    """fit_modes as first written: the basis made by np.column_stack at every residual."""
+    from scipy.optimize import least_squares
+
+    t = np.asarray(t, dtype=float) - float(t[0])
+    yn = y / (float(np.sqrt(np.mean(y ** 2))) or 1.0)
+    n_osc, n_real = len(oscillatory), len(real)
+
+    def residual(theta):
+        columns = []
+        for k in range(n_osc):
+            decay = np.exp(theta[2 * k] * t)
+            columns += [decay * np.cos(theta[2 * k + 1] * t), decay * np.sin(theta[2 * k + 1] * t)]
+        columns += [np.exp(theta[2 * n_osc + j] * t) for j in range(n_real)] + [t ** i for i in range(degree + 1)]
+        basis = np.column_stack(columns)
+        coef, *_ = np.linalg.lstsq(basis, yn, rcond=None)
+        return basis @ coef - yn
+
+    theta0 = [v for pair in oscillatory for v in pair] + list(real)
+    upper = [np.inf] * len(theta0)
+    for j in decaying_real:
+        upper[2 * n_osc + j] = 0.0
+    lower = [-np.inf if i >= 2 * n_osc or i % 2 == 0 else 1e-3 for i in range(len(theta0))]
+    theta0 = [min(v, hi - 1e-9) if np.isfinite(hi) else v for v, hi in zip(theta0, upper)]
+    result = least_squares(residual, theta0, bounds=(lower, upper), x_scale="jac", xtol=1e-12, ftol=1e-12,
+                           gtol=1e-12, max_nfev=2000)
+    return list(result.x), float(np.sqrt(np.mean(residual(result.x) ** 2)))
+
+
+def test_the_basis_filled_in_place_gives_the_column_stacks_fit_bit_for_bit():
+    """fit_modes fills its basis in place (speed); the fit is the same, to the last bit, as with a
+    basis built afresh by np.column_stack, on a noisy two-pair, two-real-root, quadratic window."""
+    rng = np.random.default_rng(7)
+    t = np.linspace(3.0, 9.0, 1201)
+    s = t - 3.0
+    y = (np.exp(-0.4 * s) * np.sin(2.2 * s + 0.4) + 0.3 * np.exp(-1.5 * s) * np.cos(6.0 * s)
+         + 0.2 * np.exp(-0.7 * s) - 0.1 * np.exp(-9.0 * s) + 0.01 * s ** 2 + 1e-4 * rng.standard_normal(s.size))
+    guesses = dict(oscillatory=[(-0.3, 2.0), (-1.2, 5.5)], real=[-0.5, -7.0])
+    fit = fit_modes(t, y, guesses["oscillatory"], real=guesses["real"], polynomial_degree=2, decaying_real=[1])
+    theta, rms = _column_stack_fit(t, y, guesses["oscillatory"], guesses["real"], 2, decaying_real=[1])
+    assert [v for o in fit.oscillatory for v in (o.real_1ps, o.imag_radps)] + list(fit.real) == theta
+    assert fit.rms_residual == rms

@@ -59,18 +59,6 @@ class ModalFit:
     success: bool
 
 
-def _basis(t, theta, n_osc, n_real, degree):
-    columns = []
-    for k in range(n_osc):
-        sigma, omega = theta[2 * k], theta[2 * k + 1]
-        decay = np.exp(sigma * t)
-        columns += [decay * np.cos(omega * t), decay * np.sin(omega * t)]
-    for j in range(n_real):
-        columns.append(np.exp(theta[2 * n_osc + j] * t))
-    columns += [t ** i for i in range(degree + 1)]
-    return np.column_stack(columns)
-
-
 def fit_modes(t, y, oscillatory=(), real=(), polynomial_degree=1, decaying_oscillatory=(), decaying_real=()):
     """Fit modes to one response window.
 
@@ -102,8 +90,27 @@ def fit_modes(t, y, oscillatory=(), real=(), polynomial_degree=1, decaying_oscil
     n_osc, n_real = len(oscillatory), len(real)
     theta0 = [v for pair in oscillatory for v in pair] + list(real)
 
+    # the basis [e^{σt}cos ωt, e^{σt}sin ωt per pair, e^{λt} per real root, t^i], filled in place:
+    # the polynomial's columns once, the modes' at each θ (least_squares calls this len(θ) + 1
+    # times per step through its difference Jacobian), without a column_stack and temporaries
+    # per call; the same operations on contiguous arrays as a column_stack of them, so the same
+    # bits (tests/test_fit.py compares with that)
+    n_modes = 2 * n_osc + n_real
+    basis = np.empty((t.size, n_modes + polynomial_degree + 1))
+    for i in range(polynomial_degree + 1):
+        basis[:, n_modes + i] = t ** i
+    phase, decay = np.empty_like(t), np.empty_like(t)
+
     def residual(theta):
-        basis = _basis(t, theta, n_osc, n_real, polynomial_degree)
+        for k in range(n_osc):
+            np.exp(np.multiply(theta[2 * k], t, out=decay), out=decay)
+            np.multiply(theta[2 * k + 1], t, out=phase)
+            np.multiply(decay, np.cos(phase), out=basis[:, 2 * k])
+            np.multiply(decay, np.sin(phase), out=basis[:, 2 * k + 1])
+        for j in range(n_real):
+            # exp on a contiguous buffer, then copied: numpy's ufunc loops may take another path
+            # (other last bits) for a strided output
+            basis[:, 2 * n_osc + j] = np.exp(np.multiply(theta[2 * n_osc + j], t, out=phase), out=phase)
         coef, *_ = np.linalg.lstsq(basis, yn, rcond=None)
         return basis @ coef - yn
 
