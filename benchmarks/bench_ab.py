@@ -6,7 +6,11 @@ wall time, since it moves far less with the other processes on the machine. The 
 are the seed's (ideal loops) and the seed's full loops at N Halton points (altitude 1-8 km,
 Mach 0.65-0.85), written as problem files so that both trees read the same input::
 
-    python benchmarks/bench_ab.py OLD_TREE NEW_TREE --sizes 3 30 300 --repeats 3
+    python benchmarks/bench_ab.py OLD_TREE NEW_TREE --sizes 3 30 300 --repeats 3 [--grid issue|seed:K]
+
+``--grid`` takes the points of a rectangular grid of ``bench_grids.py`` instead (issue 24's
+``issue`` grid, or one drawn from a seed). The CPU time includes the forked workers' (they are
+waited for): work moved to a worker shows in the wall time only.
 """
 
 from __future__ import annotations
@@ -32,9 +36,14 @@ sys.path.insert(0, str(REPO / "benchmarks"))
 SOURCES = {"ideal": "seed_fighter.yaml", "full": "seed_fighter_full.yaml", "command": "seed_fighter_combat_full.yaml"}
 
 
-def _problem_file(folder, case, n, label=None):
+def _problem_file(folder, case, n, label=None, grid=None):
     from bench_problems import halton_points
 
+    if grid is not None:             # a rectangular grid of bench_grids.py (about n points) instead
+        from bench_grids import grid_points
+
+        def halton_points(n):
+            return grid_points(grid, n)
     source = REPO / "problems" / SOURCES[case]
     data = yaml.safe_load(source.read_text())
     if case == "command" and label == "old":
@@ -69,6 +78,7 @@ def main(argv=None):
     p.add_argument("--sizes", type=int, nargs="+", default=[3, 30, 300])
     p.add_argument("--cases", nargs="+", default=["ideal", "full"])
     p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--grid", help="the points of a bench_grids.py grid ('issue', 'seed:K') instead of the Halton points")
     args = p.parse_args(argv)
     print(f"load {os.getloadavg()[0]:.1f} at start; median of {args.repeats} runs each, the trees taking turns")
     print("| case | N | old wall [s] | new wall [s] | old CPU [s] | new CPU [s] | CPU new/old | exit old/new | "
@@ -77,7 +87,7 @@ def main(argv=None):
     with tempfile.TemporaryDirectory() as tmp:
         for case in args.cases:
             for n in args.sizes:
-                problems = {label: _problem_file(tmp, case, n, label) for label in ("old", "new")}
+                problems = {label: _problem_file(tmp, case, n, label, args.grid) for label in ("old", "new")}
                 runs = {"old": [], "new": []}
                 for k in range(args.repeats):
                     for label, tree in (("old", args.old), ("new", args.new))[::1 if k % 2 == 0 else -1]:

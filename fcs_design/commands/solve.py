@@ -28,7 +28,8 @@ def main(argv=None):
     t0 = time.perf_counter()
     from fcs_design.io.outputs import write_all
     from fcs_design.report.render import solve_files
-    from fcs_design.io.results import format_table, solve_record
+    from fcs_design import forked
+    from fcs_design.io.results import analysis_record, format_table, solve_record
     from fcs_design.design.precheck import check_before_design
     from fcs_design.design.run import solve_problem
     from fcs_design.qualities.analysis import analyze_problem
@@ -38,9 +39,15 @@ def main(argv=None):
     analysis = analyze_problem(problem)
     check_before_design(analysis)                 # what no design could fix or export, before designing
     t1 = time.perf_counter()
-    outcome = solve_problem(problem, analysis)
-    t2 = time.perf_counter()
-    record = solve_record(outcome)
+    # at envelope scale results.json's open-loop part is made by a forked worker while the design runs
+    pending = forked.start({"analysis": lambda: analysis_record(analysis)}, len(analysis.conditions))
+    try:
+        outcome = solve_problem(problem, analysis)
+        t2 = time.perf_counter()
+        # the worker's record is of this analysis: a design that added points re-analysed them
+        record = solve_record(outcome, pending.get("analysis") if outcome.analysis is analysis else None)
+    finally:
+        pending.close()
     files = solve_files(outcome, record, with_report=not args.no_report)  # all rendered before writing
     cli.print_warnings(outcome.analysis.warnings)
     print(format_table(record["conditions"], "closed_loop"))

@@ -86,9 +86,9 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
         gains[c.name] = kept
     checks = check_design(analysis, gains, problem.flying_qualities, problem.loop)
     all_level1 = all(c.level1 for c in checks)
-    from fcs_design.design.loop_criteria import grade_loop_criteria
+    from fcs_design import forked
+    from fcs_design.design.loop_criteria import authority_of, grade_loop_criteria
 
-    margins = design_margins(analysis, gains, problem.loop)
     pilot = getattr(problem, "pilot", None)
     if command_gains is None and pilot is not None and pilot.declared:
         command_gains = {c.name: {a.surface: a.command_gain for a in pilot.axes} for c in analysis.conditions}
@@ -96,7 +96,18 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
     if prefilters is None and pilot is not None and pilot.declared:
         fixed = {a.surface: a.prefilter for a in pilot.axes if isinstance(a.prefilter, tuple)}
         prefilters = {c.name: fixed for c in analysis.conditions} if fixed else None
-    criteria = grade_loop_criteria(problem, checks, margins, analysis, command_gains, prefilters)
+    # the manoeuvres flown by a forked worker at envelope scale, meanwhile the margins and the rest here
+    pending = forked.start({"authority": lambda: authority_of(problem, analysis, checks, command_gains),
+                            "responses": lambda: condition_responses(analysis, gains, problem.loop,
+                                                                     command_gains=command_gains or None)},
+                           len(checks))
+    try:
+        margins = design_margins(analysis, gains, problem.loop)
+        criteria = grade_loop_criteria(problem, checks, margins, analysis, command_gains, prefilters,
+                                       flown=lambda: pending.get("authority"))
+        responses = pending.get("responses")
+    finally:
+        pending.close()
     ok = criteria.margins_ok
     diagnosis = [line for c in checks for line in c.failures]
     if not ok:
@@ -106,7 +117,6 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
         diagnosis += list(margin_diagnosis(margins))
     if criteria.failures:
         diagnosis += ["the pilot's criteria are not all Level 1:"] + list(criteria.failures)
-    responses = condition_responses(analysis, gains, problem.loop, command_gains=command_gains or None)
     saturated = tuple(line for _, line in saturation_lines(responses))
     return CheckOutcome(problem, analysis, gains, tuple(dropped), checks, all_level1, margins, ok,
                         responses, tuple(diagnosis) + saturated, criteria, saturated, command_gains)

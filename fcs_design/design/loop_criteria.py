@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["LoopCriteria", "grade_loop_criteria"]
+__all__ = ["LoopCriteria", "grade_loop_criteria", "authority_of"]
 
 _PATH_BLOCK = 64        # conditions whose pilot paths are built and primed at once: the stacked temporaries stay ~20 MB
 
@@ -84,6 +84,11 @@ def _needs_beyond_modes(spec):
     return {n for c in selected(spec) for n in c.needs} - {"modes"}
 
 
+def authority_of(problem, analysis, checks, command_gains=None):
+    """The full-stick manoeuvres :func:`grade_loop_criteria` grades (empty where no selected criterion reads them)."""
+    return _authority(problem, analysis, checks, _needs_beyond_modes(problem.flying_qualities), command_gains)
+
+
 def _authority(problem, analysis, checks, needs, command_gains=None):
     from fcs_design.qualities.authority import condition_authority
 
@@ -126,7 +131,7 @@ def _inapplicable(spec):
             for c in selection(spec) if set(c.needs) & _COCKPIT and not c.applies(spec)}
 
 
-def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None):
+def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None, flown=None):
     """Grade the loop criteria (margins, equivalent systems, the pilot's) of every checked condition.
 
     Parameters
@@ -142,6 +147,9 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         condition -> {surface: K_c}: the command path the pilot flies through (default 1).
     prefilters : dict, optional
         condition -> {surface: (T_lead, T_lag)}: the pilot's prefilters in the pilot paths (default none).
+    flown : callable, optional
+        Returns the full-stick manoeuvres flown (what :func:`authority_of` gives), asked for once the
+        equivalent systems are fitted (a forked worker may be flying them meanwhile: :mod:`fcs_design.forked`).
     """
     from fcs_design.qualities.authority import authority_record
     from fcs_design.qualities.criteria import Evidence, registered_criterion, selected
@@ -150,7 +158,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     spec = problem.flying_qualities
     needs = _needs_beyond_modes(spec)
     equivalents, limit = _equivalents(problem, checks)
-    authority = _authority(problem, analysis, checks, needs, command_gains)
+    authority = flown() if flown is not None else _authority(problem, analysis, checks, needs, command_gains)
     conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
     chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
     inapplicable = _inapplicable(spec)

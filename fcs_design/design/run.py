@@ -914,13 +914,24 @@ def _with_loop_checks(outcome, problem):
     from fcs_design.qualities.margins import design_margins, margin_diagnosis
     from fcs_design.qualities.time_response import condition_responses, saturation_lines
 
-    from fcs_design.design.loop_criteria import grade_loop_criteria
+    from fcs_design.design.loop_criteria import authority_of, grade_loop_criteria
+    from fcs_design import forked
 
     gains = {c.name: c.gains for c in outcome.checks}
-    margins = design_margins(outcome.analysis, gains, problem.loop)
     commands = outcome.command_gains
-    criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis, commands,
-                                   outcome.prefilters or None)
+    # the manoeuvres (full stick, then the shipped ones) are flown by a forked worker at envelope
+    # scale while the margins, the equivalent systems and the pilot paths are computed here
+    pending = forked.start({"authority": lambda: authority_of(problem, outcome.analysis, outcome.checks, commands),
+                            "responses": lambda: condition_responses(outcome.analysis, gains, problem.loop,
+                                                                     command_gains=commands or None)},
+                           len(outcome.checks))
+    try:
+        margins = design_margins(outcome.analysis, gains, problem.loop)
+        criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis, commands,
+                                       outcome.prefilters or None, flown=lambda: pending.get("authority"))
+        responses = pending.get("responses")
+    finally:
+        pending.close()
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
@@ -928,7 +939,6 @@ def _with_loop_checks(outcome, problem):
                            + margin_diagnosis(margins))
     if criteria.failures:
         lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures
-    responses = condition_responses(outcome.analysis, gains, problem.loop, command_gains=commands or None)
     saturated = tuple(line for _, line in saturation_lines(responses))
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines + saturated, margins=margins,
                                margins_ok=ok, responses=responses, loop_criteria=criteria, saturated=saturated,

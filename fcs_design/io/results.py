@@ -361,10 +361,14 @@ def _add_equivalents_fitted(record, loop_criteria):
                                         "of": len(record["conditions"])}
 
 
-def solve_record(outcome):
-    """The whole ``results.json`` of a solve: the analysis plus closed loops, gains and the solver."""
+def solve_record(outcome, analysis_part=None):
+    """The whole ``results.json`` of a solve: the analysis plus closed loops, gains and the solver.
 
-    record = analysis_record(outcome.analysis)
+    ``analysis_part``: :func:`analysis_record` of ``outcome.analysis`` where the caller has it
+    already (a forked worker made it while the design ran: :mod:`fcs_design.forked`); this record
+    takes it over."""
+
+    record = analysis_record(outcome.analysis) if analysis_part is None else analysis_part
     checks = {c.name: c for c in outcome.checks}
     robust = {r.name: r for r in outcome.robustness}
     names = in_order(outcome.config.gains)

@@ -161,19 +161,98 @@ def _surface_record(t, h, k, dt=None):
 
 
 def _flown_record(flown, k):
-    t = flown.time_s
-    dt = np.diff(t)
-    rec = {"surfaces": {s: _surface_record(t, h, k, dt) for s, h in flown.surfaces.items()}}
-    states = flown.states
-    if "phi" in states:
-        rec["time_to_bank_s"] = {f"{b:g}": (None if (v := time_to_bank_s(t, states["phi"][k], b)) is None
-                                           else round(v, 6)) for b in BANK_ANGLES_DEG}
-    for name, unit in (("p", "degps"), ("q", "degps"), ("r", "degps"), ("beta", "deg"), ("alpha", "deg")):
-        if name in states:
-            x = states[name][k]
-            rec[f"peak_{name}_{unit}"] = _round(math.degrees(np.max(np.abs(x))))
-            rec[f"final_{name}_{unit}"] = _round(math.degrees(x[-1]))
+    """Row k's record of a flown response; the comparisons and peaks of every row are made once per
+    response (condition_responses asks for its rows one after the other), the same numbers as row by row."""
+    block = _block_arrays(flown)
+    rec = block.record(k)
+    if k == block.rows - 1:        # the block's last row: its histories are not kept past it
+        _LAST_BLOCK[0] = None
     return rec
+
+
+_LAST_BLOCK = [None]
+
+
+def _block_arrays(flown):
+    last = _LAST_BLOCK[0]
+    if last is None or last.flown is not flown:
+        last = _LAST_BLOCK[0] = _BlockArrays(flown)
+    return last
+
+
+_PEAKED = (("p", "degps"), ("q", "degps"), ("r", "degps"), ("beta", "deg"), ("alpha", "deg"))
+
+
+class _BlockArrays:
+    """What :func:`_flown_record` reads of every row of one response, computed over all rows at once."""
+
+    def __init__(self, flown):
+        self.flown = flown
+        self.rows = next(iter(flown.surfaces.values())).rows if flown.surfaces else -1
+        t = self.t = flown.time_s
+        self.dt = np.diff(t)
+        self.on = {}
+        for s, h in flown.surfaces.items():      # time_on_limit_s's masks, every row at once
+            rate = h.rate_radps
+            self.on[s] = (_on_limit(h.deflection_rad, h.position_limit_rad, 1e-9), _on_limit(rate, h.rate_limit_radps, 1e-6))
+        states = flown.states
+        self.bank = None
+        if "phi" in states:
+            phi = np.abs(np.asarray(states["phi"], dtype=float))
+            self.phi, self.finite = phi, np.isfinite(phi)
+            self.bank = {}
+            for b in BANK_ANGLES_DEG:           # time_to_bank_s's first sample at or beyond the bank
+                reached = phi >= math.radians(b)
+                self.bank[b] = (reached.any(axis=1), np.argmax(reached, axis=1))
+        self.peaks = {name: (np.max(np.abs(states[name]), axis=1), states[name][:, -1])
+                      for name, _ in _PEAKED if name in states}
+
+    def _time_on(self, on, k):
+        return 0.0 if on is None else float(np.sum(self.dt[on[k, :-1]]))
+
+    def _bank_time(self, k, b):
+        any_, first = self.bank[b]
+        if not any_[k]:
+            return None
+        j = int(first[k])
+        if not np.all(self.finite[k, :j + 1]):
+            return None
+        if j == 0:
+            return float(self.t[0])
+        t, phi, target = self.t, self.phi[k], math.radians(b)
+        t0, t1, p0, p1 = t[j - 1], t[j], phi[j - 1], phi[j]
+        return float(t0 + (t1 - t0) * (target - p0) / (p1 - p0))
+
+    def record(self, k):
+        flown = self.flown
+        surfaces = {}
+        for s, h in flown.surfaces.items():
+            rate = None if h.rate_radps is None else h.rate_radps[k]
+            on_pos, on_rate = self.on[s]
+            surfaces[s] = {
+                "peak_deg": _round(math.degrees(h.peak_rad[k])),
+                "peak_rate_degps": None if rate is None else _round(math.degrees(h.peak_rate_radps[k])),
+                "position_limit_deg": None if h.position_limit_rad is None else _round(math.degrees(h.position_limit_rad)),
+                "rate_limit_degps": None if h.rate_limit_radps is None else _round(math.degrees(h.rate_limit_radps)),
+                "time_on_position_limit_s": _round(self._time_on(on_pos, k)),
+                "time_on_rate_limit_s": _round(self._time_on(on_rate, k))}
+        rec = {"surfaces": surfaces}
+        if self.bank is not None:
+            rec["time_to_bank_s"] = {f"{b:g}": (None if (v := self._bank_time(k, b)) is None else round(v, 6))
+                                     for b in BANK_ANGLES_DEG}
+        for name, unit in _PEAKED:
+            if name in self.peaks:
+                peak, final = self.peaks[name]
+                rec[f"peak_{name}_{unit}"] = _round(math.degrees(peak[k]))
+                rec[f"final_{name}_{unit}"] = _round(math.degrees(final[k]))
+        return rec
+
+
+def _on_limit(values, limit, slack):
+    """:func:`time_on_limit_s`'s mask of every row (None: no limit, 0 s on it)."""
+    if limit is None or values is None or not math.isfinite(limit):
+        return None
+    return np.abs(np.asarray(values, dtype=float)) >= limit * (1.0 - slack)
 
 
 def _command_path(command_gains, condition, m):
