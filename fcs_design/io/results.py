@@ -19,11 +19,11 @@ __all__ = ["margins_record", "responses_record", "equivalents_record", "conditio
 _MODE_ORDER = MODAL
 
 
-def _rounded(x, digits=6):
+def _rounded(x, digits=6, _isfinite=math.isfinite):
     if x is None:
         return None
     x = float(x)
-    return None if not math.isfinite(x) else round(x, digits)
+    return round(x, digits) if _isfinite(x) else None
 
 
 def _degrees(x):
@@ -200,8 +200,11 @@ def modal_record(modal, approximations=None):
     return rec
 
 
-def _matrix(m):
-    return None if m is None else [[_rounded(x, 10) for x in row] for row in m.tolist()]
+def _matrix(m, _isfinite=math.isfinite):
+    # _rounded(x, 10) of each entry (as floats, which tolist gives)
+    if m is None:
+        return None
+    return [[round(x, 10) if _isfinite(x) else None for x in row] for row in m.astype(float, copy=False).tolist()]
 
 
 def condition_record(ca):

@@ -227,11 +227,20 @@ class Interconnection:
         """The constant matrix that multiplies K_gain in A_cl."""
         return np.outer(self.command[LAWS[gain].surface], self.signal[gain])
 
+    def _term(self, gain):
+        """:meth:`term`, made once per loop and gain (read only: A_cl is asked for a dozen times per condition)."""
+        terms = self.__dict__.setdefault("_terms", {})      # beside the frozen fields, not one of them
+        t = terms.get(gain)
+        if t is None:
+            t = terms[gain] = self.term(gain)
+            t.flags.writeable = False
+        return t
+
     def matrix(self, gains):
         """A_cl for numeric gains (a mapping gain -> value; missing gains are zero), the compensator closed."""
         A = self.A.copy() if self.coupling is None else self.A + self.coupling
         for g in self.gains:
-            A += float(gains.get(g, 0.0)) * self.term(g)
+            A += float(gains.get(g, 0.0)) * self._term(g)
         return A
 
     def input_matrix(self):
