@@ -150,16 +150,6 @@ def _round(x, n=6):
     return round(x, n) if math.isfinite(x) else None
 
 
-def _surface_record(t, h, k, dt=None):
-    rate = None if h.rate_radps is None else h.rate_radps[k]
-    return {"peak_deg": _round(math.degrees(h.peak_rad[k])),
-            "peak_rate_degps": None if rate is None else _round(math.degrees(h.peak_rate_radps[k])),
-            "position_limit_deg": None if h.position_limit_rad is None else _round(math.degrees(h.position_limit_rad)),
-            "rate_limit_degps": None if h.rate_limit_radps is None else _round(math.degrees(h.rate_limit_radps)),
-            "time_on_position_limit_s": _round(time_on_limit_s(t, h.deflection_rad[k], h.position_limit_rad, 1e-9, dt)),
-            "time_on_rate_limit_s": _round(time_on_limit_s(t, rate, h.rate_limit_radps, dt=dt))}
-
-
 def _flown_record(flown, k):
     """Row k's record of a flown response; the comparisons and peaks of every row are made once per
     response (condition_responses asks for its rows one after the other), the same numbers as row by row."""
