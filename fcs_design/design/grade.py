@@ -97,9 +97,10 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
         fixed = {a.surface: a.prefilter for a in pilot.axes if isinstance(a.prefilter, tuple)}
         prefilters = {c.name: fixed for c in analysis.conditions} if fixed else None
     # the manoeuvres flown by a forked worker at envelope scale, meanwhile the margins and the rest here
-    pending = forked.start({"authority": lambda: authority_of(problem, analysis, checks, command_gains),
+    pending = forked.start({"authority": lambda: authority_of(problem, analysis, checks, command_gains, prefilters),
                             "responses": lambda: condition_responses(analysis, gains, problem.loop,
-                                                                     command_gains=command_gains or None)},
+                                                                     command_gains=command_gains or None,
+                                                                     prefilters=prefilters or None)},
                            len(checks))
     try:
         margins = design_margins(analysis, gains, problem.loop)

@@ -84,18 +84,20 @@ def _needs_beyond_modes(spec):
     return {n for c in selected(spec) for n in c.needs} - {"modes"}
 
 
-def authority_of(problem, analysis, checks, command_gains=None):
+def authority_of(problem, analysis, checks, command_gains=None, prefilters=None):
     """The full-stick manoeuvres :func:`grade_loop_criteria` grades (empty where no selected criterion reads them)."""
-    return _authority(problem, analysis, checks, _needs_beyond_modes(problem.flying_qualities), command_gains)
+    return _authority(problem, analysis, checks, _needs_beyond_modes(problem.flying_qualities), command_gains,
+                      prefilters)
 
 
-def _authority(problem, analysis, checks, needs, command_gains=None):
+def _authority(problem, analysis, checks, needs, command_gains=None, prefilters=None):
     from fcs_design.qualities.authority import condition_authority
 
     if analysis is None or "authority" not in needs:
         return {}
     return condition_authority(analysis, {c.name: c.gains for c in checks}, problem.loop,
-                               command_gains=command_gains or None, pilot=getattr(problem, "pilot", None))
+                               command_gains=command_gains or None, pilot=getattr(problem, "pilot", None),
+                               prefilters=prefilters or None)
 
 
 def _failure(name, condition, grade):
@@ -131,6 +133,12 @@ def _inapplicable(spec):
             for c in selection(spec) if set(c.needs) & _COCKPIT and not c.applies(spec)}
 
 
+def _trim_speed(condition):
+    """(U0 [m/s], g [m/s^2]) of a condition's trim, or (None, None) (a user's model without one)."""
+    trim = None if condition is None else getattr(condition, "condition", None)
+    return (None, None) if trim is None else (trim.airspeed_mps, trim.gravity_mps2)
+
+
 def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None, flown=None):
     """Grade the loop criteria (margins, equivalent systems, the pilot's) of every checked condition.
 
@@ -158,7 +166,8 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     spec = problem.flying_qualities
     needs = _needs_beyond_modes(spec)
     equivalents, limit = _equivalents(problem, checks)
-    authority = flown() if flown is not None else _authority(problem, analysis, checks, needs, command_gains)
+    authority = flown() if flown is not None else _authority(problem, analysis, checks, needs, command_gains,
+                                                             prefilters)
     conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
     chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
     inapplicable = _inapplicable(spec)
@@ -168,7 +177,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         if n % _PATH_BLOCK == 0 and "pilot_paths" in needs:
             # the pilot paths of a block of conditions built and primed together (batched numpy), then dropped
             block = {d.name: pilot_paths(conditions[d.name], d.gains, problem.loop, (command_gains or {}).get(d.name),
-                                         (prefilters or {}).get(d.name))
+                                         (prefilters or {}).get(d.name), problem.pilot)
                      for d in checks[n:n + _PATH_BLOCK] if d.name in conditions}
             prime_paths([p for ps in block.values() for p in ps.values()])
             for criterion in chosen:
@@ -179,7 +188,8 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes,
                             None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,
                             modal.longitudinal, modal.lateral, margins.get(c.name), equivalents.get(c.name),
-                            authority_record(authority, c.name) if authority else None, paths)
+                            authority_record(authority, c.name) if authority else None, paths,
+                            getattr(problem, "pilot", None), *_trim_speed(conditions.get(c.name)))
         graded, extra = dict(inapplicable), {}
         for criterion in chosen:
             grade = criterion.evaluate(evidence, spec) if all(evidence.has(n) for n in criterion.needs) else None

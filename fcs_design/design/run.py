@@ -921,14 +921,17 @@ def _with_loop_checks(outcome, problem):
     commands = outcome.command_gains
     # the manoeuvres (full stick, then the shipped ones) are flown by a forked worker at envelope
     # scale while the margins, the equivalent systems and the pilot paths are computed here
-    pending = forked.start({"authority": lambda: authority_of(problem, outcome.analysis, outcome.checks, commands),
+    prefilters = outcome.prefilters or None
+    pending = forked.start({"authority": lambda: authority_of(problem, outcome.analysis, outcome.checks, commands,
+                                                              prefilters),
                             "responses": lambda: condition_responses(outcome.analysis, gains, problem.loop,
-                                                                     command_gains=commands or None)},
+                                                                     command_gains=commands or None,
+                                                                     prefilters=prefilters)},
                            len(outcome.checks))
     try:
         margins = design_margins(outcome.analysis, gains, problem.loop)
         criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis, commands,
-                                       outcome.prefilters or None, flown=lambda: pending.get("authority"))
+                                       prefilters, flown=lambda: pending.get("authority"))
         responses = pending.get("responses")
     finally:
         pending.close()

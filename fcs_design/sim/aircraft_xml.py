@@ -123,12 +123,15 @@ class Surface:
     damping_ratio: float | None = None
 
 
-# Typical fighter travel and rates, for surfaces the problem's loop gives no actuator:
-# ideal surfaces (no lag), as the design assumes there.
+# Typical fighter travel, for surfaces the problem's loop gives no actuator: ideal surfaces
+# (no lag and no rate limit), as the design and the toolkit's own responses assume there. The
+# travel stays: JSBSim scales the pilot's normalised command by it. (A default rate limit of
+# 80 deg/s on an ideal aileron once made JSBSim's full-stick roll of seed_fighter_lqg 6-7 %
+# slower than the toolkit's, two different aircraft.)
 SURFACES = (
-    Surface("elevator", math.radians(25.0), math.radians(60.0)),
-    Surface("aileron", math.radians(20.0), math.radians(80.0)),
-    Surface("rudder", math.radians(30.0), math.radians(60.0)),
+    Surface("elevator", math.radians(25.0), None),
+    Surface("aileron", math.radians(20.0), None),
+    Surface("rudder", math.radians(30.0), None),
 )
 
 
@@ -431,12 +434,17 @@ def surfaces_record(problem, sas_xml=None, surfaces=None):
     return out
 
 
+def sas_declared_of(sas_xml):
+    """Every property the SAS file declares (the inputs it expects the aircraft to write, among them)."""
+    return set() if sas_xml is None else {e.text.strip() for e in ET.fromstring(sas_xml).findall("property")}
+
+
 def exported_paths(sas_outputs):
     """Surfaces whose actuator (and limits) the exported SAS file holds: it writes their position."""
     return tuple(s for s in _SAS if position_property(s) in sas_outputs)
 
 
-def _flight_control(root, surfaces, sas_outputs):
+def _flight_control(root, surfaces, sas_outputs, sas_declared=frozenset()):
     """The surfaces: each either the aircraft's own actuator or the exported SAS's.
 
     Where the SAS file holds a surface's actuator, the pilot's command plus the test
@@ -470,17 +478,26 @@ def _flight_control(root, surfaces, sas_outputs):
         _sas_record(ch, s)
         if s.name not in exported:
             _own_actuator(ch, s)
+            if pilot_property(s.name) in sas_declared:
+                # a compensator told the pilot's command (LQG/LTR) reads it: the pilot's and the
+                # test input, as the aircraft's own actuator flies them (read one frame late)
+                _pilot_input(ch, s)
             continue
         _comment(ch, "the exported SAS holds this surface's actuator and limits: the pilot's command goes "
                      "in, the surface is its output")
-        total = _sub(ch, "summer", name=f"{s.name} pilot and test input")
-        _sub(total, "input", f"fcs/{s.name}-pilot-rad")
-        _sub(total, "input", TEST_INPUT[s.name])
-        _sub(total, "output", pilot_property(s.name))
+        _pilot_input(ch, s)
         g = _sub(ch, "pure_gain", name=f"{s.name} position")
         _sub(g, "input", position_property(s.name))
         _sub(g, "gain", "1")
         _sub(g, "output", SURFACE_POSITION[s.name])
+
+
+def _pilot_input(ch, s):
+    """The export's pilot input: the pilot's command plus the test input [rad]."""
+    total = _sub(ch, "summer", name=f"{s.name} pilot and test input")
+    _sub(total, "input", f"fcs/{s.name}-pilot-rad")
+    _sub(total, "input", TEST_INPUT[s.name])
+    _sub(total, "output", pilot_property(s.name))
 
 
 def _propulsion(root, name):
@@ -573,7 +590,7 @@ def aircraft_files(problem, sas_xml=None, surfaces=None):
     _propulsion(root, name)
     if sas_xml is not None:
         _sub(root, "system", file="fcs_jsbsim")
-    _flight_control(root, surfaces, sas_outputs)
+    _flight_control(root, surfaces, sas_outputs, sas_declared_of(sas_xml))
     _aerodynamics(root, aircraft, problem, conditions)
 
     max_drag_n = max(c.trim_drag_coefficient * c.dynamic_pressure_pa * aircraft.wing_area_m2 for c in conditions)
