@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["LoopCriteria", "grade_loop_criteria"]
+__all__ = ["LoopCriteria", "grade_loop_criteria", "authority_of"]
 
 _PATH_BLOCK = 64        # conditions whose pilot paths are built and primed at once: the stacked temporaries stay ~20 MB
 
@@ -84,6 +84,12 @@ def _needs_beyond_modes(spec):
     return {n for c in selected(spec) for n in c.needs} - {"modes"}
 
 
+def authority_of(problem, analysis, checks, command_gains=None, prefilters=None):
+    """The full-stick manoeuvres :func:`grade_loop_criteria` grades (empty where no selected criterion reads them)."""
+    return _authority(problem, analysis, checks, _needs_beyond_modes(problem.flying_qualities), command_gains,
+                      prefilters)
+
+
 def _authority(problem, analysis, checks, needs, command_gains=None, prefilters=None):
     from fcs_design.qualities.authority import condition_authority
 
@@ -133,7 +139,7 @@ def _trim_speed(condition):
     return (None, None) if trim is None else (trim.airspeed_mps, trim.gravity_mps2)
 
 
-def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None):
+def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=None, prefilters=None, flown=None):
     """Grade the loop criteria (margins, equivalent systems, the pilot's) of every checked condition.
 
     Parameters
@@ -149,6 +155,9 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         condition -> {surface: K_c}: the command path the pilot flies through (default 1).
     prefilters : dict, optional
         condition -> {surface: (T_lead, T_lag)}: the pilot's prefilters in the pilot paths (default none).
+    flown : callable, optional
+        Returns the full-stick manoeuvres flown (what :func:`authority_of` gives), asked for once the
+        equivalent systems are fitted (a forked worker may be flying them meanwhile: :mod:`fcs_design.forked`).
     """
     from fcs_design.qualities.authority import authority_record
     from fcs_design.qualities.criteria import Evidence, registered_criterion, selected
@@ -157,7 +166,8 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     spec = problem.flying_qualities
     needs = _needs_beyond_modes(spec)
     equivalents, limit = _equivalents(problem, checks)
-    authority = _authority(problem, analysis, checks, needs, command_gains, prefilters)
+    authority = flown() if flown is not None else _authority(problem, analysis, checks, needs, command_gains,
+                                                             prefilters)
     conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
     chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
     inapplicable = _inapplicable(spec)
