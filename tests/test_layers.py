@@ -17,7 +17,7 @@ from pathlib import Path
 PACKAGE = Path(__file__).resolve().parents[1] / "fcs_design"
 
 LAYERS = (
-    ("errors", "states", "lru", "fields"),
+    ("errors", "states", "lru", "fields", "forked"),
     ("plant",),
     ("laws",),
     ("qualities",),
