@@ -148,6 +148,14 @@ SLOW_TESTS = {
     "tests/test_time_response.py::test_a_second_order_actuator_holds_its_limits_too",
     "tests/test_designer_settings.py::test_a_heavier_weight_gives_a_smaller_gain",
     "tests/test_figure_content.py::test_cap_figure_regions_are_the_level_bands",
+    # over half a second of CPU in the fast subset's --durations (2026-12-20, quiet, after the merges)
+    "tests/test_forked.py::test_the_loop_checks_with_the_worker_give_the_same_record",
+    "tests/test_margins_honest.py::test_the_cubic_of_the_issue_is_unstable_and_says_so",
+    "tests/test_linear_model.py::test_statespace_export",
+    "tests/test_independent_check.py::test_own_n_alpha_on_the_report_model",
+    "tests/test_laws.py::test_adjugate_rows_give_the_eigenvector_ratio",
+    "tests/test_lmi.py::test_double_integrator_region",
+    "tests/test_jsbsim_source.py::test_own_aircraft_file_with_a_root_and_a_bad_removal",
 }
 # a test using one of these (module-scoped, each a whole solve with its report) is slow
 SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined",
