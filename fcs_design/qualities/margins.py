@@ -762,12 +762,6 @@ def _zero_frequency(A, B, C):
     return out
 
 
-def _num(x, digits=6):
-    if x is None or not math.isfinite(x):
-        return None
-    return round(float(x), digits)
-
-
 def design_margins(analysis, gains_by_condition, elements):
     """{condition: {loop: LoopMargins}} for every condition of a problem's analysis.
 
