@@ -114,7 +114,7 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
     if not ok:
         head = "the modes meet Level 1 but" if all_level1 else "besides the modes,"
         diagnosis += [f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
-                      "MIL-F-9490D, and a disk margin >= 0.667):"]
+                      "MIL-F-9490D, and a disk margin >= 0.665):"]
         diagnosis += list(margin_diagnosis(margins))
     if criteria.failures:
         diagnosis += ["the pilot's criteria are not all Level 1:"] + list(criteria.failures)

@@ -938,7 +938,7 @@ def _with_loop_checks(outcome, problem):
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
-                            "MIL-F-9490D, and a disk margin >= 0.667):",)
+                            "MIL-F-9490D, and a disk margin >= 0.665):",)
                            + margin_diagnosis(margins))
     if criteria.failures:
         lines += ("the pilot's criteria are not all Level 1:",) + criteria.failures

@@ -35,8 +35,9 @@ MIL-F-9490D asks at least 6 dB and 45° from 0.06 Hz up (:data:`REQUIRED_GAIN_MA
 :data:`REQUIRED_PHASE_MARGIN_DEG`). No disk-margin requirement was found in MIL-F-9490D,
 MIL-DTL-9490E or SAE AS94900 (their texts were not available here, and their summaries
 quote only the classical 6 dB / 45°); the disk margin is graded against the smallest
-balanced disk that contains MIL-F-9490D's ±6 dB, α = 2 (g − 1)/(g + 1) = 2/3 with g = 2
-(disk gain margin ±6 dB, disk phase margin ±36.9°), following Seiler, Packard and Gahinet,
+balanced disk that contains MIL-F-9490D's ±6 dB, α = 2 (g − 1)/(g + 1) = 0.6646 with
+g = 10^(6/20) = 1.9953 (about 2/3, the value for g = 2; disk gain margin ±6 dB, disk phase
+margin ±36.76° = 2 atan(α/2)), following Seiler, Packard and Gahinet,
 "An introduction to disk margins", IEEE Control Systems Magazine 40(5), 2020, eq. for the
 balanced disk's real-axis intercepts (and Blight, Dailey and Gangsaas, Int. J. Control 59(1),
 1994, who use the disk to stand for the classical margins). The crossovers are those
@@ -82,7 +83,8 @@ MIN_FREQUENCY_RADPS = 2.0 * math.pi * 0.06     # MIL-F-9490D: margins apply from
 REQUIRED_GAIN_MARGIN_DB = 6.0
 REQUIRED_PHASE_MARGIN_DEG = 45.0
 # The balanced disk whose real-axis intercepts are MIL-F-9490D's ±6 dB: (1 ± α/2) = g^±1 (1 ∓ α/2)
-# gives α = 2 (g − 1)/(g + 1), 2/3 for g = 2 (see the module text: no specification text found).
+# gives α = 2 (g − 1)/(g + 1): 0.6646 for g = 10^(6/20) (2/3 for g = 2; see the module text: no
+# specification text found).
 _REQUIRED_GAIN = 10.0 ** (REQUIRED_GAIN_MARGIN_DB / 20.0)
 REQUIRED_DISK_MARGIN = 2.0 * (_REQUIRED_GAIN - 1.0) / (_REQUIRED_GAIN + 1.0)
 _PADE_ORDER = 10        # delay approximant for the stability count of a loop with a pole at s = 0

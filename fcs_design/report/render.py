@@ -379,7 +379,7 @@ def margins_markdown(record):
             "magnitude, signed: negative where the loop crosses |L| = 1 with phase lead). '-' is an infinite "
             "margin (no crossover). Required: a stable closed loop, a gain-increase margin >= 6 dB (and a "
             "gain-reduction margin <= -6 dB where a crossover has |L| > 1), |PM| >= 45° (MIL-F-9490D) and a disk "
-            "margin >= 0.667, the balanced disk of ±6 dB (no specification text for it was found).", "",
+            "margin >= 0.665, the balanced disk of ±6 dB (no specification text for it was found).", "",
             "| condition | loop | closed loop | GM [dB] | at [rad/s] | GRM [dB] | PM [°] | crossover [rad/s] "
             "| delay margin [s] | disk margin | met |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in record["conditions"]:
