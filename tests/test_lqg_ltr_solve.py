@@ -13,6 +13,7 @@ from fcs_design.design.designers import designer_entry
 from fcs_design.design.run import solve_problem
 from fcs_design.laws.closed_loop import build
 from fcs_design.laws.registry import LAWS
+from jsbsim_xml import gain_at
 
 ROOT = Path(__file__).resolve().parents[1]
 LQG_PROBLEM = ROOT / "problems" / "seed_fighter_lqg.yaml"
@@ -88,13 +89,7 @@ def test_the_exports_hold_the_compensator_the_check_closed(lqg):
     qbar_psf = {c.name: c.condition.dynamic_pressure_pa / 47.88025898 for c in lqg.analysis.conditions}
 
     def coefficient(name, condition):
-        comp = next((e for e in channel if e.get("name") == name), None)
-        if comp is None:
-            return 0.0
-        if comp.tag == "pure_gain":
-            return float(comp.findtext("gain"))
-        data = np.array(comp.findtext("table/tableData").split(), dtype=float).reshape(-1, 2)
-        return float(np.interp(qbar_psf[condition], data[:, 0], data[:, 1]))
+        return gain_at(channel, name, qbar_psf[condition])[1]
 
     n = lon.order
     assert [e.tag for e in channel].count("integrator") == n

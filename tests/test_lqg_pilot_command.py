@@ -18,6 +18,7 @@ import fcs_design as fd
 from fcs_design.design import lqg_ltr, lqr
 from fcs_design.laws.closed_loop import _with_compensator
 from fcs_design.laws.elements.state_space import StateSpace, matrices_tuple
+from jsbsim_xml import gain_at
 
 ROOT = Path(__file__).resolve().parents[1]
 LQG_PROBLEM = ROOT / "problems" / "seed_fighter_lqg.yaml"
@@ -178,14 +179,9 @@ def test_the_exports_feed_the_pilots_command_to_the_compensator(solved):
     qbar_psf = {c.name: c.condition.dynamic_pressure_pa / 47.88025898 for c in solved.analysis.conditions}
 
     def coefficient(name, condition):
-        comp = next((e for e in channel if e.get("name") == name), None)
-        if comp is None:
-            return 0.0
-        assert comp.findtext("input") == "fcs/sas/aileron-pilot-rad"
-        if comp.tag == "pure_gain":
-            return float(comp.findtext("gain"))
-        data = np.array(comp.findtext("table/tableData").split(), dtype=float).reshape(-1, 2)
-        return float(np.interp(qbar_psf[condition], data[:, 0], data[:, 1]))
+        comp, gain = gain_at(channel, name, qbar_psf[condition])
+        assert comp is None or comp.findtext("input") == "fcs/sas/aileron-pilot-rad"
+        return gain
 
     for name in ("C1", "C2", "C3"):
         Bp, Dp = lat.at(name).pilot_matrices()
