@@ -150,7 +150,30 @@ def _not_graded(name, why):
     return mode_grade(name, [], [f"not graded: {why}"])
 
 
-class StickForcePerG(Criterion):
+class _StickForceCriterion(Criterion):
+    """A stick force measured on the axis's pilot path (once per condition: evaluate and graded_values
+    read the same measurement), or the reason there is none (an entry without a Level)."""
+
+    def _measured(self, evidence, spec):
+        path = (evidence.pilot_paths or {}).get(self.axis)
+        if path is None:
+            return None
+        return path.memo(("stick_force", self.name), lambda: self._measure(evidence, spec))
+
+    def evaluate(self, evidence, spec):
+        m = self._measured(evidence, spec)
+        if m is None:
+            return None
+        if "why" in m:
+            return _not_graded(self.name, m["why"])
+        return self._grade(m)
+
+    def graded_values(self, evidence, grade, spec):
+        m = self._measured(evidence, spec)
+        return {} if not m or "why" in m else self._values(m)
+
+
+class StickForcePerG(_StickForceCriterion):
     name, title, axis = "stick_force_per_g", "Stick force per g (manoeuvring)", "longitudinal"
     source = "MIL-F-8785C 3.2.2.2.1 Table V (unverified)"
     needs = frozenset({"pilot_paths"})
@@ -180,28 +203,20 @@ class StickForcePerG(Criterion):
                 "maxima": maxima, "minima": minima, "n_l": n_l, "controller": controller,
                 "n_alpha": evidence.n_alpha_g_per_rad}
 
-    def evaluate(self, evidence, spec):
-        m = self._measure(evidence, spec)
-        if m is None:
-            return None
-        if "why" in m:
-            return _not_graded(self.name, m["why"])
+    def _grade(self, m):
         value = m["value"]
         checks = [check_max("stick_force_per_g_n_per_g", value, m["maxima"], " N/g"),
                   check_min("stick_force_per_g_n_per_g", value, m["minima"], " N/g")]
         notes = [f"{m['controller']}, n/alpha = {m['n_alpha']:.4g} g/rad, n_L = {m['n_l']:g} g; {UNVERIFIED_V}"]
         return mode_grade(self.name, checks, notes)
 
-    def graded_values(self, evidence, grade, spec):
-        m = self._measure(evidence, spec)
-        if not m or "why" in m:
-            return {}
+    def _values(self, m):
         return {"stick_force_per_g_n_per_g": m["value"], "stick_force_per_g_lb_per_g": m["value"] / LBF_N,
                 "load_factor_per_stick_deg_g": m["n_per_stick_deg_g"], "n_alpha_g_per_rad": m["n_alpha"],
                 "limit_load_factor_g": m["n_l"], "level1_min_n_per_g": m["minima"][0], "level1_max_n_per_g": m["maxima"][0]}
 
 
-class RollStickForce(Criterion):
+class RollStickForce(_StickForceCriterion):
     name, title, axis = "roll_stick_force", "Roll-control force for the roll performance", "lateral"
     source = "MIL-F-8785C 3.3.4 roll-control forces, Table X (unverified)"
     needs = frozenset({"authority", "pilot_paths"})
@@ -250,21 +265,13 @@ class RollStickForce(Criterion):
                 "maxima": table_x_max_n(controller, spec), "controller": controller, "bank": bank, "t1": t1,
                 "notes": notes}
 
-    def evaluate(self, evidence, spec):
-        m = self._measure(evidence, spec)
-        if m is None:
-            return None
-        if "why" in m:
-            return _not_graded(self.name, m["why"])
+    def _grade(self, m):
         check = check_max("roll_stick_force_n", m["value"], m["maxima"], " N")
         notes = [f"{m['controller']}; the stick for {m['bank']:g} deg in {m['t1']:g} s (3.3.4, Level 1): "
                  f"{m['fraction']:.3g} of full stick; {UNVERIFIED_X}"] + m["notes"]
         return mode_grade(self.name, [check], notes)
 
-    def graded_values(self, evidence, grade, spec):
-        m = self._measure(evidence, spec)
-        if not m or "why" in m:
-            return {}
+    def _values(self, m):
         return {"roll_stick_force_n": m["value"], "roll_stick_force_lb": m["value"] / LBF_N,
                 "full_stick_force_n": m["full_force"], "stick_fraction": m["fraction"], "level1_max_n": m["maxima"][0]}
 
