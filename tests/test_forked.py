@@ -65,3 +65,52 @@ def test_the_loop_checks_with_the_worker_give_the_same_record(monkeypatch):
     again = solve_record(run._with_loop_checks(outcome, outcome.analysis.problem))
     assert started == [True]
     assert json.dumps(again["conditions"]) == json.dumps(record["conditions"])
+
+
+def _checked_three_conditions():
+    """seed_fighter_full's three conditions checked with C1's designed gains (no design here):
+    (problem, analysis, checks, margins), what the loop criteria are graded on."""
+    import fcs_design as fd
+    from fcs_design.design.verify import check_design
+    from fcs_design.qualities.analysis import analyze_problem
+    from fcs_design.qualities.margins import design_margins
+
+    from conftest import ROOT
+
+    outcome, _, _ = full_c1_report()
+    problem = fd.load_problem(ROOT / "problems" / "seed_fighter_full.yaml")
+    analysis = analyze_problem(problem)
+    gains = {c.name: dict(outcome.checks[0].gains) for c in analysis.conditions}
+    checks = check_design(analysis, gains, problem.flying_qualities, problem.loop)
+    return problem, analysis, checks, design_margins(analysis, gains, problem.loop)
+
+
+def _said(criteria):
+    return repr((criteria.grades, criteria.values, criteria.failures, criteria.unverified, criteria.margins_ok,
+                 criteria.criteria_ok, criteria.equivalents_fitted))
+
+
+def test_the_pilot_paths_blocks_give_the_same_grades_wherever_they_are_graded(monkeypatch):
+    """A block of conditions graded by the worker (claimed from the back, its grades pickled back),
+    or claimed by a worker that then died (graded here after all), gives the grades of this process
+    grading every block itself; the criteria keep their order in every condition's record."""
+    import pickle
+
+    from fcs_design.design import loop_criteria
+    from fcs_design.design.loop_criteria import LoopGrading
+
+    problem, analysis, checks, margins = _checked_three_conditions()
+    monkeypatch.setattr(loop_criteria, "_PATH_BLOCK", 1)      # one condition a block: three blocks
+    here = LoopGrading(problem, checks, analysis).grade(margins)
+    assert list(here.grades) == [c.name for c in checks] and here.values
+
+    helped = LoopGrading(problem, checks, analysis)
+    assert helped.blocks.claim(front=True) == 0             # this process has the first block
+    share = pickle.loads(pickle.dumps(helped.worker_share()))
+    assert sorted(share) == [1, 2]                          # the worker took the rest, from the back
+    helped.blocks.bounds[0] = 0                             # (the first block claimed again by grade)
+    assert _said(helped.grade(margins, helped=lambda: share)) == _said(here)
+
+    died = LoopGrading(problem, checks, analysis)
+    assert died.blocks.claim(front=False) == 2              # claimed, never returned
+    assert _said(died.grade(margins, helped=dict)) == _said(here)

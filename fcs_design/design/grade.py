@@ -87,7 +87,7 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
     checks = check_design(analysis, gains, problem.flying_qualities, problem.loop)
     all_level1 = all(c.level1 for c in checks)
     from fcs_design import forked
-    from fcs_design.design.loop_criteria import authority_of, grade_loop_criteria
+    from fcs_design.design.loop_criteria import LoopGrading
 
     pilot = getattr(problem, "pilot", None)
     if command_gains is None and pilot is not None and pilot.declared:
@@ -96,16 +96,19 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
     if prefilters is None and pilot is not None and pilot.declared:
         fixed = {a.surface: a.prefilter for a in pilot.axes if isinstance(a.prefilter, tuple)}
         prefilters = {c.name: fixed for c in analysis.conditions} if fixed else None
-    # the manoeuvres flown by a forked worker at envelope scale, meanwhile the margins and the rest here
-    pending = forked.start({"authority": lambda: authority_of(problem, analysis, checks, command_gains, prefilters),
+    # the manoeuvres flown by a forked worker at envelope scale, meanwhile the margins and the rest here;
+    # then both grade the pilot paths' blocks until none is left
+    grading = LoopGrading(problem, checks, analysis, command_gains, prefilters)
+    pending = forked.start({"authority": grading.authority,
                             "responses": lambda: condition_responses(analysis, gains, problem.loop,
                                                                      command_gains=command_gains or None,
-                                                                     prefilters=prefilters or None)},
+                                                                     prefilters=prefilters or None),
+                            "pilot_paths": grading.worker_share},
                            len(checks))
     try:
         margins = design_margins(analysis, gains, problem.loop)
-        criteria = grade_loop_criteria(problem, checks, margins, analysis, command_gains, prefilters,
-                                       flown=lambda: pending.get("authority"))
+        criteria = grading.grade(margins, flown=lambda: pending.get("authority"),
+                                 helped=lambda: pending.get("pilot_paths"))
         responses = pending.get("responses")
     finally:
         pending.close()

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["LoopCriteria", "grade_loop_criteria", "authority_of"]
+__all__ = ["LoopCriteria", "LoopGrading", "grade_loop_criteria", "authority_of"]
 
 _PATH_BLOCK = 64        # conditions whose pilot paths are built and primed at once: the stacked temporaries stay ~20 MB
 
@@ -159,61 +159,177 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
         Returns the full-stick manoeuvres flown (what :func:`authority_of` gives), asked for once the
         equivalent systems are fitted (a forked worker may be flying them meanwhile: :mod:`fcs_design.forked`).
     """
-    from fcs_design.qualities.authority import authority_record
-    from fcs_design.qualities.criteria import Evidence, registered_criterion, selected
-    from fcs_design.qualities.pilot_paths import pilot_paths, prime_paths
+    return LoopGrading(problem, checks, analysis, command_gains, prefilters).grade(margins, flown)
 
-    spec = problem.flying_qualities
-    needs = _needs_beyond_modes(spec)
-    equivalents, limit = _equivalents(problem, checks)
-    authority = flown() if flown is not None else _authority(problem, analysis, checks, needs, command_gains,
-                                                             prefilters)
-    conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
-    chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
-    inapplicable = _inapplicable(spec)
-    grades, values, ok, failures, unverified = {}, {}, True, [], []
-    block = {}
-    for n, c in enumerate(checks):
-        if n % _PATH_BLOCK == 0 and "pilot_paths" in needs:
+
+class _Blocks:
+    """The blocks of conditions still to grade, claimed one at a time: this process from the
+    front, a forked worker (which inherits the shared counters at the fork) from the back."""
+
+    def __init__(self, n):
+        import multiprocessing
+        import threading
+
+        try:
+            self.bounds = multiprocessing.RawArray("i", [0, n])     # [next from the front, end of the unclaimed]
+            self.lock = multiprocessing.Lock()
+        except (OSError, ImportError):      # no shared semaphores here: nor a worker (forked.start runs it here)
+            self.bounds, self.lock = [0, n], threading.Lock()
+
+    def claim(self, front):
+        """The next block's index, or None when every block is claimed."""
+        if not self.lock.acquire(timeout=10.0):     # a worker killed inside the lock: the rest is this process's
+            return None if not front else self._take_front()
+        try:
+            return self._take_front() if front else self._take_back()
+        finally:
+            self.lock.release()
+
+    def _take_front(self):
+        lo, hi = self.bounds
+        if lo >= hi:
+            return None
+        self.bounds[0] = lo + 1
+        return lo
+
+    def _take_back(self):
+        lo, hi = self.bounds
+        if lo >= hi:
+            return None
+        self.bounds[1] = hi - 1
+        return hi - 1
+
+
+class LoopGrading:
+    """The loop criteria of every checked condition, graded here and, at envelope scale, by a forked worker too.
+
+    The criteria that read the pilot's paths or manoeuvres only (not the margins, not the
+    equivalent systems) are graded :data:`_PATH_BLOCK` conditions at a time, each block
+    by whichever process claims it: this process from the first block on (:meth:`grade`),
+    a forked worker (:meth:`worker_share`, after :meth:`authority` and whatever else it was
+    given) from the last block back, until they meet; the margins' and equivalent systems'
+    criteria are graded here. Every block is graded with the same code on the same inputs
+    wherever it is, so the grades are those of one process grading them all (which it does
+    where there is no worker, or where the worker failed).
+    """
+
+    def __init__(self, problem, checks, analysis=None, command_gains=None, prefilters=None):
+        from fcs_design.qualities.criteria import selected
+
+        self.problem, self.checks, self.analysis = problem, tuple(checks), analysis
+        self.command_gains, self.prefilters = command_gains, prefilters
+        spec = problem.flying_qualities
+        self.needs = _needs_beyond_modes(spec)
+        self.chosen = [c for c in selected(spec) if set(c.needs) - {"modes"}]
+        # graded in the blocks (wherever they are graded): what reads neither margins nor equivalent systems
+        self.in_blocks = [c for c in self.chosen if not set(c.needs) & {"margins", "equivalent_systems"}]
+        self.conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
+        self.blocks = _Blocks(-(-len(self.checks) // _PATH_BLOCK))
+        self._flown = None
+
+    def authority(self):
+        """The full-stick manoeuvres flown (:func:`authority_of`), once per process."""
+        if self._flown is None:
+            self._flown = _authority(self.problem, self.analysis, self.checks, self.needs, self.command_gains,
+                                     self.prefilters)
+        return self._flown
+
+    def worker_share(self):
+        """{block: its grades} of the blocks claimed from the back (a forked worker's part)."""
+        authority = self.authority()
+        out = {}
+        while (b := self.blocks.claim(front=False)) is not None:
+            out[b] = self._block(b, authority)
+        return out
+
+    def _evidence(self, c, authority, margins=None, equivalents=None, paths=None):
+        from fcs_design.qualities.authority import authority_record
+        from fcs_design.qualities.criteria import Evidence
+
+        modal = c.closed_loop
+        return Evidence(modal.longitudinal_modes, modal.lateral_modes,
+                        None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,
+                        modal.longitudinal, modal.lateral, margins, equivalents,
+                        authority_record(authority, c.name) if authority else None, paths,
+                        getattr(self.problem, "pilot", None), *_trim_speed(self.conditions.get(c.name)))
+
+    def _block(self, b, authority):
+        """{condition: [(criterion, grade, values)]} of block b's conditions, for the criteria graded in blocks."""
+        from fcs_design.qualities.pilot_paths import pilot_paths, prime_paths
+
+        problem, command_gains, prefilters = self.problem, self.command_gains, self.prefilters
+        rows = self.checks[b * _PATH_BLOCK:(b + 1) * _PATH_BLOCK]
+        block = {}
+        if "pilot_paths" in self.needs:
             # the pilot paths of a block of conditions built and primed together (batched numpy), then dropped
-            block = {d.name: pilot_paths(conditions[d.name], d.gains, problem.loop, (command_gains or {}).get(d.name),
-                                         (prefilters or {}).get(d.name), problem.pilot)
-                     for d in checks[n:n + _PATH_BLOCK] if d.name in conditions}
+            block = {d.name: pilot_paths(self.conditions[d.name], d.gains, problem.loop,
+                                         (command_gains or {}).get(d.name), (prefilters or {}).get(d.name),
+                                         problem.pilot)
+                     for d in rows if d.name in self.conditions}
             prime_paths([p for ps in block.values() for p in ps.values()])
-            for criterion in chosen:
+            for criterion in self.chosen:
                 if hasattr(criterion, "measure_many"):       # criteria that batch over conditions (OLOP)
                     criterion.measure_many(list(block.values()))
-        modal = c.closed_loop
-        paths = block.pop(c.name, None)
-        evidence = Evidence(modal.longitudinal_modes, modal.lateral_modes,
-                            None if modal.longitudinal is None else modal.longitudinal.n_alpha_g_per_rad,
-                            modal.longitudinal, modal.lateral, margins.get(c.name), equivalents.get(c.name),
-                            authority_record(authority, c.name) if authority else None, paths,
-                            getattr(problem, "pilot", None), *_trim_speed(conditions.get(c.name)))
-        graded, extra = dict(inapplicable), {}
-        for criterion in chosen:
-            grade = criterion.evaluate(evidence, spec) if all(evidence.has(n) for n in criterion.needs) else None
-            if grade is None and not set(criterion.needs) & _COCKPIT:
-                continue            # the margins and equivalent systems say their own absence
-            if grade is None:       # said, not left out: every selected cockpit criterion has an entry per condition
-                graded[criterion.name] = _not_graded(criterion, "its evidence is not there at this condition "
-                                                     f"(it reads {', '.join(sorted(criterion.needs))}: e.g. an axis "
-                                                     "not modelled, or a surface the loop does not command)")
-                continue
-            graded[criterion.name] = grade
-            v = criterion.graded_values(evidence, grade, spec)
-            if v:
-                extra[criterion.name] = v
-        grades[c.name], values[c.name] = graded, extra
-        ok = ok and all(g.level == 1 for name, g in graded.items()
-                        if registered_criterion(name).gates(spec) and "margins" in registered_criterion(name).needs)
-        short = [(name, g) for name, g in graded.items() if "margins" not in registered_criterion(name).needs
-                 and g.level is not None and g.level != 1]
-        failures += [_failure(name, c.name, g) for name, g in short if registered_criterion(name).gates(spec)]
-        # a criterion below Level 1 that does not gate here (its bounds for this spec, or its
-        # boundaries at all, could not be verified: bandwidth, dropback, 3.3.2.2-3.3.2.3): said, not gating
-        unverified += [_failure(name, c.name, g) + ": its bounds are unverified, so it does not gate"
-                       + (f" ({registered_criterion(name).remedy})" if registered_criterion(name).remedy else "")
-                       for name, g in short if not registered_criterion(name).gates(spec)]
-    return LoopCriteria(grades, equivalents, tuple(equivalents), limit, ok, values, authority, not failures,
-                        tuple(failures), tuple(unverified))
+        return {c.name: _graded(self.in_blocks, self._evidence(c, authority, paths=block.pop(c.name, None)),
+                                self.problem.flying_qualities) for c in rows}
+
+    def grade(self, margins, flown=None, helped=None):
+        """The :class:`LoopCriteria`; ``flown`` returns the manoeuvres (default :meth:`authority`),
+        ``helped`` the worker's :meth:`worker_share` (default none: every block graded here)."""
+        from fcs_design.qualities.criteria import registered_criterion
+
+        spec = self.problem.flying_qualities
+        equivalents, limit = _equivalents(self.problem, self.checks)
+        authority = flown() if flown is not None else self.authority()
+        done = {}
+        while (b := self.blocks.claim(front=True)) is not None:
+            done[b] = self._block(b, authority)
+        theirs = helped() if helped is not None else {}
+        for b in range(-(-len(self.checks) // _PATH_BLOCK)):
+            if b not in done:       # the worker's (or, where it failed, graded here now)
+                done[b] = theirs[b] if b in theirs else self._block(b, authority)
+        in_blocks = {name: g for part in done.values() for name, g in part.items()}
+        here = [c for c in self.chosen if c not in self.in_blocks]
+        inapplicable = _inapplicable(spec)
+        grades, values, ok, failures, unverified = {}, {}, True, [], []
+        for c in self.checks:
+            evidence = self._evidence(c, authority, margins.get(c.name), equivalents.get(c.name)) if here else None
+            by_name = {name: (g, v) for name, g, v in
+                       _graded(here, evidence, spec) + in_blocks[c.name]}
+            graded, extra = dict(inapplicable), {}
+            for criterion in self.chosen:       # in the criteria's order, wherever each was graded
+                if criterion.name not in by_name:
+                    continue
+                grade, v = by_name[criterion.name]
+                graded[criterion.name] = grade
+                if v:
+                    extra[criterion.name] = v
+            grades[c.name], values[c.name] = graded, extra
+            ok = ok and all(g.level == 1 for name, g in graded.items()
+                            if registered_criterion(name).gates(spec) and "margins" in registered_criterion(name).needs)
+            short = [(name, g) for name, g in graded.items() if "margins" not in registered_criterion(name).needs
+                     and g.level is not None and g.level != 1]
+            failures += [_failure(name, c.name, g) for name, g in short if registered_criterion(name).gates(spec)]
+            # a criterion below Level 1 that does not gate here (its bounds for this spec, or its
+            # boundaries at all, could not be verified: bandwidth, dropback, 3.3.2.2-3.3.2.3): said, not gating
+            unverified += [_failure(name, c.name, g) + ": its bounds are unverified, so it does not gate"
+                           + (f" ({registered_criterion(name).remedy})" if registered_criterion(name).remedy else "")
+                           for name, g in short if not registered_criterion(name).gates(spec)]
+        return LoopCriteria(grades, equivalents, tuple(equivalents), limit, ok, values, authority, not failures,
+                            tuple(failures), tuple(unverified))
+
+
+def _graded(criteria, evidence, spec):
+    """[(criterion, grade, values or None)] of ``criteria`` on one condition's evidence."""
+    out = []
+    for criterion in criteria:
+        grade = criterion.evaluate(evidence, spec) if all(evidence.has(n) for n in criterion.needs) else None
+        if grade is None and not set(criterion.needs) & _COCKPIT:
+            continue            # the margins and equivalent systems say their own absence
+        if grade is None:       # said, not left out: every selected cockpit criterion has an entry per condition
+            out.append((criterion.name, _not_graded(criterion, "its evidence is not there at this condition "
+                                                    f"(it reads {', '.join(sorted(criterion.needs))}: e.g. an axis "
+                                                    "not modelled, or a surface the loop does not command)"), None))
+            continue
+        out.append((criterion.name, grade, criterion.graded_values(evidence, grade, spec)))
+    return out

@@ -914,24 +914,26 @@ def _with_loop_checks(outcome, problem):
     from fcs_design.qualities.margins import design_margins, margin_diagnosis
     from fcs_design.qualities.time_response import condition_responses, saturation_lines
 
-    from fcs_design.design.loop_criteria import authority_of, grade_loop_criteria
+    from fcs_design.design.loop_criteria import LoopGrading
     from fcs_design import forked
 
     gains = {c.name: c.gains for c in outcome.checks}
     commands = outcome.command_gains
     # the manoeuvres (full stick, then the shipped ones) are flown by a forked worker at envelope
-    # scale while the margins, the equivalent systems and the pilot paths are computed here
+    # scale while the margins and the equivalent systems are computed here; then both grade the
+    # pilot paths' blocks until none is left
     prefilters = outcome.prefilters or None
-    pending = forked.start({"authority": lambda: authority_of(problem, outcome.analysis, outcome.checks, commands,
-                                                              prefilters),
+    grading = LoopGrading(problem, outcome.checks, outcome.analysis, commands, prefilters)
+    pending = forked.start({"authority": grading.authority,
                             "responses": lambda: condition_responses(outcome.analysis, gains, problem.loop,
                                                                      command_gains=commands or None,
-                                                                     prefilters=prefilters)},
+                                                                     prefilters=prefilters),
+                            "pilot_paths": grading.worker_share},
                            len(outcome.checks))
     try:
         margins = design_margins(outcome.analysis, gains, problem.loop)
-        criteria = grade_loop_criteria(problem, outcome.checks, margins, outcome.analysis, commands,
-                                       prefilters, flown=lambda: pending.get("authority"))
+        criteria = grading.grade(margins, flown=lambda: pending.get("authority"),
+                                 helped=lambda: pending.get("pilot_paths"))
         responses = pending.get("responses")
     finally:
         pending.close()
