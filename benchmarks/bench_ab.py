@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import argparse
 import os
-import resource
 import statistics
 import subprocess
 import sys
@@ -58,17 +57,22 @@ def _problem_file(folder, case, n, label=None, grid=None):
 
 
 def _run(tree, problem, out):
+    """(wall [s], CPU [s], exit code, IPOPT iterations, peak RSS [MiB]) of one ``solve --no-report``; the
+    CPU and the peak (``os.wait4``: the largest of the process and the workers it waited for) are its own."""
     env = dict(os.environ, PYTHONPATH=str(tree))
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, "-m", "fcs_design.solve", str(problem), "--no-report", "--out", str(out)],
-                          cwd=tree, env=env, capture_output=True, text=True)
-    wall = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    iterations = next((w for line in proc.stdout.splitlines() if line.startswith("design:")
+    with tempfile.TemporaryFile() as stdout:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen([sys.executable, "-m", "fcs_design.solve", str(problem), "--no-report", "--out",
+                                 str(out)], cwd=tree, env=env, stdout=stdout, stderr=subprocess.DEVNULL)
+        _, status, usage = os.wait4(proc.pid, 0)
+        wall = time.perf_counter() - t0
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        stdout.seek(0)
+        text = stdout.read().decode(errors="replace")
+    cpu = usage.ru_utime + usage.ru_stime
+    iterations = next((w for line in text.splitlines() if line.startswith("design:")
                        for w in [line.split(" in ")[1].split(" iterations")[0]]), "?")
-    return wall, cpu, proc.returncode, iterations
+    return wall, cpu, proc.returncode, iterations, usage.ru_maxrss / 1024
 
 
 def main(argv=None):
@@ -81,9 +85,9 @@ def main(argv=None):
     p.add_argument("--grid", help="the points of a bench_grids.py grid ('issue', 'seed:K') instead of the Halton points")
     args = p.parse_args(argv)
     print(f"load {os.getloadavg()[0]:.1f} at start; median of {args.repeats} runs each, the trees taking turns")
-    print("| case | N | old wall [s] | new wall [s] | old CPU [s] | new CPU [s] | CPU new/old | exit old/new | "
-          "iterations old/new |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    print("| case | N | old wall [s] | new wall [s] | wall new/old | old CPU [s] | new CPU [s] | CPU new/old | "
+          "peak MiB old/new | exit old/new | iterations old/new |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for case in args.cases:
             for n in args.sizes:
@@ -92,10 +96,12 @@ def main(argv=None):
                 for k in range(args.repeats):
                     for label, tree in (("old", args.old), ("new", args.new))[::1 if k % 2 == 0 else -1]:
                         runs[label].append(_run(tree, problems[label], Path(tmp) / f"out_{label}"))
-                med = {label: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs))
-                       for label, rs in runs.items()}
-                print(f"| {case} | {n} | {med['old'][0]:.2f} | {med['new'][0]:.2f} | {med['old'][1]:.2f} | "
+                med = {label: (statistics.median(r[0] for r in rs), statistics.median(r[1] for r in rs),
+                               max(r[4] for r in rs)) for label, rs in runs.items()}
+                print(f"| {case} | {n} | {med['old'][0]:.2f} | {med['new'][0]:.2f} | "
+                      f"{med['new'][0] / med['old'][0]:.2f} | {med['old'][1]:.2f} | "
                       f"{med['new'][1]:.2f} | {med['new'][1] / med['old'][1]:.2f} | "
+                      f"{med['old'][2]:.0f}/{med['new'][2]:.0f} | "
                       f"{runs['old'][0][2]}/{runs['new'][0][2]} | {runs['old'][0][3]}/{runs['new'][0][3]} |",
                       flush=True)
     print(f"load {os.getloadavg()[0]:.1f} at the end")

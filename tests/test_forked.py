@@ -47,8 +47,8 @@ def test_the_worker_computes_in_order_and_a_failure_there_is_redone_here():
 
 @needs_fork
 def test_the_loop_checks_with_the_worker_give_the_same_record(monkeypatch):
-    """seed_fighter_full at C1 (tests/solved_runs.py), its loop checks redone with the worker
-    forced on: every condition's record (responses, authority, pilot criteria) is the same."""
+    """seed_fighter_full at C1 (tests/solved_runs.py), its loop checks redone with the workers
+    forced on: every condition's record (responses, authority, margins, pilot criteria) is the same."""
     from fcs_design.design import run
     from fcs_design.io.results import solve_record
 
@@ -63,7 +63,7 @@ def test_the_loop_checks_with_the_worker_give_the_same_record(monkeypatch):
     monkeypatch.setattr(forked, "PARALLEL_MIN_CONDITIONS", 1)
     monkeypatch.setattr(forked, "start", spy)
     again = solve_record(run._with_loop_checks(outcome, outcome.analysis.problem))
-    assert started == [True]
+    assert started == [True, True]      # the gain-only work's worker, then the pilot paths' helper
     assert json.dumps(again["conditions"]) == json.dumps(record["conditions"])
 
 
@@ -114,3 +114,28 @@ def test_the_pilot_paths_blocks_give_the_same_grades_wherever_they_are_graded(mo
     died = LoopGrading(problem, checks, analysis)
     assert died.blocks.claim(front=False) == 2              # claimed, never returned
     assert _said(died.grade(margins, helped=dict)) == _said(here)
+
+
+@needs_fork
+def test_the_work_started_before_the_check_serves_only_the_gains_it_was_started_on(monkeypatch):
+    """The gain-only loop work a solve starts before its check (run._start_early) is closed unused
+    for other gains, and for the checked gains gives the record of the loop checks done afterwards."""
+    from fcs_design.design import loop_criteria, run
+    from fcs_design.io.results import solve_record
+
+    outcome, record, _ = full_c1_report()
+    monkeypatch.setattr(forked, "PARALLEL_MIN_CONDITIONS", 1)
+    analysis, problem = outcome.analysis, outcome.analysis.problem
+    names = [c.name for c in outcome.checks]
+    gains = {c.name: dict(c.gains) for c in outcome.checks}
+    run._start_early(analysis, outcome.design, names, gains)
+    other = {n: {k: 1.01 * v for k, v in g.items()} for n, g in gains.items()}
+    assert run._taken_early(analysis, problem, other, outcome.command_gains, outcome.prefilters or None) is None
+    assert "work" not in run._EARLY
+    run._start_early(analysis, outcome.design, names, gains)
+
+    def not_again(*args):
+        raise AssertionError("the work started before the check is not used")
+    monkeypatch.setattr(loop_criteria, "start_loop_work", not_again)
+    again = solve_record(run._with_loop_checks(outcome, problem))
+    assert json.dumps(again["conditions"]) == json.dumps(record["conditions"])

@@ -65,8 +65,8 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
     """
     from fcs_design.design.verify import check_design
     from fcs_design.qualities.analysis import analyze_problem
-    from fcs_design.qualities.margins import design_margins, margin_diagnosis
-    from fcs_design.qualities.time_response import condition_responses, saturation_lines
+    from fcs_design.qualities.margins import margin_diagnosis
+    from fcs_design.qualities.time_response import saturation_lines
 
     analysis = analysis or analyze_problem(problem)
     gains, dropped = {}, []
@@ -84,10 +84,7 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
                                  f"{list(model.inputs)}", file=gains_file, field=g)
             kept[g] = v
         gains[c.name] = kept
-    checks = check_design(analysis, gains, problem.flying_qualities, problem.loop)
-    all_level1 = all(c.level1 for c in checks)
-    from fcs_design import forked
-    from fcs_design.design.loop_criteria import LoopGrading
+    from fcs_design.design.loop_criteria import finish_loop_checks, start_loop_work
 
     pilot = getattr(problem, "pilot", None)
     if command_gains is None and pilot is not None and pilot.declared:
@@ -96,22 +93,16 @@ def check_gains(problem, gains_by_condition, analysis=None, gains_file=None, com
     if prefilters is None and pilot is not None and pilot.declared:
         fixed = {a.surface: a.prefilter for a in pilot.axes if isinstance(a.prefilter, tuple)}
         prefilters = {c.name: fixed for c in analysis.conditions} if fixed else None
-    # the manoeuvres flown by a forked worker at envelope scale, meanwhile the margins and the rest here;
-    # then both grade the pilot paths' blocks until none is left
-    grading = LoopGrading(problem, checks, analysis, command_gains, prefilters)
-    pending = forked.start({"authority": grading.authority,
-                            "responses": lambda: condition_responses(analysis, gains, problem.loop,
-                                                                     command_gains=command_gains or None,
-                                                                     prefilters=prefilters or None),
-                            "pilot_paths": grading.worker_share},
-                           len(checks))
+    # the manoeuvres and the margins read the gains only: a forked worker's at envelope scale, begun
+    # before the check; the pilot paths' blocks are then shared with a second one
+    work = start_loop_work(problem, analysis, gains, command_gains, prefilters)
     try:
-        margins = design_margins(analysis, gains, problem.loop)
-        criteria = grading.grade(margins, flown=lambda: pending.get("authority"),
-                                 helped=lambda: pending.get("pilot_paths"))
-        responses = pending.get("responses")
-    finally:
-        pending.close()
+        checks = check_design(analysis, gains, problem.flying_qualities, problem.loop)
+    except BaseException:
+        work.close()
+        raise
+    all_level1 = all(c.level1 for c in checks)
+    criteria, margins, responses = finish_loop_checks(work, problem, checks, analysis, command_gains, prefilters)
     ok = criteria.margins_ok
     diagnosis = [line for c in checks for line in c.failures]
     if not ok:

@@ -20,7 +20,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["LoopCriteria", "LoopGrading", "grade_loop_criteria", "authority_of"]
+__all__ = ["LoopCriteria", "LoopGrading", "grade_loop_criteria", "authority_of", "start_loop_work",
+           "finish_loop_checks"]
 
 _PATH_BLOCK = 64        # conditions whose pilot paths are built and primed at once: the stacked temporaries stay ~20 MB
 
@@ -91,13 +92,64 @@ def authority_of(problem, analysis, checks, command_gains=None, prefilters=None)
 
 
 def _authority(problem, analysis, checks, needs, command_gains=None, prefilters=None):
+    return _flown(problem, analysis, {c.name: c.gains for c in checks}, needs, command_gains, prefilters)
+
+
+def _flown(problem, analysis, gains, needs, command_gains=None, prefilters=None):
     from fcs_design.qualities.authority import condition_authority
 
     if analysis is None or "authority" not in needs:
         return {}
-    return condition_authority(analysis, {c.name: c.gains for c in checks}, problem.loop,
-                               command_gains=command_gains or None, pilot=getattr(problem, "pilot", None),
-                               prefilters=prefilters or None)
+    return condition_authority(analysis, gains, problem.loop, command_gains=command_gains or None,
+                               pilot=getattr(problem, "pilot", None), prefilters=prefilters or None)
+
+
+def start_loop_work(problem, analysis, gains, command_gains=None, prefilters=None):
+    """The loop checks' work that reads the gains only, not the check's modes: the full-stick
+    manoeuvres (``"authority"``), the shipped manoeuvres (``"responses"``) and the stability
+    margins (``"margins"``), a :class:`fcs_design.forked.Pending` (a forked worker's at envelope
+    scale, so that it can start before the independent check: :func:`finish_loop_checks`)."""
+    from fcs_design import forked
+    from fcs_design.qualities.margins import design_margins
+    from fcs_design.qualities.time_response import condition_responses
+
+    needs = _needs_beyond_modes(problem.flying_qualities)
+    return forked.start({"authority": lambda: _flown(problem, analysis, gains, needs, command_gains, prefilters),
+                         "responses": lambda: condition_responses(analysis, gains, problem.loop,
+                                                                  command_gains=command_gains or None,
+                                                                  prefilters=prefilters or None),
+                         "margins": lambda: design_margins(analysis, gains, problem.loop)}, len(gains))
+
+
+def finish_loop_checks(work, problem, checks, analysis, command_gains=None, prefilters=None):
+    """(:class:`LoopCriteria`, margins, responses) of the checked conditions, with the work
+    :func:`start_loop_work` started on their gains (closed here).
+
+    The equivalent systems are fitted here meanwhile; once the manoeuvres are flown, a second
+    worker is forked (with them and the check in hand) to grade the pilot paths' blocks from
+    the back while this process grades them from the front (:class:`LoopGrading`)."""
+    from fcs_design import forked
+
+    grading = LoopGrading(problem, checks, analysis, command_gains, prefilters)
+    helpers, got = [], {}
+
+    def flown():
+        grading._flown = work.get("authority")
+        helpers.append(forked.start({"pilot_paths": grading.worker_share}, len(checks)))
+        return grading._flown
+
+    def margins():
+        if "margins" not in got:
+            got["margins"] = work.get("margins")
+        return got["margins"]
+
+    try:
+        criteria = grading.grade(margins, flown=flown, helped=lambda: helpers[0].get("pilot_paths"))
+        return criteria, margins(), work.get("responses")
+    finally:
+        for h in helpers:
+            h.close()
+        work.close()
 
 
 def _failure(name, condition, grade):
@@ -274,8 +326,9 @@ class LoopGrading:
                                 self.problem.flying_qualities) for c in rows}
 
     def grade(self, margins, flown=None, helped=None):
-        """The :class:`LoopCriteria`; ``flown`` returns the manoeuvres (default :meth:`authority`),
-        ``helped`` the worker's :meth:`worker_share` (default none: every block graded here)."""
+        """The :class:`LoopCriteria`; ``margins`` (condition -> {loop: LoopMargins}, or a callable returning
+        them, asked for once the blocks are graded), ``flown`` returns the manoeuvres (default
+        :meth:`authority`), ``helped`` the worker's :meth:`worker_share` (default none: every block graded here)."""
         from fcs_design.qualities.criteria import registered_criterion
 
         spec = self.problem.flying_qualities
@@ -289,6 +342,7 @@ class LoopGrading:
             if b not in done:       # the worker's (or, where it failed, graded here now)
                 done[b] = theirs[b] if b in theirs else self._block(b, authority)
         in_blocks = {name: g for part in done.values() for name, g in part.items()}
+        margins = margins() if callable(margins) else margins
         here = [c for c in self.chosen if c not in self.in_blocks]
         inapplicable = _inapplicable(spec)
         grades, values, ok, failures, unverified = {}, {}, True, [], []

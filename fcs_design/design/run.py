@@ -76,42 +76,17 @@ class SolveOutcome:
         surface held on a limit: the exit code."""
         return self.all_level1 and self.margins_ok and self.criteria_ok and not self.saturated
 
-    def _pilot_design(self, attribute):
-        """(the problem's declared pilot side, the design's ``attribute`` {surface: per-condition values}),
-        or (None, {}) without a ``pilot:`` section."""
-        pilot = getattr(self.analysis.problem, "pilot", None)
-        if pilot is None or not pilot.declared:
-            return None, {}
-        return pilot, getattr(self.design, attribute, None) or {}
-
     @property
     def command_gains(self):
         """condition -> {surface: K_c} of every declared pilot axis ({} without a ``pilot:`` section):
         the designed gain where the designer chose it, else the problem's fixed one."""
-        pilot, designed = self._pilot_design("command_gains")
-        if pilot is None:
-            return {}
-        return {c.name: {a.surface: (float(designed[a.surface][i]) if a.surface in designed else a.command_gain)
-                         for a in pilot.axes} for i, c in enumerate(self.checks)}
+        return _command_gains(self.analysis, self.design, [c.name for c in self.checks])
 
     @property
     def prefilters(self):
         """condition -> {surface: (T_lead, T_lag) [s]} of every pilot prefilter ({} without one): the
         designed one where the design run set it, else the problem's fixed one."""
-        pilot, designed = self._pilot_design("prefilters")
-        if pilot is None:
-            return {}
-        out = {}
-        for i, c in enumerate(self.checks):
-            row = {}
-            for a in pilot.axes:
-                if a.surface in designed and i < len(designed[a.surface]):
-                    row[a.surface] = tuple(float(x) for x in designed[a.surface][i])
-                elif isinstance(a.prefilter, tuple):
-                    row[a.surface] = a.prefilter
-            if row:
-                out[c.name] = row
-        return out
+        return _prefilters(self.analysis, self.design, [c.name for c in self.checks])
 
     @property
     def criteria_ok(self):
@@ -121,6 +96,42 @@ class SolveOutcome:
     added: tuple = ()          # names of the design points added where a point between failed
     total_time_s: float | None = None   # wall-clock time of the whole solve, every round [s]
     phase_times_s: tuple = ()   # (phase, seconds) of solve_problem: design and check, loop checks, robustness, ...
+
+
+def _pilot_design(analysis, design, attribute):
+    """(the problem's declared pilot side, the design's ``attribute`` {surface: per-condition values}),
+    or (None, {}) without a ``pilot:`` section."""
+    pilot = getattr(analysis.problem, "pilot", None)
+    if pilot is None or not pilot.declared:
+        return None, {}
+    return pilot, getattr(design, attribute, None) or {}
+
+
+def _command_gains(analysis, design, names):
+    """:attr:`SolveOutcome.command_gains` of a design at the conditions ``names`` (in the check's order)."""
+    pilot, designed = _pilot_design(analysis, design, "command_gains")
+    if pilot is None:
+        return {}
+    return {name: {a.surface: (float(designed[a.surface][i]) if a.surface in designed else a.command_gain)
+                   for a in pilot.axes} for i, name in enumerate(names)}
+
+
+def _prefilters(analysis, design, names):
+    """:attr:`SolveOutcome.prefilters` of a design at the conditions ``names`` (in the check's order)."""
+    pilot, designed = _pilot_design(analysis, design, "prefilters")
+    if pilot is None:
+        return {}
+    out = {}
+    for i, name in enumerate(names):
+        row = {}
+        for a in pilot.axes:
+            if a.surface in designed and i < len(designed[a.surface]):
+                row[a.surface] = tuple(float(x) for x in designed[a.surface][i])
+            elif isinstance(a.prefilter, tuple):
+                row[a.surface] = a.prefilter
+        if row:
+            out[name] = row
+    return out
 
 
 def build_plants(analysis, config, elements=None):
@@ -229,9 +240,12 @@ def solve_problem(problem, analysis=None, designer=None):
     """Design and independently check the gains of a problem (see :func:`_solve`); with
     ``design.robust``, the gains are then graded on fresh perturbed plants."""
     t0 = time.perf_counter()
-    outcome = _solve(problem, analysis, designer)
-    t1 = time.perf_counter()
-    outcome = _with_loop_checks(outcome, outcome.analysis.problem)     # a designer's compensators included
+    try:
+        outcome = _solve(problem, analysis, designer)
+        t1 = time.perf_counter()
+        outcome = _with_loop_checks(outcome, outcome.analysis.problem)     # a designer's compensators included
+    finally:
+        _discard_early()    # a worker started for gains that were not the outcome's
     t2 = time.perf_counter()
     phases = (("design and check", t1 - t0), ("margins and responses", t2 - t1))
     robust = outcome.config.robust
@@ -306,13 +320,18 @@ def _solve_once(problem, analysis=None, designer=None):
     fallback = cannot + fallback + _round_warnings(first, targets)
     t1 = time.perf_counter()
     names = tuple(c.name for c in analysis.conditions)
-    checks = check_design(analysis, per_condition(first, names), spec, problem.loop)
+    gains = per_condition(first, names)
+    # the loop checks' gain-only work started now, in a forked worker at envelope scale, in case these
+    # gains pass (used by _with_loop_checks only if they are the outcome's)
+    _start_early(analysis, first, names, gains)
+    checks = check_design(analysis, gains, spec, problem.loop)
     verify_s = time.perf_counter() - t1
     timings = Timings(models_s, first.build_time_s, first.solve_time_s, verify_s)
     fallback = fallback + _not_posed(first, targets)
     if first.success and all(c.level1 for c in checks):
         return SolveOutcome(analysis, config, targets, first, None, checks, True, (), plants, timings,
                             fallback + _limit_warnings(checks, config))
+    _discard_early()        # not these gains after all
     relaxed = designer.design(plants, targets, config, relaxed=True)
     checks = check_design(analysis, per_condition(relaxed, names), spec, problem.loop)
     all_level1 = all(c.level1 for c in checks)   # the relaxed design may still make it
@@ -911,32 +930,21 @@ def _with_loop_checks(outcome, problem):
     A design whose modes are Level 1 but whose margins are not is not ready: its
     diagnosis says why, and ``ready`` (the exit code) is False.
     """
-    from fcs_design.qualities.margins import design_margins, margin_diagnosis
-    from fcs_design.qualities.time_response import condition_responses, saturation_lines
+    from fcs_design.qualities.margins import margin_diagnosis
+    from fcs_design.qualities.time_response import saturation_lines
 
-    from fcs_design.design.loop_criteria import LoopGrading
-    from fcs_design import forked
+    from fcs_design.design.loop_criteria import finish_loop_checks, start_loop_work
 
     gains = {c.name: c.gains for c in outcome.checks}
     commands = outcome.command_gains
-    # the manoeuvres (full stick, then the shipped ones) are flown by a forked worker at envelope
-    # scale while the margins and the equivalent systems are computed here; then both grade the
-    # pilot paths' blocks until none is left
+    # the manoeuvres (full stick, then the shipped ones) and the margins are a forked worker's at
+    # envelope scale, started before the check where these gains were checked (_start_early)
     prefilters = outcome.prefilters or None
-    grading = LoopGrading(problem, outcome.checks, outcome.analysis, commands, prefilters)
-    pending = forked.start({"authority": grading.authority,
-                            "responses": lambda: condition_responses(outcome.analysis, gains, problem.loop,
-                                                                     command_gains=commands or None,
-                                                                     prefilters=prefilters),
-                            "pilot_paths": grading.worker_share},
-                           len(outcome.checks))
-    try:
-        margins = design_margins(outcome.analysis, gains, problem.loop)
-        criteria = grading.grade(margins, flown=lambda: pending.get("authority"),
-                                 helped=lambda: pending.get("pilot_paths"))
-        responses = pending.get("responses")
-    finally:
-        pending.close()
+    work = _taken_early(outcome.analysis, problem, gains, commands, prefilters)
+    if work is None:
+        work = start_loop_work(problem, outcome.analysis, gains, commands, prefilters)
+    criteria, margins, responses = finish_loop_checks(work, problem, outcome.checks, outcome.analysis, commands,
+                                                      prefilters)
     ok = criteria.margins_ok
     head = "the modes meet Level 1 but" if outcome.all_level1 else "besides the modes,"
     lines = () if ok else ((f"{head} the stability margins are not met (a stable closed loop, >= 6 dB and 45 deg, "
@@ -948,6 +956,44 @@ def _with_loop_checks(outcome, problem):
     return dataclasses.replace(outcome, diagnosis=tuple(outcome.diagnosis) + lines + saturated, margins=margins,
                                margins_ok=ok, responses=responses, loop_criteria=criteria, saturated=saturated,
                                warnings=tuple(outcome.warnings) + criteria.unverified)
+
+
+_EARLY = {}     # "work": (analysis, problem, gains, command gains, prefilters, Pending) started before a check
+
+
+def _start_early(analysis, design, names, gains):
+    """The loop checks' gain-only work (:func:`~fcs_design.design.loop_criteria.start_loop_work`) on
+    these gains, started before their check so that a forked worker flies them meanwhile; used by
+    :func:`_with_loop_checks` if the outcome's checks carry the same gains, else closed."""
+    from fcs_design.design.loop_criteria import start_loop_work
+
+    _discard_early()
+    problem = analysis.problem
+    commands = _command_gains(analysis, design, names)
+    prefilters = _prefilters(analysis, design, names) or None
+    work = start_loop_work(problem, analysis, gains, commands, prefilters)
+    if work.pool is None:       # no worker (a small problem): the loop checks do it as before
+        work.close()
+        return
+    _EARLY["work"] = (analysis, problem, gains, commands, prefilters, work)
+
+
+def _taken_early(analysis, problem, gains, commands, prefilters):
+    """The work :func:`_start_early` started, if on these very inputs (else closed), or None."""
+    early = _EARLY.pop("work", None)
+    if early is None:
+        return None
+    a, p, g, c, f, work = early
+    if a is analysis and p is problem and g == gains and c == commands and f == prefilters:
+        return work
+    work.close()
+    return None
+
+
+def _discard_early():
+    early = _EARLY.pop("work", None)
+    if early is not None:
+        early[-1].close()
 
 
 def modelled_axes_only(config, analysis):
