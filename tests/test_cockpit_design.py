@@ -346,7 +346,7 @@ def test_with_q_alone_posing_the_bandwidth_has_no_solution_and_the_solve_says_so
     data["aircraft"] = str((ROOT / "problems" / data["aircraft"]).resolve())
     data["design"]["feedback"] = {"pitch": ["q"], "roll": ["p"], "yaw": ["r"]}
     # C1 and C2, the two conditions whose checked bandwidth is read below (C3, supersonic, is
-    # left out: a third infeasible restart of IPOPT, about a third of this test's CPU)
+    # left out: a third condition in the infeasible posed problem and every design after it)
     data["conditions"] = [c for c in data["conditions"] if c["name"] in ("C1", "C2")]
     path = tmp_path / "qonly.yaml"
     path.write_text(yaml.safe_dump(data, sort_keys=False))

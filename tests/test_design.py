@@ -94,7 +94,7 @@ def test_check_catches_an_optimiser_claiming_success_wrongly(seed):
 
         name = "lying"
 
-        def design(self, plants, targets, config, relaxed=False):
+        def design(self, plants, targets, config, relaxed=False, fallback=False):
             result = PoleMatching().design(plants, targets, config, relaxed)
             if relaxed:
                 return result

@@ -18,7 +18,7 @@ class FixedGains:
 
     name = "fixed_gains"
 
-    def design(self, plants, targets, config, relaxed=False):
+    def design(self, plants, targets, config, relaxed=False, fallback=False):
         gains = {g: np.full(plants.size, {"K_q": 0.15, "K_p": 0.10, "K_r": 0.30}[g]) for g in config.gains}
         return DesignResult(self.name, config.schedule, config.objective, relaxed, gains, {}, 1.0, True,
                             "fixed gains", 0.0, 0.0)

@@ -1,7 +1,7 @@
 """The designer interface: plants and targets in, gains and a solver report out.
 
 A designer is anything with a ``name`` and a ``design(plants, targets, config,
-relaxed=False)`` method returning a :class:`DesignResult`. The pole-matching CasADi
+relaxed=False, fallback=False)`` method returning a :class:`DesignResult`. The pole-matching CasADi
 designer (:mod:`fcs_design.design.pole_matching`) is one; others plug in beside it.
 No designer's word is a Level 1 claim: :mod:`fcs_design.design.verify` decides.
 """
@@ -267,5 +267,7 @@ class Designer(Protocol):
 
     name: str
 
-    def design(self, plants: Plants, targets, config, relaxed: bool = False) -> DesignResult:
-        """Design the gains of every condition at once; ``relaxed`` asks for the least violation."""
+    def design(self, plants: Plants, targets, config, relaxed: bool = False, fallback: bool = False) -> DesignResult:
+        """Design the gains of every condition at once; ``relaxed`` asks for the least violation;
+        ``fallback``: the caller keeps a design to fall back on, so a failure may be taken as final
+        (no costly retry)."""

@@ -1,7 +1,7 @@
 """The designer registry: every designer a problem file can name in ``design.designer``.
 
 A designer is anything with a ``name`` and a ``design(plants, targets, config,
-relaxed=False)`` method (:class:`fcs_design.design.designer.Designer`). Its entry here
+relaxed=False, fallback=False)`` method (:class:`fcs_design.design.designer.Designer`). Its entry here
 says what it can do, so that a problem asking for more is refused before any work,
 naming the field, instead of being half-done silently:
 

@@ -217,7 +217,7 @@ class Eigenstructure:
 
     name = "eigenstructure"
 
-    def design(self, plants, targets, config, relaxed=False):
+    def design(self, plants, targets, config, relaxed=False, fallback=False):
         t0 = time.perf_counter()
         gains = {g: np.zeros(plants.size) for g in config.gains}
         conditions = []

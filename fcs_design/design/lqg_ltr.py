@@ -331,7 +331,7 @@ class LQGLTR:
 
     name = "lqg_ltr"
 
-    def design(self, plants, targets, config, relaxed=False):
+    def design(self, plants, targets, config, relaxed=False, fallback=False):
         import time
 
         from fcs_design.design.designer import DesignResult

@@ -324,7 +324,7 @@ class LQR:
     def __init__(self):
         self._last = None       # (plants, config, result): the relaxed call of the same problem reuses it
 
-    def design(self, plants, targets, config, relaxed=False):
+    def design(self, plants, targets, config, relaxed=False, fallback=False):
         import dataclasses
 
         # nothing to relax (no bound is posed): the pipeline's relaxed call gets the same gains

@@ -352,7 +352,7 @@ class _Structure:
                          {"print_level": 0, "sb": "yes", "max_iter": self.config.max_iter, "tol": 1e-9,
                           "acceptable_tol": 1e-7, **({"mu_strategy": "adaptive"} if adaptive else {})})
 
-    def _solve_ipopt(self):
+    def _solve_ipopt(self, fallback=False):
         """Solve from the initial values set; one restart with the adaptive barrier where the
         monotone one fails.
 
@@ -361,11 +361,17 @@ class _Structure:
         machine the monotone barrier solves it in 80 iterations, on another it ends
         Infeasible_Problem_Detected after 343; the adaptive barrier solves it there in 106.
         Every problem the monotone barrier solves is solved as before.
+
+        No restart where the caller keeps a design to fall back on (``fallback``: a round's
+        re-solve, a problem posing the pitch bandwidth): a failure there costs the posed target,
+        not the design, and where the target is out of reach IPOPT's verdict is true. Measured on
+        seed_fighter_combat_full's settings over 30 and 100 Halton points: the restarts of the
+        infeasible posed problems were 3/4 of the solve's CPU (58 -> 17 s at 30 points).
         """
         opti = self.opti
         value = self._attempt()
         stats = opti.stats()
-        if stats.get("success", False) or self.relaxed:
+        if stats.get("success", False) or self.relaxed or fallback:
             return value, stats, None
         first = f"{stats.get('return_status', 'unknown')} in {int(stats.get('iter_count', -1))} iterations"
         self._ipopt(adaptive=True)
@@ -867,7 +873,7 @@ class _Structure:
         opti.set_value(self.p_bank_t, times.reshape(1, n))
         opti.set_value(self.p_bank_need, (sign * c.bank_rad / c.full_deflection_rad).reshape(1, n))
 
-    def solve(self, plants, targets, disks=None, last=None, x0=None, gain_guess=None):
+    def solve(self, plants, targets, disks=None, last=None, x0=None, gain_guess=None, fallback=False):
         """Solve with the given plants' numbers; ``disks`` and ``last`` (the previous design's
         gains) set the stability-margin points chosen for this structure; ``x0`` (the
         previous structure's solution: the same variables, only constraints were added)
@@ -911,7 +917,7 @@ class _Structure:
         if x0 is not None:
             opti.set_initial(opti.x, x0)
         t0 = time.perf_counter()
-        value, stats, restarted = self._solve_ipopt()
+        value, stats, restarted = self._solve_ipopt(fallback)
         self.x = np.asarray(value(opti.x)).reshape(-1)
         elapsed = time.perf_counter() - t0
         gains = {g: np.asarray(value(k)).reshape(-1) * np.ones(self.n_nominal) for g, k in self.gains.items()}
@@ -1143,7 +1149,7 @@ class PoleMatching:
     name = "pole_matching"
 
     @staticmethod
-    def _with_margins(result, x, plants, layouts, config, targets, active, group, edges):
+    def _with_margins(result, x, plants, layouts, config, targets, active, group, edges, fallback=False):
         """Re-solve with the stability-margin disks where they are violated, until none is.
 
         The exchange method (:func:`fcs_design.design.margin_constraints.exchange`): the
@@ -1171,7 +1177,7 @@ class PoleMatching:
                            for axis in layouts)
             structure = _structure(plants.size, layouts, config, False, active, group, edges, points,
                                    targets.requirements, _command_key(plants), _bandwidth_key(plants))
-            result = structure.solve(plants, targets, disks, gains, x)
+            result = structure.solve(plants, targets, disks, gains, x, fallback=fallback)
             x = structure.x
             build, solve, rounds = build + result.build_time_s, solve + result.solve_time_s, rounds + 1
         report = dict(result.report, margin_rounds=rounds,
@@ -1183,7 +1189,7 @@ class PoleMatching:
                                                  f"still inside their disks after {rounds} rounds")
         return dataclasses.replace(result, build_time_s=build, solve_time_s=solve, report=report)
 
-    def design(self, plants, targets, config, relaxed=False):
+    def design(self, plants, targets, config, relaxed=False, fallback=False):
         """Solve the design problem for all conditions at once.
 
         Parameters
@@ -1194,6 +1200,9 @@ class PoleMatching:
         relaxed : bool
             Add a slack to every bound and minimise the total normalised violation,
             to diagnose a design that cannot reach Level 1.
+        fallback : bool
+            The caller keeps a design to fall back on if this one fails: a failure is then
+            final (no restart of IPOPT with the adaptive barrier, see :meth:`_Structure._solve_ipopt`).
 
         Returns
         -------
@@ -1222,9 +1231,10 @@ class PoleMatching:
         structure = _structure(plants.size, layouts, config, relaxed, active, group, edges,
                                requirements=targets.requirements, command=_command_key(by_qbar),
                                bandwidth=_bandwidth_key(by_qbar))
-        result = structure.solve(by_qbar, targets)
+        result = structure.solve(by_qbar, targets, fallback=fallback)
         if config.margins_designed and not relaxed and result.success:
-            result = self._with_margins(result, structure.x, by_qbar, layouts, config, targets, active, group, edges)
+            result = self._with_margins(result, structure.x, by_qbar, layouts, config, targets, active, group, edges,
+                                        fallback)
         restore = np.argsort(nominal_order)
         return dataclasses.replace(result, gains={g: v[restore] for g, v in result.gains.items()},
                                    command_gains={s: v[restore] for s, v in result.command_gains.items()})

@@ -436,7 +436,7 @@ def _with_roll_performance(problem, analysis, designer, plants, targets, config,
         for i in slow:
             times[group == i] = _tightened(history, names[i], goal)   # a condition's perturbed plants alike
         plants = dataclasses.replace(plants, command=dataclasses.replace(command, time_s=times.copy()))
-        again, _ = _design_with_margins(designer, plants, targets, config)
+        again, _ = _design_with_margins(designer, plants, targets, config, fallback=True)   # a failure keeps the last
         rounds += 1
         if not again.success:
             history.append({"failed": again.summary})
@@ -518,7 +518,8 @@ def _pitch_path_factor(problem, size, omega):
 def _design_posing_bandwidth(designer, plants, targets, config):
     """The design with the pitch bandwidth posed, or without it where that has no solution
     (the criterion is then checked only, and a warning says so): (design, warnings, plants)."""
-    first, fallback = _design_with_margins(designer, plants, targets, config)
+    # posing the bandwidth, a failure falls back on the design without it (below)
+    first, fallback = _design_with_margins(designer, plants, targets, config, fallback=plants.bandwidth is not None)
     if plants.bandwidth is None or first.success:
         return first, fallback, plants
     alone = dataclasses.replace(plants, bandwidth=None)
@@ -666,7 +667,7 @@ def _with_pitch_command_path(problem, analysis, designer, plants, targets, confi
                          for k, lp in enumerate(plants.longitudinal.loops)])
         bw = dataclasses.replace(bw, omega_radps=omega.copy(), sign=sign, path_factor=factor)
         plants = dataclasses.replace(plants, bandwidth=bw)
-        again, _ = _design_with_margins(designer, plants, targets, config)
+        again, _ = _design_with_margins(designer, plants, targets, config, fallback=True)   # a failure keeps the last
         rounds += 1
         if not again.success:
             history.append({"failed": again.summary})
@@ -815,7 +816,7 @@ def _with_bank_oscillation(problem, analysis, designer, plants, targets, config,
         if lowered and ceiling is not None:
             moved += (("roll_time_constant_max", roll.copy()),)
         plants = dataclasses.replace(plants, tightened=TightenedTargets(moved))
-        again, _ = _design_with_margins(designer, plants, targets, config)
+        again, _ = _design_with_margins(designer, plants, targets, config, fallback=True)   # a failure keeps the last
         rounds += 1
         if not again.success:
             history.append({"failed": again.summary})
@@ -886,19 +887,22 @@ def _round(x, digits=6):
     return None if x is None else round(float(x), digits)
 
 
-def _design_with_margins(designer, plants, targets, config):
+def _design_with_margins(designer, plants, targets, config, fallback=False):
     """The design with the stability-margin disks, or without them where they admit no solution.
 
     The disks (:mod:`fcs_design.design.margin_constraints`) are sufficient, not
     necessary: a loop can keep 6 dB and 45 deg yet enter its disk. Where the problem
     with them has no solution, the modes are designed alone and the exact margins,
     checked afterwards as always, decide whether the design is ready. Returns the
-    design and the warning lines that say so.
+    design and the warning lines that say so. ``fallback``: the caller keeps a design to fall
+    back on if this one fails (a round's re-solve, a posed criterion that may be out of reach).
     """
-    first = designer.design(plants, targets, config)
-    if first.success or not config.margins_designed:
+    first = designer.design(plants, targets, config, fallback=fallback)
+    if first.success or not config.margins_designed or not first.report.get("margin_points"):
+        # no disk was posed (the first solve failed before the exchange added any, or the
+        # designer poses none): the design without them would be the same problem again
         return first, ()
-    alone = designer.design(plants, targets, dataclasses.replace(config, margins_designed=False))
+    alone = designer.design(plants, targets, dataclasses.replace(config, margins_designed=False), fallback=fallback)
     if not alone.success:
         return first, ()
     return alone, (f"the design with the stability-margin disks has no solution ({first.summary}): the modes "
