@@ -9,7 +9,11 @@ margins, the equivalent systems or the pilot paths graded meanwhile. From
 given) and :meth:`Pending.get` returns its result, pickled back; else (or where the worker
 fails or dies, e.g. out of memory) the thunk runs here when its result is asked for, as before.
 Either way the numbers are those of the same code on the same inputs: the worker is a copy
-of this process at the fork.
+of this process at the fork. The loop checks use two (:func:`fcs_design.design.loop_criteria.start_loop_work`):
+one started before the independent check with the work that reads only the gains (the
+manoeuvres, the margins), one forked once the manoeuvres are in hand to grade the pilot
+paths' blocks from the back while this process grades them from the front. While a worker
+works, every process here runs OpenBLAS on one thread (the processes are the parallelism).
 
 The report does the same with its fixed figures (:mod:`fcs_design.report.render`).
 """
@@ -18,17 +22,79 @@ from __future__ import annotations
 
 __all__ = ["PARALLEL_MIN_CONDITIONS", "Pending", "start"]
 
-# at 1000 full-loop conditions the worker's share is about 4 s against the 5 s this process
-# does meanwhile (2 cores); below this many conditions a fork and the pickling cost more than they save
+# at 1000 full-loop conditions the workers' share of the check and the loop checks is about as large
+# as what this process does meanwhile (2 cores); below this many conditions a fork and the pickling
+# cost more than they save
 PARALLEL_MIN_CONDITIONS = 100
 _TASKS = {}     # name -> thunk, handed to the worker by the fork itself (no pickling of the work)
+
+
+_BLAS = {"open": 0, "before": {}}     # pools open here, and this process's OpenBLAS thread counts before them
+
+
+def _blas_libraries():
+    """{path: (get, set)} of the OpenBLAS thread-count functions of the OpenBLAS libraries loaded in
+    this process (numpy's and scipy's wheels each bring one), found through /proc/self/maps; {} where
+    there is no such file or library (then nothing is changed)."""
+    import ctypes
+
+    try:
+        with open("/proc/self/maps") as maps:
+            paths = {line.split(maxsplit=5)[-1].strip() for line in maps
+                     if "openblas" in line.lower() and len(line.split(maxsplit=5)) == 6}
+    except OSError:
+        return {}
+    found = {}
+    for path in sorted(paths):
+        try:
+            lib = ctypes.CDLL(path)         # already loaded: the same library, not a second copy
+        except OSError:
+            continue
+        for name in ("scipy_openblas_{}_num_threads64_", "scipy_openblas_{}_num_threads", "openblas_{}_num_threads64_",
+                     "openblas_{}_num_threads"):
+            get, put = getattr(lib, name.format("get"), None), getattr(lib, name.format("set"), None)
+            if get is not None and put is not None:
+                get.restype, put.argtypes = ctypes.c_int, [ctypes.c_int]
+                found[path] = (get, put)
+                break
+    return found
+
+
+def _one_blas_thread():
+    """Each process one OpenBLAS thread while the workers work: on two cores the processes are the
+    parallelism, and a library's own threads only wait for one another (issue 24: at 1000 conditions,
+    with OpenBLAS's default threads, 10 % more CPU than with one). Returns the previous counts.
+    The products here are small (a few states): results.json at 1000 conditions is the same byte
+    for byte with one thread as with the default (benchmarks/README.md)."""
+    before = {}
+    for path, (get, put) in _blas_libraries().items():
+        before[path] = get()
+        put(1)
+    return before
 
 
 def _run(name):
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)     # the parent alone answers Ctrl-C
+    _one_blas_thread()
     return _TASKS[name]()
+
+
+def _opened():
+    for path, n in _one_blas_thread().items():       # a library loaded since the first pool: limited too
+        _BLAS["before"].setdefault(path, n)
+    _BLAS["open"] += 1
+
+
+def _closed():
+    _BLAS["open"] -= 1
+    if _BLAS["open"] == 0:
+        libraries = _blas_libraries()
+        for path, n in _BLAS["before"].items():
+            if path in libraries:
+                libraries[path][1](n)
+        _BLAS["before"] = {}
 
 
 class Pending:
@@ -51,6 +117,7 @@ class Pending:
         if self.pool is not None:
             self.pool.shutdown(wait=False, cancel_futures=True)
             self.pool = None
+            _closed()
 
 
 def start(thunks, n_conditions):
@@ -73,4 +140,5 @@ def start(thunks, n_conditions):
         return Pending(thunks)
     finally:
         _TASKS.clear()
+    _opened()
     return Pending(thunks, pool, futures)

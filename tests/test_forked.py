@@ -139,3 +139,31 @@ def test_the_work_started_before_the_check_serves_only_the_gains_it_was_started_
     monkeypatch.setattr(loop_criteria, "start_loop_work", not_again)
     again = solve_record(run._with_loop_checks(outcome, problem))
     assert json.dumps(again["conditions"]) == json.dumps(record["conditions"])
+
+
+@needs_fork
+def test_while_a_worker_works_openblas_runs_one_thread_here_and_then_as_before():
+    """forked.start limits every loaded OpenBLAS to one thread in this process (and in the worker)
+    while a pool is open, and the last close gives each library its thread count back."""
+    import numpy  # noqa: F401 (its OpenBLAS loaded)
+
+    libraries = forked._blas_libraries()
+    if not libraries:
+        pytest.skip("no OpenBLAS found in /proc/self/maps here")
+    before = {path: get() for path, (get, _) in libraries.items()}
+
+    def counts():
+        return {path: forked._blas_libraries()[path][0]() for path in libraries}
+
+    first = forked.start({"counts": counts}, forked.PARALLEL_MIN_CONDITIONS)
+    second = forked.start({"pid": os.getpid}, forked.PARALLEL_MIN_CONDITIONS)
+    try:
+        assert first.pool is not None and second.pool is not None
+        assert first.get("counts") == {path: 1 for path in libraries}      # in the worker
+        assert counts() == {path: 1 for path in libraries}                 # and here
+        first.close()
+        assert counts() == {path: 1 for path in libraries}                 # a pool still open
+    finally:
+        first.close()
+        second.close()
+    assert counts() == before
