@@ -178,6 +178,7 @@ SHARED_GROUPS = {
     # seed_fighter_full at C1 with its whole report (solved_runs.full_c1_report)
     "tests/test_report_worker.py": "full_c1_report",
     "tests/test_robust_design.py": "full_c1_report",
+    "tests/test_forked.py": "full_c1_report",
     # seed_fighter_full at its three conditions, solved and written with its report (solved_runs.full_written)
     "tests/test_robust_vertices.py": "full_written",
     "tests/test_pilot_criteria.py": "full_written",
@@ -187,7 +188,15 @@ SHARED_GROUPS = {
     # seed_fighter_lqg solved (solved_runs.lqg)
     "tests/test_lqg_ltr_solve.py": "lqg",
     "tests/test_lqg_pilot_command.py": "lqg",
+    # the seed's --no-report solves (solved_runs.solved)
+    "tests/test_independent_check.py": "solved",
+    "tests/test_figure_content.py": "solved",
+    "tests/test_jsbsim_solve_exports.py": "solved",
 }
+# the group of each result tests/solved_runs.py shares (tests/test_suite_rules.py checks
+# that a file importing one of them is in its group)
+SHARED_RESULTS = {"full_c1_report": "full_c1_report", "full_written": "full_written",
+                  "combat_full": "full_written", "lqg": "lqg", "solved": "solved"}
 
 
 # The groups handed out first, the longest first (CPU measured per file on 2026-12-20), so

@@ -1,6 +1,7 @@
 """The report's condition-independent figures drawn in a forked worker give the same files."""
 
 import multiprocessing
+import os
 
 import pytest
 
@@ -29,13 +30,26 @@ def _files(outcome, record):
 
 
 def test_the_forked_worker_draws_the_same_figures_as_this_process(solved, monkeypatch):
+    """The whole report again with the worker forced on. This process's own figures (the
+    design and pilot figures, drawn here with or without the worker) are made but taken from
+    the serial report rather than rendered a second time; the worker's are rendered there,
+    and none of them here (a fallback to this process would show in ``here``)."""
     outcome, record, serial = solved
     assert render._start_fixed(outcome) is None            # 1 condition: below the threshold
     monkeypatch.setattr(render, "PARALLEL_MIN_CONDITIONS", 1)
     pending = render._start_fixed(outcome)
     assert pending is not None
     pending[0].terminate()
+    parent, rendered, here = os.getpid(), render._rendered, []
+
+    def rendered_in_the_worker_only(figures):
+        if os.getpid() != parent:                          # the forked worker: rendered for real
+            return rendered(figures)
+        here.extend(name for name, _, _ in figures)
+        return [(name, caption, serial[f"figures/{name}"]) for name, caption, _ in figures]
+    monkeypatch.setattr(render, "_rendered", rendered_in_the_worker_only)
     parallel = _files(outcome, record)
+    assert here and not any("response_" in n or "static_" in n for n in here)
     assert any("response_" in n for n in parallel) and any("static_" in n for n in parallel)
     assert parallel.keys() == serial.keys()
     for name in serial:

@@ -108,17 +108,24 @@ def test_a_plant_evaluator_counts_against_level1(designed, monkeypatch):
 
 @pytest.mark.slow
 def test_the_robust_seed_at_its_512_vertices_is_worse_than_its_samples(monkeypatch):
-    """seed_fighter_robust.yaml: 100 % of 200 fresh samples Level 1, but not every vertex at C3.
+    """seed_fighter_robust.yaml at C3: 100 % of 200 fresh samples Level 1, but not every vertex.
 
-    The LMI certificate solve_problem sets beside a robust design (cvxpy, about half this
-    test's CPU) is left out: nothing here reads it, and tests/test_robust_design.py and
-    tests/test_lmi.py test the certificate itself."""
+    C3 alone (the problem's own condition, its robust section as shipped): designed, sampled
+    and graded at its 512 vertices as in the three-condition solve, where each of C1 and C2
+    costs as much again (both also miss a few vertices there, 2026-12-20: 96.9 %, C3 84.4 %;
+    alone, C3 is designed on its own design set and misses 85.9 %). The LMI certificate
+    solve_problem sets beside a robust design (cvxpy, about half this test's CPU) is left
+    out: nothing here reads it, and tests/test_robust_design.py and tests/test_lmi.py test
+    the certificate itself."""
+    import dataclasses
     import time
 
     import fcs_design.design.certificate as certificate
 
     monkeypatch.setattr(certificate, "certificates", lambda *args, **kwargs: ())
-    problem = load_problem(ROBUST)
+    shipped = load_problem(ROBUST)
+    assert shipped.conditions[2].name == "C3"
+    problem = dataclasses.replace(shipped, conditions=shipped.conditions[2:])
     outcome = solve_problem(problem)
     r = {x.name: x for x in outcome.robustness}
     assert r["C3"].fraction_level1 == 1.0 and r["C3"].vertices.samples == 512

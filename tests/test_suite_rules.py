@@ -40,3 +40,21 @@ def test_every_file_named_for_the_xdist_workers_still_exists():
         assert (ROOT / path).is_file(), path
     for group in LONGEST_FIRST:
         assert group in SHARED_GROUPS.values() or (ROOT / group).is_file(), group
+
+
+def test_every_file_reading_a_shared_result_is_in_its_group():
+    """A file importing a result of tests/solved_runs.py runs on the worker that made it
+    (conftest's SHARED_GROUPS), or that worker's result is made a second time on the other."""
+    import re
+
+    from conftest import ROOT, SHARED_GROUPS, SHARED_RESULTS
+
+    for path in sorted(TESTS.glob("test_*.py")):
+        text = path.read_text()
+        names = set()
+        for imported in re.findall(r"^\s*from solved_runs import (.+)$", text, re.M):
+            names |= {n.strip().split(" as ")[0] for n in imported.split(",")}
+        groups = {SHARED_RESULTS[n] for n in names if n in SHARED_RESULTS}
+        assert len(groups) <= 1, (path.name, groups)
+        if groups:
+            assert SHARED_GROUPS.get(path.relative_to(ROOT).as_posix()) in groups, path.name
