@@ -25,6 +25,10 @@ def _repo_cwd(monkeypatch):
     os.environ.setdefault("MPLBACKEND", "Agg")
 
 
+def _unrendered_png(fig, dpi=110):
+    return b"\x89PNG\r\n\x1a\nnot rendered (tests/conftest.py)"
+
+
 @pytest.fixture
 def unrendered_figures(monkeypatch):
     """The report's figures made but not rasterised: fcs_design.report.render.png (Agg,
@@ -34,7 +38,28 @@ def unrendered_figures(monkeypatch):
     tests reading a real report (tests/test_solve_cli.py's seed_solved, tests/solved_runs.py)."""
     from fcs_design.report import render
 
-    monkeypatch.setattr(render, "png", lambda fig, dpi=110: b"\x89PNG\r\n\x1a\nnot rendered (tests/conftest.py)")
+    monkeypatch.setattr(render, "png", _unrendered_png)
+
+
+def _with_unrendered_figures(item):
+    """``unrendered_figures`` for an item this folder's fixtures do not reach (the README's
+    doctest, collected from the repository root): its run wrapped instead."""
+    run = item.runtest
+
+    def runtest():
+        from fcs_design.report import render
+
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setattr(render, "png", _unrendered_png)
+            run()
+    item.runtest = runtest
+
+
+# The README's example writes seed_fighter's whole report (fd.write_outputs) and shows the
+# names of the files that are not figures: its figures are made, not rasterised (about 4 s of
+# its 9 s of CPU, 2026-12-20); the same report is rendered by tests/test_solve_cli.py's
+# seed_solved (the `solve` command on problems/seed_fighter.yaml) and its figures read there.
+UNRENDERED_DOCTESTS = {"README.md::README.md"}
 
 
 # -- the slow marker -----------------------------------------------------------------------
@@ -219,6 +244,8 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if _listed(item):
             item.add_marker(slow)
+        if item.nodeid in UNRENDERED_DOCTESTS:
+            _with_unrendered_figures(item)
         if not any(True for _ in item.iter_markers("xdist_group")):
             item.add_marker(pytest.mark.xdist_group(_group(item)))
     if hasattr(config, "workerinput"):          # on a pytest-xdist worker (`-n 0` keeps the file order)

@@ -382,11 +382,15 @@ def test_two_conditions_at_one_point_are_refused_before_designing(tmp_path, caps
     path = problem_file(tmp_path, same_point)
     line = one_line_error(solve, path, capsys, tmp_path)
     assert "conditions: cannot export a per_condition gain schedule: conditions A and B are at the same altitude" in line
-    # the same conditions with a schedule the export can represent are designed
-    path = problem_file(tmp_path / "q", lambda d: (same_point(d), d.update({"design": {"schedule": "qbar"}})))
+    # the same conditions with a schedule the export can represent are designed and exported;
+    # with a design margin of 0.05 rather than the default 0.1, which IPOPT reaches on these
+    # two coincident conditions only after four restarts (4 s of CPU; 0.3 s with 0.05, 2026-12-20)
+    path = problem_file(tmp_path / "q", lambda d: (same_point(d), d.update({"design": {"schedule": "qbar",
+                                                                                        "margin": 0.05}})))
     monkeypatch.undo()
     code, _, err = run(solve, [path, "--out", tmp_path / "q" / "out", "--no-report"], capsys)
-    assert code in (0, 1) and "cannot export" not in err
+    assert code == 0 and "cannot export" not in err, err
+    assert (tmp_path / "q" / "out" / "fcs_jsbsim.xml").is_file()
 
 
 def test_same_qbar_conditions_are_designed_and_exported_over_altitude_and_mach(tmp_path, capsys):
