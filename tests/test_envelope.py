@@ -219,11 +219,11 @@ class _Terminal:
         pass
 
 
-def test_progress_on_a_terminal_only(monkeypatch):
+def test_progress_on_a_terminal_only(monkeypatch, refined):
     from fcs_design.design import between
 
-    problem = load_problem(small_problem(max_added_points=1))
-    quiet = solve_problem(problem)
+    # the refined problem above, solved quietly there (its stderr not a terminal), again here
+    problem, quiet = refined
     terminal = _Terminal()
     monkeypatch.setattr(between.sys, "stderr", terminal)
     loud = solve_problem(problem)

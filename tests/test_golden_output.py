@@ -58,8 +58,11 @@ CASES = {
 }
 
 
+# the analyze cases write the analysis report, its figures made but not rasterised
+# (conftest's unrendered_figures): only the printed output is compared here; both problems'
+# analysis reports are rendered by tests/test_analyze.py's fixtures (seed_run's figures read there)
 @pytest.mark.parametrize("name", list(CASES))
-def test_printed_output_matches_golden_file(name, tmp_path, capsys):
+def test_printed_output_matches_golden_file(name, tmp_path, capsys, unrendered_figures):
     command, args = CASES[name]
     text = printed(command, args, tmp_path / "out", capsys)
     compare(name, text)
