@@ -164,14 +164,14 @@ def half_stick(tmp_path_factory):
 
     tmp = tmp_path_factory.mktemp("half")
     path = problem_file(tmp, {"roll": {"full_deflection_deg": 10.0, "command": {"designed": True}}}, name="half")
-    return fd.solve(fd.load_problem(path)).outcome
+    return path, fd.solve(fd.load_problem(path))
 
 
 @pytest.mark.slow
 def test_a_half_travel_stick_gets_a_command_gain_that_banks_in_time(half_stick):
     from fcs_design.design.run import ROLL_TOLERANCE
 
-    o = half_stick
+    o = half_stick[1].outcome
     record = o.design.report["roll_performance"]
     goal = record["design_time_s"]
     last = record["history"][-1]
@@ -299,17 +299,19 @@ def test_jsbsim_banks_in_the_predicted_time_through_the_exported_command_path(tm
 
 
 @pytest.mark.slow
-def test_check_flies_the_command_gains_solve_wrote(tmp_path, capsys):
-    """check of solve's own gains.json: the same command gains, the same full-stick roll."""
+def test_check_flies_the_command_gains_solve_wrote(tmp_path, capsys, half_stick):
+    """check of solve's own gains.json: the same command gains, the same full-stick roll.
+
+    The half-travel stick's design above (its command gain designed), written as ``solve``
+    writes it (fd.write_outputs, without the report), then checked by the ``check`` command."""
+    import fcs_design as fd
     from fcs_design.commands import check
 
-    path = problem_file(tmp_path, {"roll": {"full_deflection_deg": 10.0}}, name="chk")
-    for module, args in ((solve, [str(path), "--out", str(tmp_path / "s"), "--no-report"]),
-                         (check, [str(path), str(tmp_path / "s" / "gains.json"), "--out", str(tmp_path / "c"),
-                                  "--no-report"])):
-        with pytest.raises(SystemExit) as info:
-            cli.run(module.main, args)
-        assert info.value.code == 0, capsys.readouterr()
+    path, design = half_stick
+    fd.write_outputs(design, tmp_path / "s", with_report=False)
+    with pytest.raises(SystemExit) as info:
+        cli.run(check.main, [str(path), str(tmp_path / "s" / "gains.json"), "--out", str(tmp_path / "c"), "--no-report"])
+    assert info.value.code == 0, capsys.readouterr()
     solved = json.loads((tmp_path / "s" / "results.json").read_text())["conditions"]
     checked = json.loads((tmp_path / "c" / "results.json").read_text())["conditions"]
     for a, b in zip(solved, checked):
