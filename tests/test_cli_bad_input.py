@@ -384,7 +384,8 @@ def test_two_conditions_at_one_point_are_refused_before_designing(tmp_path, caps
     assert "conditions: cannot export a per_condition gain schedule: conditions A and B are at the same altitude" in line
     # the same conditions with a schedule the export can represent are designed and exported;
     # with a design margin of 0.05 rather than the default 0.1, which IPOPT reaches on these
-    # two coincident conditions only after four restarts (4 s of CPU; 0.3 s with 0.05, 2026-12-20)
+    # two coincident conditions only after restarts (2.2 s of CPU at 8a3d075, 4 s before;
+    # 0.3 s with 0.05, 2026-12-20)
     path = problem_file(tmp_path / "q", lambda d: (same_point(d), d.update({"design": {"schedule": "qbar",
                                                                                         "margin": 0.05}})))
     monkeypatch.undo()
