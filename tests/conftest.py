@@ -224,14 +224,15 @@ SHARED_RESULTS = {"full_c1_report": "full_c1_report", "full_written": "full_writ
                   "combat_full": "full_written", "lqg": "lqg", "solved": "solved"}
 
 
-# The groups handed out first, the longest first (CPU measured per file on 2026-12-20), so
-# that the two workers share the rest and finish together instead of one waiting for the
+# The groups handed out first, the longest first (CPU measured per file on 2026-12-20, again
+# after the shared results were regrouped and trimmed: about 19, 16, 14, 8, 8, 7, 7, 6 s ...),
+# so that the two workers share the rest and finish together instead of one waiting for the
 # other's last long file; every other file keeps its place after them.
-LONGEST_FIRST = ("full_written", "full_c1_report", "tests/test_design_figures.py", "lqg",
-                 "tests/test_cli_bad_input.py", "tests/test_envelope.py", "README.md",
-                 "tests/test_jsbsim_source.py", "tests/test_api.py", "tests/test_margins_honest.py",
-                 "tests/test_designer_settings.py", "tests/test_fly.py", "tests/test_solve_cli.py",
-                 "tests/test_loop_config.py", "tests/test_pilot_command.py")
+LONGEST_FIRST = ("full_written", "full_c1_report", "tests/test_design_figures.py", "tests/test_fly.py",
+                 "tests/test_solve_cli.py", "tests/test_envelope.py", "tests/test_margins_honest.py",
+                 "tests/test_jsbsim_source.py", "tests/test_loop_config.py", "lqg",
+                 "tests/test_designer_settings.py", "README.md", "tests/test_pilot_command.py",
+                 "tests/test_cli_bad_input.py", "tests/test_api.py")
 
 
 def _group(item):

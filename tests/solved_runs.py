@@ -4,7 +4,8 @@
   ``python -m fcs_design.solve --no-report`` run, one in-process call of the command's
   ``main`` on a problem file written next to its output.
 * :func:`full_c1_report`: seed_fighter_full at C1 solved, its record and every file of its
-  whole report (about 5 s of CPU to draw).
+  whole report, the figures a forked worker may draw (static derivatives, time responses)
+  rendered, the others made but not rasterised (about 3 s of CPU to draw).
 * :func:`full_written` (``tmp_path_factory``): seed_fighter_full at its three conditions
   solved through the API (``fd.solve``) and written with its whole report
   (``fd.write_outputs``), as ``solve`` does, the figures made but not rasterised:
@@ -27,7 +28,7 @@ import yaml
 from fcs_design.commands import cli, solve
 from fcs_design.qualities.criteria import registered
 
-from conftest import ROOT, SEED_AIRCRAFT
+from conftest import ROOT, SEED_AIRCRAFT, _unrendered_png
 
 CONDITIONS = [{"name": "C1", "altitude_m": 5000.0, "mach": 0.8},
               {"name": "C2", "altitude_m": 8000.0, "mach": 0.8},
@@ -85,9 +86,15 @@ _FULL_C1 = {}
 
 def full_c1_report():
     """seed_fighter_full at C1 alone, solved in this process, its record and every file of
-    its whole report drawn here ({name: bytes}, the forked worker not used: one condition is
+    its whole report made here ({name: bytes}, the forked worker not used: one condition is
     below render.PARALLEL_MIN_CONDITIONS): (outcome, record, files), made once per worker.
-    The files are the report's own; callers must not change them."""
+
+    The figures the report's forked worker draws where it pays (render._fixed_figures: the
+    static derivatives and the time responses) are rendered, as tests/test_report_worker.py
+    compares them byte for byte with the worker's; the design and pilot figures, which this
+    process draws with or without the worker, are made but not rasterised (conftest's stub;
+    about 2 s of CPU; seed_fighter's are rendered and read by tests/test_solve_cli.py's
+    seed_solved). The files are the report's own otherwise; callers must not change them."""
     if not _FULL_C1:
         import dataclasses
 
@@ -99,7 +106,13 @@ def full_c1_report():
         problem = fd.load_problem(ROOT / "problems" / "seed_fighter_full.yaml")
         outcome = solve_problem(dataclasses.replace(problem, conditions=problem.conditions[:1]))
         record = solve_record(outcome)
-        _FULL_C1["run"] = (outcome, record, render.solve_files(outcome, record, with_report=True))
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setattr(render, "png", _unrendered_png)
+            files = render.solve_files(outcome, record, with_report=True)
+        fixed = render._fixed_figures(outcome)
+        assert fixed and all(f"figures/{name}" in files for name, _, _ in fixed)
+        files.update({f"figures/{name}": data for name, _, data in fixed})
+        _FULL_C1["run"] = (outcome, record, files)
     return _FULL_C1["run"]
 
 
@@ -119,7 +132,8 @@ def full_written(tmp_path_factory):
         folder = tmp_path_factory.mktemp("seed_fighter_full") / "with"
         # the whole report's text and files, its figures made but not rasterised (the stub of
         # conftest's unrendered_figures): its readers read results.json, report.md and which
-        # figure files are there, no pixels; full_c1_report above renders this problem's figures
+        # figure files are there, no pixels; full_c1_report above renders this problem's static
+        # and response figures, tests/test_solve_cli.py's seed_solved seed_fighter's whole report
         from fcs_design.report import render
 
         with pytest.MonkeyPatch.context() as patch:
