@@ -14,7 +14,10 @@ from fcs_design.qualities.analysis import analyze_problem
 
 from conftest import SEED_PROBLEM
 
-ROBUST = RobustConfig(perturbation=0.2, samples=8, seed=1, check_samples=120, check_seed=2)
+# without the grading on the box's 512 vertices per condition beside the fresh samples (3/4
+# of the robust fixture's plants; no test here reads it): tests/test_robust_vertices.py grades
+# and tests the vertices
+ROBUST = RobustConfig(perturbation=0.2, samples=8, seed=1, check_samples=120, check_seed=2, check_vertices=False)
 
 
 @pytest.fixture(scope="module")
