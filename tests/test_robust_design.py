@@ -140,7 +140,7 @@ def test_the_report_fits_equivalent_systems_of_the_real_loops():
     # seed_fighter_full at C1, solved and its whole report drawn once (tests/solved_runs.py;
     # tests/test_report_worker.py compares the same report drawn with a forked worker)
     _, _, files = full_c1_report()
-    [c1] = json.loads(files["results.json"])["conditions"]
+    [c1] = json.loads(str(files["results.json"]))["conditions"]   # an io.results.JsonDocument
     pitch = c1["equivalent_systems"]["pitch"]
     # a 20 rad/s actuator is about 1/20 s of equivalent delay: Level 1, and said so beside the modes
     assert 0.02 < pitch["delay_s"] < 0.08 and pitch["delay_level"] == 1

@@ -1,6 +1,7 @@
 """Writing a command's outputs as one whole set.
 
-Everything a command writes is rendered in memory first. The set is then written
+Everything a command writes is rendered in memory first (or, for a large file such as
+results.json, while it is written into the temporary folder). The set is written
 into a temporary sibling folder (``.NAME.XXXX.new`` beside ``NAME``) and swapped in
 for the old folder by renames, under an exclusive lock on a sibling lock file
 (``.NAME.lock``), so that:
@@ -191,9 +192,11 @@ def _write_tree(root, files, mask):
         if Path(name).is_absolute() or ".." in Path(name).parts:
             raise ValueError(f"output name outside the folder: {name}")
         target.parent.mkdir(parents=True, exist_ok=True)
-        data = content.encode("utf-8") if isinstance(content, str) else content
         with open(target, "wb") as stream:   # created 0666 & ~umask
-            stream.write(data)
+            if hasattr(content, "write_to"):   # written in pieces (results.json: io.results.JsonDocument)
+                content.write_to(stream)
+            else:
+                stream.write(content.encode("utf-8") if isinstance(content, str) else content)
             stream.flush()
             os.fsync(stream.fileno())
 
@@ -221,7 +224,9 @@ def write_all(folder, files):
     ----------
     folder : str or pathlib.Path
     files : dict
-        Relative name (``figures/x.png`` allowed) -> str or bytes.
+        Relative name (``figures/x.png`` allowed) -> str, bytes, or an object whose
+        ``write_to(binary_stream)`` writes the file (rendered while it is written, so a
+        large file is never whole in memory; still into the temporary folder first).
 
     Returns
     -------

@@ -14,7 +14,7 @@ from fcs_design.qualities.flying_qualities import WORSE_THAN_LEVEL_3
 from fcs_design.qualities.time_response import row_of
 
 __all__ = ["margins_record", "responses_record", "equivalents_record", "condition_record", "modal_record", "analysis_record", "solve_record", "check_record", "format_table",
-           "to_json"]
+           "to_json", "JsonDocument"]
 
 _MODE_ORDER = MODAL
 
@@ -264,6 +264,82 @@ def to_json(record):
     if len(record.get("conditions", ())) > INDENTED_MAX_CONDITIONS:
         return json.dumps(record, separators=(",", ":"), allow_nan=False) + "\n"
     return json.dumps(record, indent=2, allow_nan=False) + "\n"
+
+
+# The levels of containers JsonDocument writes piece by piece (the record, its lists such as
+# "conditions", their items); what lies deeper is encoded a value at a time.
+_STREAMED_LEVELS = 3
+
+
+class JsonDocument:
+    """results.json written to its file in pieces, byte for byte the text :func:`to_json` makes.
+
+    At envelope scale the whole text is ~25 MB, and ``json.dumps`` holds its pieces and the
+    joined string at once (and the file's bytes were a third copy) while the record itself
+    is still alive: the peak of a 1000-condition ``solve`` (issue 24). Here the record's
+    first :data:`_STREAMED_LEVELS` levels of dicts and lists are written by hand and each
+    value below them is encoded on its own by the same encoder, so at most one condition's
+    text exists at a time. ``str()`` gives the whole text (for a caller that wants it).
+    """
+
+    __slots__ = ("record",)
+
+    def __init__(self, record):
+        self.record = record
+
+    def pieces(self):
+        """The text in order, as str pieces (joined, exactly :func:`to_json`'s text)."""
+        import json
+
+        if len(self.record.get("conditions", ())) > INDENTED_MAX_CONDITIONS:
+            encoder, indent = json.JSONEncoder(separators=(",", ":"), allow_nan=False), None
+        else:
+            encoder, indent = json.JSONEncoder(indent=2, allow_nan=False), 2
+        yield from _pieces(self.record, encoder, indent, 0, _STREAMED_LEVELS)
+        yield "\n"
+
+    def write_to(self, stream, chunk_chars=1 << 20):
+        """Write the text to a binary stream in chunks of about ``chunk_chars`` characters."""
+        batch, size = [], 0
+        for piece in self.pieces():
+            batch.append(piece)
+            size += len(piece)
+            if size >= chunk_chars:
+                stream.write("".join(batch).encode("utf-8"))
+                batch, size = [], 0
+        stream.write("".join(batch).encode("utf-8"))
+
+    def __str__(self):
+        return "".join(self.pieces())
+
+
+def _by_hand(value):
+    """A dict or list whose JSON this module may write itself (str keys: json would convert others)."""
+    if type(value) is dict:
+        return bool(value) and all(type(k) is str for k in value)
+    return type(value) in (list, tuple) and bool(value)
+
+
+def _pieces(value, encoder, indent, depth, levels):
+    """JSON of ``value`` at nesting ``depth`` as json.dumps would write it inside its parent."""
+    if levels == 0 or not _by_hand(value):
+        text = encoder.encode(value)
+        # json indents a nested value by its depth; strings hold no raw newline (json escapes it)
+        yield text.replace("\n", "\n" + " " * (indent * depth)) if indent and depth else text
+        return
+    inner = "\n" + " " * (indent * (depth + 1)) if indent else ""
+    outer = "\n" + " " * (indent * depth) if indent else ""
+    key_separator = ": " if indent else ":"
+    is_dict = type(value) is dict
+    yield "{" if is_dict else "["
+    for i, item in enumerate(value.items() if is_dict else value):
+        lead = inner if i == 0 else "," + inner
+        if is_dict:
+            key, item = item
+            lead += encoder.encode(key) + key_separator
+        yield lead
+        yield from _pieces(item, encoder, indent, depth + 1, levels - 1)
+    yield outer + ("}" if is_dict else "]")
 
 
 def _f(x, fmt="{:.4f}"):

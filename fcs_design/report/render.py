@@ -212,7 +212,7 @@ def _approximations_table(records):
 def analysis_files(analysis, record):
     """Every file ``analyze`` writes, rendered in memory: {relative name: content}."""
     from fcs_design.plotting.static import static_stability_figures
-    from fcs_design.io.results import to_json
+    from fcs_design.io.results import JsonDocument
 
     p = analysis.problem
     figures = _rendered(static_stability_figures(p.aircraft)) if p.aircraft is not None else []
@@ -233,7 +233,7 @@ def analysis_files(analysis, record):
     if figures:
         md += ["## Static stability and control effectiveness", ""]
         md += [f"![{caption}](figures/{name})\n\n*{caption}*\n" for name, caption, _ in figures]
-    files = {"results.json": to_json(record), "report.md": "\n".join(md) + "\n"}
+    files = {"results.json": JsonDocument(record), "report.md": "\n".join(md) + "\n"}
     files.update({f"figures/{name}": data for name, _, data in figures})
     return files
 
@@ -277,9 +277,9 @@ def solve_files(outcome, record, with_report=True):
         When the gains cannot be exported (e.g. two conditions at one q̄ with different gains).
     """
     from fcs_design.errors import InputError
-    from fcs_design.io.results import to_json
+    from fcs_design.io.results import JsonDocument
 
-    files = {"results.json": to_json(record)}
+    files = {"results.json": JsonDocument(record)}
     if outcome.ready:
         from fcs_design.io.export import export_files
 
@@ -606,9 +606,9 @@ def _solve_report(outcome, record):
 
 def check_files(outcome, record, with_report=True):
     """Every file ``check`` writes, rendered in memory: results.json and report.md."""
-    from fcs_design.io.results import to_json
+    from fcs_design.io.results import JsonDocument
 
-    files = {"results.json": to_json(record)}
+    files = {"results.json": JsonDocument(record)}
     if not with_report:
         return files
     p = outcome.problem
