@@ -33,7 +33,7 @@ def main(argv=None):
     folder = cli.output_folder(args, problem)     # refused before any work or printing
     analysis = analyze_problem(problem)
     record = analysis_record(analysis)
-    files = analysis_files(analysis, record)      # everything rendered before anything is written
+    files = analysis_files(analysis, record)      # rendered before anything is written (results.json as it is written)
     cli.print_warnings(analysis.warnings)
     print(format_table(record["conditions"]))
     write_all(folder, files)

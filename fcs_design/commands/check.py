@@ -46,7 +46,7 @@ def main(argv=None):
     check_output_folder(folder)                   # refused before any work or printing
     outcome = check_gains(problem, gains, gains_file=args.gains, command_gains=commands, prefilters=prefilters)
     record = check_record(outcome, args.gains)
-    files = check_files(outcome, record, with_report=not args.no_report)   # all rendered before writing
+    files = check_files(outcome, record, with_report=not args.no_report)   # rendered before writing (results.json as written)
     cli.print_warnings(outcome.analysis.warnings)
     print(format_table(record["conditions"], "closed_loop"))
     from fcs_design.io.gains_input import recorded_loop
