@@ -74,6 +74,8 @@ def run(main, argv=None):
     any other exception into one line naming where its traceback was saved and exit code 70."""
     from fcs_design.errors import Interrupted
 
+    if argv is None:       # the real command (a process of its own): not a caller's process
+        _fewer_collections()
     try:
         with _numerical_warnings():
             code = main(argv)
@@ -105,6 +107,23 @@ def run(main, argv=None):
     if argv is None:       # the real command: a Ctrl-C while the interpreter exits would only print noise
         _ignore_interrupts()
     sys.exit(code)
+
+
+# Allocations between two collections of the youngest generation of the cyclic garbage collector
+# (CPython's default 700). A command's process builds its modules (some 90 dataclasses, CasADi's
+# graph) and its results in a few hundred thousand allocations, almost none of them cyclic garbage
+# (numpy arrays are freed by reference counting): at 700 the collector ran ~110 young, 10 middle
+# and a full collection while the seed's `solve --no-report` ran, 0.1 s of its ~1.0 s of CPU
+# (measured, issue 24). Raised for the command's process only; the collector stays on.
+YOUNG_COLLECTION_ALLOCATIONS = 20000
+
+
+def _fewer_collections():
+    import gc
+
+    young, middle, old = gc.get_threshold()
+    if young:              # 0: collection disabled by whoever runs us; left so
+        gc.set_threshold(max(young, YOUNG_COLLECTION_ALLOCATIONS), middle, old)
 
 
 def _save_traceback(exc):
