@@ -123,12 +123,13 @@ class Pending:
 def start(thunks, n_conditions):
     """A :class:`Pending` of ``thunks`` ({name: callable}): run in a forked worker from
     :data:`PARALLEL_MIN_CONDITIONS` conditions on two cores or more, else when asked for."""
+    if n_conditions < PARALLEL_MIN_CONDITIONS:     # before the imports: ~7 ms of a small problem's start
+        return Pending(thunks)
     import multiprocessing
     import sys
     from concurrent.futures import ProcessPoolExecutor
 
-    if (n_conditions < PARALLEL_MIN_CONDITIONS or (multiprocessing.cpu_count() or 1) < 2
-            or "fork" not in multiprocessing.get_all_start_methods()):
+    if (multiprocessing.cpu_count() or 1) < 2 or "fork" not in multiprocessing.get_all_start_methods():
         return Pending(thunks)
     sys.stdout.flush()          # nothing buffered here is written twice
     sys.stderr.flush()

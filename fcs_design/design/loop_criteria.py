@@ -70,11 +70,11 @@ class LoopCriteria:
 
 def _equivalents(problem, checks):
     from fcs_design.qualities.criteria import registered_criterion, selected
-    from fcs_design.qualities.equivalent_systems import condition_equivalents
 
     spec = problem.flying_qualities
     if problem.loop.ideal or not any(c.name == "equivalent_systems" for c in selected(spec)):
         return {}, None
+    from fcs_design.qualities.equivalent_systems import condition_equivalents    # after: ideal loops need none
     limit = registered_criterion("equivalent_systems").max_conditions(spec)
     return {c.name: condition_equivalents(c.closed_loop, spec) for c in checks[:limit]}, limit
 
