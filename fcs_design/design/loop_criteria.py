@@ -218,9 +218,13 @@ class _Blocks:
     """The blocks of conditions still to grade, claimed one at a time: this process from the
     front, a forked worker (which inherits the shared counters at the fork) from the back."""
 
-    def __init__(self, n):
-        import multiprocessing
+    def __init__(self, n, shared=True):
         import threading
+
+        if not shared:      # no worker will be forked (fcs_design.forked.start): nothing to share
+            self.bounds, self.lock = [0, n], threading.Lock()
+            return
+        import multiprocessing
 
         try:
             self.bounds = multiprocessing.RawArray("i", [0, n])     # [next from the front, end of the unclaimed]
@@ -266,6 +270,7 @@ class LoopGrading:
     """
 
     def __init__(self, problem, checks, analysis=None, command_gains=None, prefilters=None):
+        from fcs_design import forked
         from fcs_design.qualities.criteria import selected
 
         self.problem, self.checks, self.analysis = problem, tuple(checks), analysis
@@ -276,7 +281,8 @@ class LoopGrading:
         # graded in the blocks (wherever they are graded): what reads neither margins nor equivalent systems
         self.in_blocks = [c for c in self.chosen if not set(c.needs) & {"margins", "equivalent_systems"}]
         self.conditions = {} if analysis is None else {c.name: c for c in analysis.conditions}
-        self.blocks = _Blocks(-(-len(self.checks) // _PATH_BLOCK))
+        self.blocks = _Blocks(-(-len(self.checks) // _PATH_BLOCK),
+                              shared=len(self.checks) >= forked.PARALLEL_MIN_CONDITIONS)
         self._flown = None
 
     def authority(self):
