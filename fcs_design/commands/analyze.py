@@ -33,7 +33,8 @@ def main(argv=None):
     folder = cli.output_folder(args, problem)     # refused before any work or printing
     analysis = analyze_problem(problem)
     record = analysis_record(analysis)
-    files = analysis_files(analysis, record)      # rendered before anything is written (results.json as it is written)
+    # rendered before anything is written; results.json as it is written (io.results.JsonDocument)
+    files = analysis_files(analysis, record)
     cli.print_warnings(analysis.warnings)
     print(format_table(record["conditions"]))
     write_all(folder, files)

@@ -46,7 +46,8 @@ def main(argv=None):
     check_output_folder(folder)                   # refused before any work or printing
     outcome = check_gains(problem, gains, gains_file=args.gains, command_gains=commands, prefilters=prefilters)
     record = check_record(outcome, args.gains)
-    files = check_files(outcome, record, with_report=not args.no_report)   # rendered before writing (results.json as written)
+    # rendered before anything is written; results.json as it is written (io.results.JsonDocument)
+    files = check_files(outcome, record, with_report=not args.no_report)
     cli.print_warnings(outcome.analysis.warnings)
     print(format_table(record["conditions"], "closed_loop"))
     from fcs_design.io.gains_input import recorded_loop

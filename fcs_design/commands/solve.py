@@ -48,7 +48,8 @@ def main(argv=None):
         record = solve_record(outcome, pending.get("analysis") if outcome.analysis is analysis else None)
     finally:
         pending.close()
-    files = solve_files(outcome, record, with_report=not args.no_report)  # rendered before writing (results.json as written)
+    # rendered before anything is written; results.json as it is written (io.results.JsonDocument)
+    files = solve_files(outcome, record, with_report=not args.no_report)
     cli.print_warnings(outcome.analysis.warnings)
     print(format_table(record["conditions"], "closed_loop"))
     d = outcome.design
