@@ -1,0 +1,177 @@
+"""The equivalent systems' grading, records and fits, written against the survivors of the
+``equivalent_systems`` mutation part (benchmarks/results/mutation_survivors_equivalent_systems.md).
+
+Fast: the closed loop is seed_fighter_full at C1 (its 20 rad/s actuators and 1 s yaw washout)
+with hand-chosen dampers, re-identified by the check (no solve); the fits are the package's own.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from fcs_design.qualities.equivalent_systems import (
+    MUAD_ENVELOPES, MuadBreach, MuadVerdict, condition_equivalents, fit_frequencies, fit_lateral, fit_pitch,
+    fit_roll, lateral_loes, muad_check, pitch_loes, roll_loes)
+from fcs_design.qualities.flying_qualities import FlyingQualitiesSpec
+
+CLASS_IV_A = FlyingQualitiesSpec("IV", "A")
+# dampers of the right sign (each adds damping to its mode) making every mode Level 1 at C1
+DAMPED = {"K_q": 0.2, "K_p": 0.1, "K_r": 0.5}
+
+
+@pytest.fixture(scope="module")
+def c1():
+    """(problem, longitudinal model, lateral model) of seed_fighter_full at C1."""
+    from fcs_design.io.problem import load_problem
+    from fcs_design.qualities.analysis import build_models
+
+    problem = load_problem("problems/seed_fighter_full.yaml")
+    lon, lat, *_ = build_models(problem, problem.conditions[0])
+    return problem, lon, lat
+
+
+def _closed(c1, gains=DAMPED, elements=None):
+    from fcs_design.design.verify import check_condition
+
+    problem, lon, lat = c1
+    return check_condition("C1", lon, lat, gains, problem.flying_qualities,
+                           problem.loop if elements is None else elements).closed_loop
+
+
+@pytest.fixture(scope="module")
+def damped(c1):
+    """(the closed loop's ModalAnalysis, its graded equivalents)."""
+    modal = _closed(c1)
+    return modal, condition_equivalents(modal, c1[0].flying_qualities)
+
+
+def _response(modal, axis, output, surface):
+    model = getattr(modal, axis)
+    C = np.eye(len(model.states))[model.states.index(output)]
+    return (model.A, model.B[:, model.inputs.index(surface)], C, 0.0)
+
+
+# --- the MUAD verdict's summary (results.json) ------------------------------------------
+
+def test_the_summary_gives_each_breached_bound_its_frequencies_and_its_largest_excess():
+    w = fit_frequencies()
+    h = roll_loes(w, 2.0, 1.5, 0.05)
+    # 0.1 s of unmodelled delay breaches only the lower phase bound (the last of the four)
+    verdict = muad_check(w, h * np.exp(-1j * 0.1 * w), h)
+    [entry] = verdict.summary()["breaches"]
+    hits = [b for b in verdict.breaches if b.bound == "phase_lower"]
+    assert entry["bound"] == "phase_lower" and len(hits) == 5
+    assert entry["frequencies_radps"] == [round(b.frequency_radps, 4) for b in hits]
+    worst = max(hits, key=lambda b: abs(b.mismatch - b.limit))      # the largest excess: at 10 rad/s
+    assert worst.frequency_radps == pytest.approx(10.0)
+    assert entry["worst_frequency_radps"] == 10.0
+    # 0.1 s of delay at 10 rad/s is −57.3° of phase against the bound's −44°
+    assert entry["worst_mismatch"] == pytest.approx(-np.degrees(1.0), abs=1e-4)
+    assert entry["worst_mismatch"] == round(worst.mismatch, 4) and entry["worst_limit"] == round(worst.limit, 4)
+    assert verdict.summary()["within"] is False
+
+
+def test_the_summary_rounds_to_four_decimals_and_picks_the_largest_excess_not_the_largest_sum():
+    # made-up breaches: the excess |mismatch − limit| is 5° at 1.23456789 rad/s and 15° at 2.34567891
+    a = MuadBreach("phase_lower", 1.23456789, -30.123456789, -25.123456789)
+    b = MuadBreach("phase_lower", 2.34567891, -20.987654321, -5.987654321)
+    g = MuadBreach("gain_lower", 3.45678912, -4.56789123, -1.23456789)
+    summary = MuadVerdict(False, (a, g, b)).summary()
+    assert [e["bound"] for e in summary["breaches"]] == ["gain_lower", "phase_lower"]   # MUAD_ENVELOPES order
+    gain, phase = summary["breaches"]
+    assert phase["frequencies_radps"] == [1.2346, 2.3457]
+    assert phase["worst_frequency_radps"] == 2.3457
+    assert phase["worst_mismatch"] == -20.9877 and phase["worst_limit"] == -5.9877
+    assert gain == {"bound": "gain_lower", "frequencies_radps": [3.4568], "worst_frequency_radps": 3.4568,
+                    "worst_mismatch": -4.5679, "worst_limit": -1.2346}
+    assert list(MUAD_ENVELOPES)[0] == "gain_upper"          # the first bound, unbreached here, is skipped
+
+
+# --- a fitted equivalent reproduces the response it was fitted to ------------------------
+
+def test_a_fitted_first_order_roll_equivalent_is_the_response_it_fits():
+    w = fit_frequencies()
+    fit = fit_roll(lambda w: roll_loes(w, -3.0, 2.0, 0.04))
+    assert fit.gain == pytest.approx(-3.0, rel=1e-4) and fit.roll_time_constant_s == pytest.approx(0.5, rel=1e-4)
+    assert np.allclose(fit.response(w), roll_loes(w, -3.0, 2.0, 0.04), rtol=1e-4)
+    # at the roll root's frequency the first-order lag is −45° less the delay's phase
+    assert np.degrees(np.angle(-fit.response(2.0))) == pytest.approx(-45.0 - np.degrees(0.08), abs=0.01)
+
+
+@pytest.mark.parametrize("rate_output", [True, False])
+def test_a_fitted_lateral_equivalent_is_the_response_it_fits_in_its_own_form(rate_output):
+    w = fit_frequencies()
+    params = (20.0, 0.25, 2.5, 0.02, 1.5, 0.2, 3.0, 0.06)
+    target = lateral_loes(w, *params, rate_output=rate_output)
+    fit = fit_lateral(lambda w: lateral_loes(w, *params, rate_output=rate_output), inv_spiral_time_constant_per_s=0.02,
+                      rate_output=rate_output)
+    assert fit.rate_output is rate_output
+    assert np.allclose(fit.response(w), target, rtol=1e-4)
+    # the roll-rate form is s times the bank-angle form: p = s φ
+    assert np.allclose(lateral_loes(w, *params, rate_output=True), 1j * w * lateral_loes(w, *params, rate_output=False))
+
+
+# --- the grades of the equivalents --------------------------------------------------------
+
+def test_the_pitch_equivalent_is_graded_on_the_short_period_damping_and_cap_rows():
+    from fcs_design.qualities.equivalent_systems import _pitch_level
+
+    # MIL-F-8785C Table IV (Category A, Level 1): 0.35 <= ζsp <= 1.30 and 0.28 <= CAP <= 3.6
+    assert _pitch_level(0.7, 1.0, CLASS_IV_A) == 1
+    assert _pitch_level(0.25, 1.0, CLASS_IV_A) == 2           # ζsp below Level 1's 0.35
+    assert _pitch_level(0.7, 0.2, CLASS_IV_A) == 2            # CAP below Level 1's 0.28
+    assert _pitch_level(0.7, 5.0, CLASS_IV_A) == 2            # CAP above Level 1's 3.6
+
+
+def test_the_first_order_roll_equivalent_is_graded_on_its_time_constant():
+    from fcs_design.qualities.equivalent_systems import _roll_level
+
+    # MIL-F-8785C Table VII, Class IV Category A: T_R <= 1.0 s Level 1, <= 1.4 s Level 2, <= 10 s Level 3
+    assert [_roll_level(t, CLASS_IV_A) for t in (0.5, 1.2, 5.0, 12.0)] == [1, 2, 3, 4]
+
+
+def test_the_modal_level_beside_an_equivalent_is_the_worse_of_the_levels_known():
+    from fcs_design.qualities.equivalent_systems import _worst
+
+    assert _worst(1, None, 3) == 3 and _worst(2, 1) == 2
+    assert _worst(None, None) is None and _worst() is None
+
+
+def test_a_damped_loop_has_its_pitch_and_dutch_roll_equivalents_level1_like_its_modes(damped):
+    modal, eq = damped
+    assert [axis for axis, _ in eq.items()] == ["pitch", "roll"]
+    assert dict(eq.items()) == {"pitch": eq.pitch, "roll": eq.roll}
+    pitch, roll = eq.pitch, eq.roll
+    assert roll.form == "dutch_roll"
+    # the equivalents are near the closed loop's own modes (a 20 rad/s actuator adds about 0.05 s)
+    sp, dr = modal.short_period, modal.dutch_roll
+    assert pitch.natural_frequency_radps == pytest.approx(sp.natural_frequency_radps, rel=0.15)
+    assert pitch.cap == pytest.approx(pitch.natural_frequency_radps ** 2 / modal.longitudinal.n_alpha_g_per_rad)
+    assert roll.dutch_roll_frequency_radps == pytest.approx(dr.natural_frequency_radps, rel=0.1)
+    assert 0.02 < pitch.delay_s < 0.08 and 0.02 < roll.delay_s < 0.08
+    assert pitch.level == roll.level == 1 and pitch.modal_level == 1 and roll.modal_level == 1
+    assert roll.modal_roll_level == modal.grade.roll_subsidence.level
+    assert roll.modal_dutch_roll_level == modal.grade.dutch_roll.level
+    assert pitch.levels_agree and roll.levels_agree
+
+
+def test_an_unknown_roll_form_is_refused_naming_the_forms(damped, c1):
+    with pytest.raises(ValueError, match=r"roll_form must be one of \('dutch_roll', 'first_order'\)"):
+        condition_equivalents(damped[0], c1[0].flying_qualities, roll_form="second_order")
+
+
+def test_an_axis_without_its_model_or_surface_has_no_equivalent(damped, c1):
+    modal, eq = damped
+    spec = c1[0].flying_qualities
+    lon_only = condition_equivalents(dataclasses.replace(modal, lateral=None, lateral_modes=None), spec)
+    assert lon_only.roll is None and [a for a, _ in lon_only.items()] == ["pitch"]
+    assert lon_only.pitch == eq.pitch
+    lat_only = condition_equivalents(dataclasses.replace(modal, longitudinal=None, longitudinal_modes=None), spec)
+    assert lat_only.pitch is None and [a for a, _ in lat_only.items()] == ["roll"]
+    # a longitudinal model driven by another surface than the elevator: no q/δe to fit
+    other = dataclasses.replace(modal.longitudinal, inputs=("canard",))
+    assert condition_equivalents(dataclasses.replace(modal, longitudinal=other), spec).pitch is None
+    other = dataclasses.replace(modal.lateral, inputs=tuple("spoiler" if s == "aileron" else s
+                                                            for s in modal.lateral.inputs))
+    assert condition_equivalents(dataclasses.replace(modal, lateral=other), spec).roll is None

@@ -1,0 +1,203 @@
+"""Each loop element's JSBSim components, records and lines, written against the survivors of
+the ``laws_elements`` mutation part (benchmarks/results/mutation_survivors_laws.md).
+
+The components are read back as JSBSim defines them (its filter components' transfer functions in
+c1, c2, ...) and compared with the element's own state space: what JSBSim computes is the element.
+"""
+
+import math
+import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
+
+from fcs_design.laws.elements import (ELEMENT_KINDS, FirstOrderActuator, Integrator, LeadLag, MeasurementElement,
+                                      Notch, PadeDelay, SecondOrderActuator, SensorLag, Washout, element_kind,
+                                      filter_kinds, register_element)
+from fcs_design.laws.elements.base import jsbsim_filter, xml_number
+from fcs_design.laws.elements.second_order_actuator import TRIMMING_PROPERTY, declare_trimming
+
+S = 1j * np.array([0.2, 2.0, 15.0, 80.0])
+
+
+def _own(element, s):
+    A, B, C, D = element.statespace()
+    n = A.shape[0]
+    return complex((C @ np.linalg.solve(s * np.eye(n) - A, B) + D)[0, 0])
+
+
+def _c(component):
+    """c1, c2, ... of a JSBSim filter component, as numbers."""
+    return [float(component.findtext(f"c{k}")) for k in range(1, 7) if component.find(f"c{k}") is not None]
+
+
+# JSBSim's filter components (its manual, "Filters"): the transfer function of each in its c's
+JSBSIM_FILTERS = {
+    "lag_filter": lambda c, s: c[0] / (s + c[0]),
+    "washout_filter": lambda c, s: s / (s + c[0]),
+    "lead_lag_filter": lambda c, s: (c[0] * s + c[1]) / (c[2] * s + c[3]),
+    "second_order_filter": lambda c, s: (c[0] * s * s + c[1] * s + c[2]) / (c[3] * s * s + c[4] * s + c[5]),
+    "integrator": lambda c, s: c[0] / s,
+}
+
+
+@pytest.mark.parametrize("element, tag, output", [
+    (SensorLag("q", 0.05), "lag_filter", "fcs/sas/q-sensed"),
+    (Washout("r", 1.5, law="K_r"), "washout_filter", "fcs/sas/k-r-washed"),
+    (LeadLag("p", 0.2, 0.05), "lead_lag_filter", "fcs/sas/p-leadlag"),
+    (Notch("q", 30.0, 20.0, 0.5, law="K_q"), "second_order_filter", "fcs/sas/k-q-notched"),
+    (Integrator("beta"), "integrator", "fcs/sas/beta-integral"),
+], ids=lambda x: x if isinstance(x, str) else type(x).__name__)
+def test_each_filters_jsbsim_component_computes_the_element(element, tag, output):
+    channel = ET.Element("channel")
+    assert element.jsbsim(channel, "velocities/q-aero-rad_sec", "pitch") == output
+    [component] = list(channel)
+    assert component.tag == tag and component.findtext("input") == "velocities/q-aero-rad_sec"
+    assert component.findtext("output") == output
+    assert component.get("name").startswith(f"SAS pitch {element.where} ")
+    c = _c(component)
+    for s in S:
+        assert JSBSIM_FILTERS[tag](c, s) == pytest.approx(_own(element, s), rel=1e-12)
+    # a given output property is used as given
+    assert element.jsbsim(ET.Element("channel"), "x", "pitch", "fcs/sas/mine") == "fcs/sas/mine"
+
+
+def test_each_filter_names_its_component_by_axis_path_and_kind():
+    names = []
+    for element in (SensorLag("q", 0.05), Washout("r", 1.0), LeadLag("p", 0.2, 0.05), Notch("q", 30.0, 20.0, 0.5),
+                    Integrator("q", law="K_q")):
+        channel = ET.Element("channel")
+        element.jsbsim(channel, "in", "yaw")
+        names.append(channel[0].get("name"))
+    assert names == ["SAS yaw q sensor", "SAS yaw r washout", "SAS yaw p lead-lag", "SAS yaw q notch",
+                     "SAS yaw K_q integrator"]
+
+
+def test_a_first_order_actuator_is_jsbsims_lag_with_its_limits():
+    a = FirstOrderActuator("aileron", 25.0, math.radians(20.0), math.radians(80.0))
+    component = ET.Element("actuator")
+    a.jsbsim_actuator(component)
+    assert float(component.findtext("lag")) == 25.0
+    assert float(component.findtext("rate_limit")) == pytest.approx(math.radians(80.0))
+    assert float(component.findtext("clipto/min")) == pytest.approx(-math.radians(20.0))
+    assert float(component.findtext("clipto/max")) == pytest.approx(math.radians(20.0))
+    unlimited = ET.Element("actuator")
+    FirstOrderActuator("aileron", 25.0).jsbsim_actuator(unlimited)
+    assert [c.tag for c in unlimited] == ["lag"]
+    assert a.jsbsim_dynamics(ET.Element("channel"), "roll", "fcs/in") == "fcs/in"     # nothing before it
+    assert a.record() == {"bandwidth_radps": 25.0, "position_limit_deg": 20.0, "rate_limit_degps": 80.0}
+    assert FirstOrderActuator("aileron", 25.0).record() == {"bandwidth_radps": 25.0}
+
+
+def test_a_second_order_actuator_is_a_filter_bypassed_while_trimming_before_the_limits():
+    a = SecondOrderActuator("rudder", 40.0, 0.7, math.radians(30.0), math.radians(60.0))
+    channel = ET.Element("channel")
+    out = a.jsbsim_dynamics(channel, "yaw", "fcs/sas/rudder-cmd-rad")
+    assert out == "fcs/sas/rudder-dynamics-rad"
+    filt, switch = list(channel)
+    assert filt.tag == "second_order_filter" and filt.get("name") == "SAS yaw rudder actuator dynamics"
+    assert filt.findtext("input") == "fcs/sas/rudder-cmd-rad"
+    assert filt.findtext("output") == "fcs/sas/rudder-dynamics-filtered-rad"
+    for s in S:
+        assert JSBSIM_FILTERS["second_order_filter"](_c(filt), s) == pytest.approx(_own(a, s), rel=1e-12)
+    # while trimming the switch passes the command itself (the filter's gain at 0 is 1)
+    assert switch.tag == "switch" and switch.findtext("output") == out
+    assert switch.find("default").get("value") == "fcs/sas/rudder-cmd-rad"
+    test = switch.find("test")
+    assert test.text == f"{TRIMMING_PROPERTY} EQ 0" and test.get("value") == "fcs/sas/rudder-dynamics-filtered-rad"
+    assert test.get("logic") == "AND"
+    component = ET.Element("actuator")
+    a.jsbsim_actuator(component)
+    assert component.find("lag") is None and float(component.findtext("clipto/max")) == pytest.approx(math.radians(30.0))
+    assert a.record() == {"natural_frequency_radps": 40.0, "damping_ratio": 0.7, "position_limit_deg": 30.0,
+                          "rate_limit_degps": 60.0}
+    assert a.bandwidth_radps is None and FirstOrderActuator("x", 1.0).natural_frequency_radps is None
+
+
+def test_the_trimming_property_is_declared_zero_once():
+    system = ET.Element("system")
+    ET.SubElement(system, "property").text = "fcs/other"
+    ET.SubElement(system, "channel")
+    declare_trimming(system)
+    declare_trimming(system)
+    declared = [p for p in system.findall("property") if p.text == TRIMMING_PROPERTY]
+    assert len(declared) == 1 and declared[0].get("value") == "0"
+    assert [c.tag for c in system] == ["property", "property", "channel"]      # with the properties, first
+
+
+def test_the_delay_is_the_actuators_exact_time_delay():
+    d = PadeDelay(0.035, 3)
+    component = ET.Element("actuator")
+    d.jsbsim_actuator(component)
+    assert component.find("delay").get("type") == "time" and float(component.findtext("delay")) == 0.035
+    assert d.state_names("rudder") == ("delay_rudder_0", "delay_rudder_1", "delay_rudder_2")
+    assert d.order == 3 and len(d.poles()) == 3 and all(p.real < 0 for p in d.poles())
+    assert d.describe() == "transport delay 0.035 s (Padé order 3 in the design, exact in the margins)"
+
+
+def test_an_elements_poles_and_decay_rates_are_its_own():
+    assert Washout("r", 2.0).pole_rates() == (0.5,)
+    assert SensorLag("q", 0.05).pole_rates() == pytest.approx((20.0,))
+    assert LeadLag("q", 0.2, 0.05).pole_rates() == pytest.approx((20.0,))
+    notch = Notch("q", 30.0, 20.0, 0.5)
+    assert sorted(notch.pole_rates()) == pytest.approx([15.0, 15.0])       # ζω of its poles
+    assert np.sort_complex(notch.poles()) == pytest.approx(np.sort_complex(np.roots([1.0, 30.0, 900.0])))
+    assert Integrator("q").pole_rates() == (0.0,) and Integrator("q").order == 1
+    assert notch.zero_damping_ratio == pytest.approx(0.05)
+    assert abs(_own(notch, 30j)) == pytest.approx(0.1) and abs(_own(notch, 3000j)) == pytest.approx(1.0, abs=1e-3)
+    assert notch.state_names() == ("notch_q", "notch_q_2")
+    assert Notch("q", 30.0, 20.0, 0.5, law="K_q").state_names("ignored") == ("notch_K_q", "notch_K_q_2")
+
+
+def test_a_measurement_element_sits_on_its_signal_or_its_law_only():
+    on_signal, on_law = Washout("r", 1.0), Washout("r", 1.0, law="K_r")
+    assert on_signal.applies_to("K_r", "r") and on_signal.applies_to("K_x", "r") and not on_signal.applies_to("K_p", "p")
+    assert on_law.applies_to("K_r", "r") and not on_law.applies_to("K_beta", "r")
+    assert on_signal.where == "r" and on_law.where == "K_r" and on_law.tag == "k-r"
+    assert on_law.record() == {"kind": "washout", "law": "K_r", "time_constant_s": 1.0}
+    assert on_signal.record() == {"kind": "washout", "signal": "r", "time_constant_s": 1.0}
+    assert Notch("q", 30.0, 20.0, 0.5).record() == {"kind": "notch", "signal": "q", "frequency_radps": 30.0,
+                                                    "depth_db": 20.0, "damping_ratio": 0.5}
+
+
+def test_the_registry_knows_the_shipped_kinds_and_refuses_bad_ones():
+    assert filter_kinds() == ("lag", "washout", "lead_lag", "notch", "integrator")
+    assert element_kind("notch") is Notch and ELEMENT_KINDS["pade_delay"] is PadeDelay
+    with pytest.raises(KeyError, match="unknown loop element kind 'bessel'; known: lag, washout, lead_lag"):
+        element_kind("bessel")
+
+    class NoName(MeasurementElement):
+        kind = "not an identifier"
+
+    with pytest.raises(ValueError, match="NoName.kind: expected an identifier, got 'not an identifier'"):
+        register_element(NoName)
+
+    class Misplaced(MeasurementElement):
+        kind = "misplaced_test_kind"
+        placement = "sideways"
+
+    with pytest.raises(ValueError, match="Misplaced.placement: expected 'command', 'measurement' or 'compensator', "
+                                         "got 'sideways'"):
+        register_element(Misplaced)
+    assert "misplaced_test_kind" not in ELEMENT_KINDS
+
+
+def test_numbers_are_written_to_round_trip_and_components_carry_their_coefficients_in_order():
+    assert xml_number(0.1) == "0.1" and float(xml_number(1 / 3)) == 1 / 3 and xml_number(2) == "2.0"
+    channel = ET.Element("channel")
+    assert jsbsim_filter(channel, "lead_lag_filter", "n", "src", (1.5, 2.5, 3.5), "out") == "out"
+    c = channel[0]
+    assert [child.tag for child in c] == ["input", "c1", "c2", "c3", "output"]
+    assert _c(c) == [1.5, 2.5, 3.5] and c.get("name") == "n"
+
+
+def test_each_element_describes_its_parameters():
+    assert SensorLag("q", 0.05).describe() == "q sensor lag 0.05 s"
+    assert Washout("r", 1.5, law="K_r").describe() == "K_r washout s/(s + 1/τ), τ = 1.5 s"
+    assert LeadLag("p", 0.2, 0.05).describe() == "p lead-lag (0.2 s + 1)/(0.05 s + 1)"
+    assert Integrator("q", law="K_q").describe() == "K_q integrator 1/s"
+    assert Notch("q", 60.0, 20.0, 0.5, law="K_q").describe() == "K_q notch at 60 rad/s, 20 dB deep, width ζ 0.5"
+    limited = FirstOrderActuator("elevator", 20.0, math.radians(25.0))
+    assert limited.describe() == "elevator actuator: first order, 20 rad/s; limits ±25°"
+    assert FirstOrderActuator("elevator", 20.0, None, math.radians(60.0)).describe() == \
+        "elevator actuator: first order, 20 rad/s; limits ±60°/s"
