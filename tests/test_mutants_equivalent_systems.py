@@ -175,3 +175,143 @@ def test_an_axis_without_its_model_or_surface_has_no_equivalent(damped, c1):
     other = dataclasses.replace(modal.lateral, inputs=tuple("spoiler" if s == "aileron" else s
                                                             for s in modal.lateral.inputs))
     assert condition_equivalents(dataclasses.replace(modal, lateral=other), spec).roll is None
+
+
+def _with_short_period(modal, **changes):
+    modes = modal.longitudinal_modes
+    sp = None if changes.get("gone") else dataclasses.replace(modes.short_period, **changes)
+    return dataclasses.replace(modal, longitudinal_modes=dataclasses.replace(modes, short_period=sp))
+
+
+@pytest.mark.parametrize("changes", [{"gone": True}, {"damping_ratio": None}, {"natural_frequency_radps": None}],
+                         ids=["no_short_period", "no_damping", "no_frequency"])
+def test_the_pitch_equivalent_needs_no_modal_short_period_to_start_from(damped, c1, changes):
+    """The modal short period is only a start: without it (or without its ζ or ω) the fit is the same."""
+    modal, eq = damped
+    pitch = condition_equivalents(_with_short_period(modal, **changes), c1[0].flying_qualities).pitch
+    assert pitch.natural_frequency_radps == pytest.approx(eq.pitch.natural_frequency_radps, rel=1e-6)
+    assert pitch.damping_ratio == pytest.approx(eq.pitch.damping_ratio, rel=1e-6)
+    assert pitch.delay_s == pytest.approx(eq.pitch.delay_s, abs=1e-6) and pitch.level == eq.pitch.level
+
+
+def test_without_identified_lateral_modes_the_fallback_says_why_in_its_note(damped, c1):
+    modal, eq = damped
+    modes = modal.lateral_modes
+    unidentified = dataclasses.replace(modal, lateral_modes=dataclasses.replace(modes, dutch_roll=None))
+    roll = condition_equivalents(unidentified, c1[0].flying_qualities).roll
+    assert roll.form == "first_order"
+    assert roll.note == ("first-order form: the closed loop has no identified roll, real spiral and oscillatory "
+                         "Dutch-roll modes to start the Dutch-roll form from")
+    # asked for the first-order form, it is no fallback: no note
+    asked = condition_equivalents(modal, c1[0].flying_qualities, roll_form="first_order").roll
+    assert asked.form == "first_order" and asked.note is None
+    assert asked.roll_time_constant_s == pytest.approx(roll.roll_time_constant_s, rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def underdamped(c1):
+    """The loop without its pitch damper: the short period's ζ about 0.3, below Level 1's 0.35."""
+    modal = _closed(c1, {"K_q": 0.0, "K_p": 0.1, "K_r": 0.5})
+    return modal, condition_equivalents(modal, c1[0].flying_qualities)
+
+
+@pytest.mark.parametrize("which", ["damped", "underdamped"])
+def test_the_pitch_record_is_the_fit_of_q_per_elevator_command_graded(which, request):
+    from fcs_design.qualities.equivalent_systems import _pitch_level
+
+    modal, eq = request.getfixturevalue(which)
+    sp = modal.short_period
+    fit = fit_pitch(_response(modal, "longitudinal", "q", "elevator"), start=(sp.damping_ratio, sp.natural_frequency_radps))
+    p = eq.pitch
+    assert (p.damping_ratio, p.natural_frequency_radps, p.inv_t_theta2_per_s, p.delay_s, p.mismatch) == pytest.approx(
+        (fit.damping_ratio, fit.natural_frequency_radps, fit.inv_t_theta2_per_s, fit.delay_s, fit.mismatch), rel=1e-6)
+    # CAP = ωsp² / n_α (MIL-F-8785C 3.2.2.1.1)
+    assert p.cap == pytest.approx(fit.natural_frequency_radps ** 2 / modal.longitudinal.n_alpha_g_per_rad, rel=1e-6)
+    assert p.delay_level == fit.delay_level == 1 and p.mismatch_noticeable == fit.mismatch_noticeable
+    assert p.muad == fit.muad
+    assert p.level == max(_pitch_level(p.damping_ratio, p.cap, CLASS_IV_A), p.delay_level)
+    assert p.modal_level == modal.grade.short_period.level
+    assert p.levels_agree == (p.level == p.modal_level)
+    if which == "underdamped":      # ζsp below 0.35 by the equivalent and by the mode: Level 2 both
+        assert p.damping_ratio < 0.35 and sp.damping_ratio < 0.35
+        assert p.level == 2 and p.modal_level == 2 and p.levels_agree
+    else:
+        assert p.level == 1 and p.levels_agree
+
+
+def test_the_first_order_roll_record_is_the_fit_of_p_per_aileron_command_graded(damped, c1):
+    from fcs_design.qualities.equivalent_systems import _roll_level
+
+    modal, _ = damped
+    r = condition_equivalents(modal, c1[0].flying_qualities, roll_form="first_order").roll
+    fit = fit_roll(_response(modal, "lateral", "p", "aileron"))
+    assert (r.roll_time_constant_s, r.delay_s, r.mismatch) == pytest.approx(
+        (fit.roll_time_constant_s, fit.delay_s, fit.mismatch), rel=1e-6)
+    assert r.delay_level == fit.delay_level and r.mismatch_noticeable == fit.mismatch_noticeable
+    assert r.muad == fit.muad and r.form == "first_order"
+    assert r.level == max(_roll_level(r.roll_time_constant_s, CLASS_IV_A), r.delay_level)
+    assert r.modal_level == modal.grade.roll_subsidence.level == 1
+    assert r.levels_agree == (r.level == r.modal_level)
+
+
+def _slow_roller():
+    """A lateral airframe [β φ p r] rolling slowly (T_R 1.26 s: Level 2 in Class IV Category A) with a
+    Dutch roll of Level 1 (ζd 0.31, ωd 2.1 rad/s) and a stable spiral; ideal surfaces, no laws."""
+    from fcs_design.plant.linear_model import LinearModel
+    from fcs_design.qualities.analysis import analyze_models
+
+    A = np.array([[-0.6, 0.045, 0.0, -1.0], [0.0, 0.0, 1.0, 0.0], [-6.0, 0.0, -0.7, 0.6], [4.0, 0.0, -0.02, -0.8]])
+    B = np.array([[0.0, 0.02], [0.0, 0.0], [8.0, 1.0], [0.2, -2.0]])
+    lat = LinearModel("lateral", ("beta", "phi", "p", "r"), ("aileron", "rudder"), A, B)
+    return analyze_models(None, lat, CLASS_IV_A)
+
+
+@pytest.fixture(scope="module")
+def undamped_dutch_roll(c1):
+    """The loop without its yaw damper: the Dutch roll's ζd about 0.14, below Level 1's 0.19."""
+    return _closed(c1, {"K_q": 0.2, "K_p": 0.1, "K_r": 0.0})
+
+
+@pytest.mark.parametrize("which", ["damped", "undamped_dutch_roll", "slow_roller"])
+def test_the_lateral_record_is_the_fit_of_p_per_aileron_command_graded_in_roll_and_dutch_roll(which, request):
+    from fcs_design.qualities.equivalent_systems import _dutch_roll_level, _roll_level
+
+    if which == "slow_roller":
+        modal = _slow_roller()
+    else:
+        fixture = request.getfixturevalue(which)
+        modal = fixture[0] if isinstance(fixture, tuple) else fixture
+    r = condition_equivalents(modal, CLASS_IV_A).roll
+    dr, roll, spiral = modal.dutch_roll, modal.roll_subsidence, modal.spiral
+    fit = fit_lateral(_response(modal, "lateral", "p", "aileron"), inv_spiral_time_constant_per_s=-spiral.eigenvalues[0].real,
+                      start={"inv_roll_per_s": -roll.eigenvalues[0].real, "dutch_roll_damping_ratio": dr.damping_ratio,
+                             "dutch_roll_frequency_radps": dr.natural_frequency_radps})
+    assert r.form == "dutch_roll" and r.spiral_fixed
+    got = (r.roll_time_constant_s, r.dutch_roll_damping_ratio, r.dutch_roll_frequency_radps, r.numerator_damping_ratio,
+           r.numerator_frequency_radps, r.inv_spiral_time_constant_per_s, r.delay_s, r.mismatch)
+    want = (fit.roll_time_constant_s, fit.dutch_roll_damping_ratio, fit.dutch_roll_frequency_radps,
+            fit.numerator_damping_ratio, fit.numerator_frequency_radps, fit.inv_spiral_time_constant_per_s, fit.delay_s,
+            fit.mismatch)
+    assert got == pytest.approx(want, rel=1e-6, abs=1e-9)
+    # the spiral is the closed loop's own root, held fixed; ζd ωd is the product of the two
+    assert r.inv_spiral_time_constant_per_s == pytest.approx(-spiral.eigenvalues[0].real, rel=1e-12)
+    assert r.dutch_roll_zeta_omega_radps == pytest.approx(r.dutch_roll_damping_ratio * r.dutch_roll_frequency_radps)
+    assert r.delay_level == fit.delay_level and r.mismatch_noticeable == fit.mismatch_noticeable and r.muad == fit.muad
+    assert r.roll_level == _roll_level(r.roll_time_constant_s, CLASS_IV_A)
+    assert r.dutch_roll_level == _dutch_roll_level(r.dutch_roll_damping_ratio, r.dutch_roll_frequency_radps,
+                                                   dr.phi_beta_ratio, CLASS_IV_A)
+    assert r.level == max(r.roll_level, r.dutch_roll_level, r.delay_level)
+    g = modal.grade
+    assert (r.modal_roll_level, r.modal_dutch_roll_level) == (g.roll_subsidence.level, g.dutch_roll.level)
+    assert r.modal_level == max(g.roll_subsidence.level, g.dutch_roll.level)
+    assert r.levels_agree == (r.level == r.modal_level)
+    # which parameter sets the Level: the roll's, the Dutch roll's, or neither
+    expected = {"damped": (1, 1), "undamped_dutch_roll": (1, 2), "slow_roller": (2, 1)}[which]
+    assert (r.roll_level, r.dutch_roll_level) == expected and r.level == max(expected) == r.modal_level
+    assert (g.roll_subsidence.level, g.dutch_roll.level) == expected
+
+
+def test_a_roll_fit_reports_its_band_and_its_mismatch():
+    fit = fit_roll(([3.0], [1.0, 2.0]))
+    assert fit.n_frequencies == 20 and fit.band_radps == (0.1, 10.0)
+    assert fit.mismatch == pytest.approx(0.0, abs=1e-12) and fit.inv_roll_time_constant_per_s == pytest.approx(2.0)
