@@ -315,3 +315,55 @@ def test_a_roll_fit_reports_its_band_and_its_mismatch():
     fit = fit_roll(([3.0], [1.0, 2.0]))
     assert fit.n_frequencies == 20 and fit.band_radps == (0.1, 10.0)
     assert fit.mismatch == pytest.approx(0.0, abs=1e-12) and fit.inv_roll_time_constant_per_s == pytest.approx(2.0)
+
+
+def test_the_lateral_equivalent_of_an_airframe_has_its_roll_numerator_and_its_modes():
+    """Fitted to a four-state airframe's p/δa (no higher-order dynamics), the lateral LOES is exact:
+    its numerator quadratic is the airframe's p/δa numerator over s (scipy's ss2tf), its poles the modes."""
+    from scipy.signal import ss2tf
+
+    modal = _slow_roller()
+    r = condition_equivalents(modal, CLASS_IV_A).roll
+    A, b, c, _ = _response(modal, "lateral", "p", "aileron")
+    num, den = ss2tf(A, b.reshape(-1, 1), c.reshape(1, -1), np.zeros((1, 1)))
+    num = np.trim_zeros(num[0], "f")
+    assert len(num) == 4 and abs(num[-1]) < 1e-9 * abs(num[0])        # p = s φ: a zero at the origin
+    quadratic = num[:3] / num[0]
+    assert r.mismatch < 1e-9 and r.delay_s < 1e-6
+    assert 2 * r.numerator_damping_ratio * r.numerator_frequency_radps == pytest.approx(quadratic[1], rel=1e-6)
+    assert r.numerator_frequency_radps ** 2 == pytest.approx(quadratic[2], rel=1e-6)
+    dr = modal.dutch_roll
+    assert r.dutch_roll_damping_ratio == pytest.approx(dr.damping_ratio, rel=1e-6)
+    assert r.dutch_roll_frequency_radps == pytest.approx(dr.natural_frequency_radps, rel=1e-6)
+    assert r.roll_time_constant_s == pytest.approx(modal.roll_subsidence.time_constant_s, rel=1e-6)
+    assert np.real(np.poly(np.linalg.eigvals(A))) == pytest.approx(den, rel=1e-9, abs=1e-12)
+
+
+@pytest.mark.parametrize("zeta_p, w_p, tau", [(0.25, 2.5, 0.06), (-0.3, 0.8, 0.0), (1.5, 6.0, 0.12)])
+def test_with_the_poles_and_the_delay_known_the_numerator_start_is_the_numerator(zeta_p, w_p, tau):
+    """The lateral fit starts its numerator from linear least squares: exact when the poles and delay are."""
+    from fcs_design.qualities.equivalent_systems import _numerator_start
+
+    w = fit_frequencies()
+    hos = lateral_loes(w, -7.0, zeta_p, w_p, 0.02, 1.5, 0.2, 3.0, tau)
+    s = 1j * w
+    den = (s + 0.02) * (s + 1.5) * (s * s + 2 * 0.2 * 3.0 * s + 9.0) / s        # p = s φ: the s moved down
+    assert _numerator_start(w, hos, den, tau) == pytest.approx((zeta_p, w_p), rel=1e-9)
+
+
+def test_a_numerator_with_zeros_either_side_of_the_origin_gives_no_start():
+    from fcs_design.qualities.equivalent_systems import _numerator_start
+
+    w = fit_frequencies()
+    s = 1j * w
+    den = (s + 1.5) * (s * s + 0.6 * s + 4.0)
+    hos = 3.0 * (s - 1.0) * (s + 2.0) / den                                     # s² + s − 2: ωφ² < 0
+    assert _numerator_start(w, hos, den, 0.0) is None
+
+
+def test_the_lateral_fit_defaults_to_a_neutral_spiral_over_twenty_frequencies():
+    h = lambda w: lateral_loes(w, 20.0, 0.25, 2.5, 0.0, 1.5, 0.2, 3.0, 0.06)    # noqa: E731
+    fit = fit_lateral(h)
+    assert fit.inv_spiral_time_constant_per_s == 0.0 and fit.spiral_fixed
+    assert fit.n_frequencies == 20 and fit.band_radps == (0.1, 10.0) and fit.mismatch < 1e-9
+    assert fit.delay_s == pytest.approx(0.06, abs=1e-6)
