@@ -367,3 +367,58 @@ def test_the_lateral_fit_defaults_to_a_neutral_spiral_over_twenty_frequencies():
     assert fit.inv_spiral_time_constant_per_s == 0.0 and fit.spiral_fixed
     assert fit.n_frequencies == 20 and fit.band_radps == (0.1, 10.0) and fit.mismatch < 1e-9
     assert fit.delay_s == pytest.approx(0.06, abs=1e-6)
+
+
+def test_a_state_space_response_takes_its_feedthrough_and_must_be_siso():
+    from fcs_design.qualities.equivalent_systems import frequency_response
+
+    A, B, C, D = [[-2.0]], [[3.0]], [[1.0]], [[0.5]]                   # 0.5 + 3/(s + 2)
+    w = np.array([0.0, 1.0, 10.0])
+    assert np.allclose(frequency_response((A, B, C, D))(w), 0.5 + 3.0 / (1j * w + 2.0))
+    with pytest.raises(ValueError, match=r"expected one input and one output, got B \(1, 2\), C \(1, 1\)"):
+        frequency_response(([[-2.0]], [[3.0, 1.0]], [[1.0]], [[0.0, 0.0]]))
+    with pytest.raises(ValueError, match=r"expected one input and one output, got B \(1, 1\), C \(2, 1\)"):
+        frequency_response(([[-2.0]], [[3.0]], [[1.0], [2.0]], [[0.0], [0.0]]))
+
+
+def test_the_closed_form_gain_start_is_the_mean_log_ratio():
+    from fcs_design.qualities.equivalent_systems import _best_log_gain
+
+    w = fit_frequencies()
+    unit = roll_loes(w, 1.0, 2.0, 0.0)
+    assert _best_log_gain(3.0 * unit, unit) == pytest.approx(np.log(3.0), rel=1e-12)
+    assert _best_log_gain(-0.2 * unit, unit) == pytest.approx(np.log(0.2), rel=1e-12)
+
+
+def test_a_fixed_inverse_t_theta2_must_be_positive():
+    h = lambda w: pitch_loes(w, -4.0, 0.6, 3.0, 1.2, 0.08)      # noqa: E731
+    with pytest.raises(ValueError, match=r"expected 1/T_theta2 > 0, got 0.0"):
+        fit_pitch(h, inv_t_theta2_per_s=0.0)
+    fit = fit_pitch(h, inv_t_theta2_per_s=1.2)
+    assert fit.inv_t_theta2_fixed and fit.inv_t_theta2_per_s == 1.2 and fit.n_frequencies == 20
+    assert fit.band_radps == (0.1, 10.0) and fit.mismatch < 1e-9 and fit.delay_s == pytest.approx(0.08, abs=1e-6)
+
+
+def test_a_lead_is_no_negative_delay():
+    """A response whose phase leads the first-order form (e^{+0.05 s}) fits with no delay at all:
+    the equivalent delay is searched from 0 up, never below."""
+    w = fit_frequencies()
+    fit = fit_roll(lambda w: roll_loes(w, 2.0, 1.5, 0.0) * np.exp(0.05j * w))
+    assert 0.0 <= fit.delay_s < 1e-12 and fit.delay_level == 1
+    pitch = fit_pitch(lambda w: pitch_loes(w, -4.0, 0.6, 3.0, 1.2, 0.0) * np.exp(0.05j * w))
+    assert 0.0 <= pitch.delay_s < 1e-12
+    assert fit.mismatch > 0.0 and np.isfinite(fit.mismatch)
+    assert w[0] == 0.1
+
+
+def test_a_lateral_fit_with_added_dynamics_reports_where_it_leaves_the_envelopes():
+    w = fit_frequencies()
+    h = lambda w: lateral_loes(w, 20.0, 0.25, 2.5, 0.02, 1.5, 0.2, 3.0, 0.0) / (1.0 + 1j * w / 1.2)   # noqa: E731
+    fit = fit_lateral(h, inv_spiral_time_constant_per_s=0.02)
+    assert fit.muad == muad_check(w, h(w), fit.response(w))
+    assert fit.muad.breaches and fit.mismatch_noticeable is True and not fit.muad.within
+    assert fit.roll_time_constant_s == pytest.approx(1.0 / fit.inv_roll_time_constant_per_s, rel=1e-12)
+    assert fit.band_radps == (0.1, 10.0) and fit.n_frequencies == 20
+    clean = fit_lateral(lambda w: lateral_loes(w, 20.0, 0.25, 2.5, 0.02, 1.5, 0.2, 3.0, 0.0),
+                        inv_spiral_time_constant_per_s=0.02)
+    assert clean.mismatch_noticeable is False and clean.muad.within
