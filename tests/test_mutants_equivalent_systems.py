@@ -422,3 +422,74 @@ def test_a_lateral_fit_with_added_dynamics_reports_where_it_leaves_the_envelopes
     clean = fit_lateral(lambda w: lateral_loes(w, 20.0, 0.25, 2.5, 0.02, 1.5, 0.2, 3.0, 0.0),
                         inv_spiral_time_constant_per_s=0.02)
     assert clean.mismatch_noticeable is False and clean.muad.within
+
+
+class _LTI:
+    """What frequency_response reads of a python-control system: its sizes, and its value at s."""
+
+    def __init__(self, ninputs=1, noutputs=1):
+        self.ninputs, self.noutputs = ninputs, noutputs
+
+    def __call__(self, s):
+        return 2.0 / (s + 4.0)
+
+
+def test_every_form_of_a_system_gives_its_response_at_j_omega():
+    from fcs_design.qualities.equivalent_systems import frequency_response
+
+    w = np.array([0.5, 2.0, 8.0])
+    expected = 2.0 / (1j * w + 4.0)
+    assert np.allclose(frequency_response(([2.0], [1.0, 4.0]))(w), expected)          # (num, den)
+    assert np.allclose(frequency_response([[0.0, 2.0], [1.0, 4.0]])(w), expected)     # a list, leading zero
+    assert np.allclose(frequency_response(lambda w: 2.0 / (1j * w + 4.0))(w), expected)   # called with ω
+    assert np.allclose(frequency_response(_LTI())(w), expected)                          # called with s = jω
+    assert np.allclose(frequency_response(([[-4.0]], [[2.0]], [[1.0]], 0.0))(w), expected)
+    for form in (lambda w: 2.0 / (1j * w + 4.0), _LTI()):
+        assert frequency_response(form)(2.0).shape == (1,)                 # one value: still a 1-d array
+    with pytest.raises(ValueError, match="expected a SISO system, got 1 outputs x 2 inputs"):
+        frequency_response(_LTI(ninputs=2))
+    with pytest.raises(ValueError, match="expected a SISO system, got 3 outputs x 1 inputs"):
+        frequency_response(_LTI(noutputs=3))
+    with pytest.raises(TypeError, match=r"expected a callable, \(num, den\), \(A, B, C, D\) or a python-control "
+                                        r"system, got tuple"):
+        frequency_response((1.0, 2.0, 3.0))
+    with pytest.raises(TypeError, match="got str"):
+        frequency_response("1/(s + 4)")
+
+
+def test_the_fitted_band_is_checked():
+    assert len(fit_frequencies((0.1, 10.0), 2)) == 2
+    for band, n in (((0.0, 10.0), 20), ((1.0, 1.0), 20), ((2.0, 1.0), 20), ((0.1, 10.0), 1)):
+        with pytest.raises(ValueError, match=rf"expected 0 < low < high and n >= 2, got band \({band[0]}, "
+                                             rf"{band[1]}\), n = {n}"):
+            fit_frequencies(band, n)
+
+
+def test_the_mismatch_is_twenty_per_db_squared_and_phase_weighted():
+    from fcs_design.qualities.equivalent_systems import mismatch_cost
+
+    w = fit_frequencies()
+    h = roll_loes(w, 2.0, 1.5, 0.05)
+    assert mismatch_cost(h, 10 ** (1 / 20) * h) == pytest.approx(20.0, rel=1e-9)          # 1 dB everywhere
+    assert mismatch_cost(h, 10 ** (-2 / 20) * h) == pytest.approx(80.0, rel=1e-9)         # -2 dB: 20 · 4
+    assert mismatch_cost(h, h * np.exp(1j * np.radians(5.0))) == pytest.approx(20.0 * 0.01745 * 25.0, rel=1e-9)
+
+
+def test_a_response_that_is_not_finite_and_non_zero_at_every_frequency_is_refused():
+    message = "the response must be finite and non-zero at every fitted frequency"
+    w0 = fit_frequencies()[7]
+    for bad in (lambda w: np.where(w == w0, np.inf, 1.0 / (1j * w + 1.0)),          # infinite at one frequency
+                lambda w: np.where(w == w0, 0.0, 1.0 / (1j * w + 1.0)),             # zero at one
+                lambda w: 1.0 / (1j * w[:-1] + 1.0)):                                # one value short
+        with pytest.raises(ValueError, match=message):
+            fit_roll(bad)
+    assert fit_roll(([1.0], [1.0, 1.0]), n_frequencies=9).n_frequencies == 9
+
+
+def test_a_fit_with_no_start_it_can_iterate_says_so():
+    from fcs_design.qualities.equivalent_systems import _fit
+
+    w = fit_frequencies()
+    with pytest.raises(RuntimeError, match="^the equivalent-system fit failed from every start$"):
+        _fit(w, roll_loes(w, 1.0, 1.0, 0.0), lambda w, sign, *p: np.full(len(w), np.nan), lambda x: tuple(x),
+             [[0.0, 0.0]], [-1.0, -1.0], [1.0, 1.0])
