@@ -105,6 +105,7 @@ def test_an_ideal_loop_is_the_airframe_with_the_laws_as_state_feedback():
     K[0, 2], K[1, 3], K[1, 0] = 0.3, -0.8, 0.2
     assert np.allclose(loop.matrix(g), A_LAT + B_LAT @ K, atol=1e-14)
     assert np.allclose(loop.feedback(g), K) and np.allclose(loop.input_matrix(), B_LAT)
+    assert not np.any(loop.feedback({})) and np.allclose(loop.feedback({"K_p": 0.3})[0], [0, 0, 0.3, 0])
     assert np.allclose(loop.matrix({}), A_LAT) and np.allclose(loop.A, A_LAT)
     # each gain's term is the rank-one matrix it multiplies
     assert np.allclose(loop.term("K_r"), np.outer(B_LAT[:, 1], [0, 0, 0, 1.0]))
@@ -250,8 +251,10 @@ def test_a_compensator_told_the_pilot_takes_its_command_into_its_states_and_its_
     M[2, 1], M[2, 2] = 1.0, -3.0
     assert np.allclose(loop.matrix({"K_q": K}), M, atol=1e-12)
     assert loop.compensator_rows[0][0] == "elevator" and np.allclose(loop.compensator_rows[0][1], [0.0, 0.2, 0.7])
-    with pytest.raises(ValueError, match="dynamic compensator is no state feedback"):
+    with pytest.raises(ValueError, match="^a loop with a dynamic compensator is no state feedback of the loop's states$"):
         loop.feedback({"K_q": K})
+    assert loop.axis == "longitudinal" and loop.n_airframe == 2 and np.array_equal(loop.airframe_B, B_LON)
+    assert loop.parts[-1].element is comp
     # disengaged: the compensator's states stay, driven by nothing; the pilot flies the airframe alone
     off = loop.disengaged()
     assert off.states == loop.states and off.coupling is None and off.pilot is None and off.pilot_feedthrough == ()
@@ -277,3 +280,19 @@ def test_a_compensator_reading_a_law_not_closed_or_a_surface_not_there_is_refuse
     # a compensator of the other axis is not placed
     lat = StateSpace("lateral", ("K_p",), ("aileron",), (_POINT[:5],))
     assert build(LON, ("K_q",), LoopElements(compensators=(lat,))).coupling is None
+
+
+def test_a_lateral_compensator_told_both_pilot_commands_feeds_each_through_to_each_surface():
+    # xc' = −2 xc + p, u = (0.5, −0.3) xc + D (p); Bp (0.1, 0.2), Dp [[0.1, 0.2], [0.3, 0.4]]
+    point = ("C1", ((-2.0,),), ((1.0,),), ((0.5,), (-0.3,)), ((0.0,), (0.0,)), ((0.1, 0.2),),
+             ((0.1, 0.2), (0.3, 0.4)))
+    comp = StateSpace("lateral", ("K_p",), ("aileron", "rudder"), (point,), pilot=("aileron", "rudder"))
+    loop = build(LAT, ("K_p",), LoopElements(compensators=(comp,)).at("C1"))
+    assert loop.pilot_feedthrough == (("aileron", "aileron", 0.1), ("rudder", "aileron", 0.3),
+                                      ("aileron", "rudder", 0.2), ("rudder", "rudder", 0.4))
+    # the pilot's aileron reaches the airframe through both surfaces: B (1 + 0.1, 0.3), and xc by 0.1
+    assert np.allclose(loop.pilot_column("aileron")[:4], B_LAT @ [1.1, 0.3])
+    assert np.allclose(loop.pilot_column("rudder")[:4], B_LAT @ [0.2, 1.4])
+    assert np.allclose(loop.input_matrix()[4], [0.1, 0.2])
+    rows = dict(loop.compensator_rows)
+    assert np.allclose(rows["aileron"], [0, 0, 0, 0, 0.5]) and np.allclose(rows["rudder"], [0, 0, 0, 0, -0.3])
