@@ -26,6 +26,16 @@ B_LAT = np.array([[0.0, 0.03], [0.0, 0.0], [25.0, 3.0], [0.5, -4.0]])
 LAT = LinearModel("lateral", ("beta", "phi", "p", "r"), ("aileron", "rudder"), A_LAT, B_LAT)
 
 
+@pytest.fixture(autouse=True)
+def fresh_layouts(monkeypatch):
+    """Each test lays its loops out afresh: the builder keeps every layout it made (closed_loop._LAYOUTS),
+    and one made earlier in the session by another test would stand in for the code under test."""
+    from fcs_design.laws import closed_loop
+    from fcs_design.lru import LRU
+
+    monkeypatch.setattr(closed_loop, "_LAYOUTS", LRU(256))
+
+
 def _eig(M):
     M = np.asarray(M)
     return np.sort_complex(M if M.ndim == 1 else np.linalg.eigvals(M))
@@ -296,3 +306,15 @@ def test_a_lateral_compensator_told_both_pilot_commands_feeds_each_through_to_ea
     assert np.allclose(loop.input_matrix()[4], [0.1, 0.2])
     rows = dict(loop.compensator_rows)
     assert np.allclose(rows["aileron"], [0, 0, 0, 0, 0.5]) and np.allclose(rows["rudder"], [0, 0, 0, 0, -0.3])
+
+
+def test_a_measurement_path_of_three_elements_measures_their_product():
+    lag, wash, lead = SensorLag("r", 0.05), Washout("r", 1.0), LeadLag("r", 0.3, 0.1)
+    loop = build(LAT, ("K_r",), LoopElements(washouts=(wash,), sensor_lags=(lag,), filters=(lead,)))
+    assert loop.states[4:] == ("sensor_r", "washout_r", "leadlag_r")
+    n = len(loop.states)
+    for s in (0.3j, 2j, 25j):
+        x = np.linalg.solve(s * np.eye(n) - loop.matrix({}), np.eye(n)[:, 3])    # an impulse into r' only
+        measured = loop.signal["K_r"] @ x / x[3]
+        expected = 1.0 / (0.05 * s + 1.0) * s / (s + 1.0) * (0.3 * s + 1.0) / (0.1 * s + 1.0)
+        assert measured == pytest.approx(expected, rel=1e-9)
