@@ -225,7 +225,11 @@ def test_the_broken_loop_is_each_surfaces_own_laws_with_the_others_closed():
     assert np.allclose(A2, loop.matrix({"K_r": -0.6, "K_beta": 0.3}))
     # a surface with no law of its own: L = 0
     roll_only = build(LAT, ("K_p",))
-    assert not np.any(roll_only.broken_loop({"K_p": 0.5}, "rudder")[2])
+    C0 = roll_only.broken_loop({"K_p": 0.5}, "rudder")[2]
+    assert C0.shape == (1, 4) and not np.any(C0)
+    # a law of the broken surface left out of the gains is a zero gain, not a unit one
+    A3, B3, C3 = loop.broken_loop({"K_p": 0.2, "K_beta": 0.3}, "rudder")
+    assert np.allclose(C3[0], -0.3 * loop.signal["K_beta"]) and C3.shape == (1, len(loop.states))
 
 
 @pytest.mark.slow        # python-control's import alone takes seconds
@@ -268,6 +272,7 @@ def test_a_compensator_told_the_pilot_takes_its_command_into_its_states_and_its_
     # disengaged: the compensator's states stay, driven by nothing; the pilot flies the airframe alone
     off = loop.disengaged()
     assert off.states == loop.states and off.coupling is None and off.pilot is None and off.pilot_feedthrough == ()
+    assert off.compensator_rows == ()
     assert np.allclose(off.matrix({}), loop.A) and np.allclose(off.pilot_column("elevator"), [-0.1, -15.0, 0.0])
     # broken at the elevator, the compensator's command is broken too: closing it again is the loop
     A, B, C = loop.broken_loop({"K_q": K}, "elevator")
