@@ -323,3 +323,61 @@ def test_a_measurement_path_of_three_elements_measures_their_product():
         measured = loop.signal["K_r"] @ x / x[3]
         expected = 1.0 / (0.05 * s + 1.0) * s / (s + 1.0) * (0.3 * s + 1.0) / (0.1 * s + 1.0)
         assert measured == pytest.approx(expected, rel=1e-9)
+
+
+def test_the_actuator_factory_keeps_the_limits_of_either_order():
+    first = Actuator("elevator", 20.0, position_limit_rad=0.4, rate_limit_radps=1.0)
+    second = Actuator("rudder", natural_frequency_radps=40.0, damping_ratio=0.7, position_limit_rad=0.5,
+                      rate_limit_radps=1.2)
+    assert (first.kind, first.bandwidth_radps, first.position_limit_rad, first.rate_limit_radps) == \
+        ("first_order_actuator", 20.0, 0.4, 1.0)
+    assert (second.kind, second.natural_frequency_radps, second.damping_ratio, second.position_limit_rad,
+            second.rate_limit_radps) == ("second_order_actuator", 40.0, 0.7, 0.5, 1.2)
+
+
+def test_an_element_that_cannot_be_hashed_is_laid_out_all_the_same():
+    """The builder caches layouts by their elements; one holding a list (unhashable) is built uncached."""
+    from dataclasses import dataclass
+
+    from fcs_design.laws.elements import MeasurementElement
+
+    @dataclass(frozen=True)
+    class ListLag(MeasurementElement):
+        signal: str
+        taus: list
+        law: str | None = None
+        kind = "list_lag_test"
+
+        def statespace(self):
+            a = 1.0 / self.taus[0]
+            return np.array([[-a]]), np.array([[a]]), np.array([[1.0]]), np.zeros((1, 1))
+
+    elements = LoopElements(actuators=(Actuator("elevator", 20.0),), filters=(ListLag("q", [0.05]),))
+    with pytest.raises(TypeError):
+        hash(elements)
+    loop = build(LON, ("K_q",), elements)
+    assert loop.states == ("alpha", "q", "actuator_elevator", "list_lag_test_q")
+    M = np.zeros((4, 4))
+    M[:2, :2], M[:2, 2] = A_LON, B_LON[:, 0]
+    M[2, 2], M[2, 3] = -20.0, 20.0 * 0.3
+    M[3, 1], M[3, 3] = 20.0, -20.0
+    assert np.allclose(loop.matrix({"K_q": 0.3}), M, atol=1e-12)
+
+
+def test_a_command_element_among_the_filters_is_refused():
+    from dataclasses import dataclass
+
+    from fcs_design.laws.elements import CommandElement
+
+    @dataclass(frozen=True)
+    class Stray(CommandElement):
+        kind = "stray_test"
+
+        def applies_to(self, gain, signal):
+            return True
+
+        def statespace(self):
+            return np.array([[-1.0]]), np.array([[1.0]]), np.array([[1.0]]), np.zeros((1, 1))
+
+    with pytest.raises(ValueError, match=r"Stray\(\) is not a measurement element: it cannot sit on K_q's signal$"):
+        build(LON, ("K_q",), LoopElements(filters=(Stray(),)))
