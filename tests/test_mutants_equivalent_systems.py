@@ -493,3 +493,33 @@ def test_a_fit_with_no_start_it_can_iterate_says_so():
     with pytest.raises(RuntimeError, match="^the equivalent-system fit failed from every start$"):
         _fit(w, roll_loes(w, 1.0, 1.0, 0.0), lambda w, sign, *p: np.full(len(w), np.nan), lambda x: tuple(x),
              [[0.0, 0.0]], [-1.0, -1.0], [1.0, 1.0])
+
+
+@pytest.mark.slow        # about 1 s: the Padé states' modes identified, three fits
+def test_an_equivalent_delay_of_level2_makes_the_pitch_and_lateral_forms_level2_though_their_modes_are_level1(c1):
+    """150 ms of transport delay (Padé order 3) in the damped loop: every mode Level 1, every equivalent
+    delay Level 2 (MIL-STD-1797A: τ <= 0.20 s), so every equivalent's Level is 2."""
+    problem = c1[0]
+    modal = _closed(c1, elements=dataclasses.replace(problem.loop, delay_s=0.15, pade_order=3))
+    eq = condition_equivalents(modal, problem.flying_qualities)
+    lateral = eq.roll
+    assert lateral.form == "dutch_roll"
+    assert (lateral.roll_level, lateral.dutch_roll_level, lateral.delay_level) == (1, 1, 2)
+    assert lateral.level == 2 and lateral.modal_level == 1 and not lateral.levels_agree
+    assert eq.pitch.delay_level == 2 and eq.pitch.level == 2 and eq.pitch.modal_level == 1
+
+
+def test_without_the_modal_criteria_graded_the_equivalents_have_no_modal_level_to_agree_with(c1):
+    """A problem grading only the spiral: the closed loop's modes have no grade; the equivalents still do."""
+    from fcs_design.design.verify import check_condition
+
+    problem, lon, lat = c1
+    spiral_only = FlyingQualitiesSpec("IV", "A", criteria=("spiral",))
+    modal = check_condition("C1", lon, lat, DAMPED, spiral_only, problem.loop).closed_loop
+    assert modal.grade.short_period is None and modal.grade.roll_subsidence is None and modal.grade.dutch_roll is None
+    eq = condition_equivalents(modal, problem.flying_qualities)
+    assert eq.pitch.level == 1 and eq.pitch.modal_level is None and not eq.pitch.levels_agree
+    assert eq.roll.level == 1 and (eq.roll.modal_roll_level, eq.roll.modal_dutch_roll_level, eq.roll.modal_level) == \
+        (None, None, None) and not eq.roll.levels_agree
+    first = condition_equivalents(modal, problem.flying_qualities, roll_form="first_order").roll
+    assert first.modal_level is None and not first.levels_agree
