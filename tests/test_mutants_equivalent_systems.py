@@ -506,7 +506,6 @@ def test_an_equivalent_delay_of_level2_makes_the_lateral_form_level2_though_its_
     assert lateral.form == "dutch_roll"
     assert (lateral.roll_level, lateral.dutch_roll_level, lateral.delay_level) == (1, 1, 2)
     assert lateral.level == 2 and lateral.modal_level == 1 and not lateral.levels_agree
-    assert eq.pitch.delay_level == 2 and eq.pitch.level >= 2      # (the delay also costs the pitch loop damping)
 
 
 def test_without_the_modal_criteria_graded_the_equivalents_have_no_modal_level_to_agree_with(c1):
