@@ -441,6 +441,7 @@ def test_every_form_of_a_system_gives_its_response_at_j_omega():
     expected = 2.0 / (1j * w + 4.0)
     assert np.allclose(frequency_response(([2.0], [1.0, 4.0]))(w), expected)          # (num, den)
     assert np.allclose(frequency_response([[0.0, 2.0], [1.0, 4.0]])(w), expected)     # a list, leading zero
+    assert np.allclose(frequency_response(([1.0, 3.0], [1.0, 4.0]))(w), (1j * w + 3.0) / (1j * w + 4.0))
     assert np.allclose(frequency_response(lambda w: 2.0 / (1j * w + 4.0))(w), expected)   # called with ω
     assert np.allclose(frequency_response(_LTI())(w), expected)                          # called with s = jω
     assert np.allclose(frequency_response(([[-4.0]], [[2.0]], [[1.0]], 0.0))(w), expected)
@@ -476,7 +477,7 @@ def test_the_mismatch_is_twenty_per_db_squared_and_phase_weighted():
 
 
 def test_a_response_that_is_not_finite_and_non_zero_at_every_frequency_is_refused():
-    message = "the response must be finite and non-zero at every fitted frequency"
+    message = "^the response must be finite and non-zero at every fitted frequency$"
     w0 = fit_frequencies()[7]
     for bad in (lambda w: np.where(w == w0, np.inf, 1.0 / (1j * w + 1.0)),          # infinite at one frequency
                 lambda w: np.where(w == w0, 0.0, 1.0 / (1j * w + 1.0)),             # zero at one
