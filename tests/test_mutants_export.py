@@ -1,0 +1,442 @@
+"""The exports read back against the design they claim (issue 23's mutation run of io/export.py).
+
+Each test builds a small schedule whose every number is known here and reads the exported
+gains.json, gains.csv and fcs_jsbsim.xml back: the numbers, units, breakpoints, channel and
+property names and signs each file states, and, for the JSBSim file, what JSBSim itself
+computes from it in a few frames of its stock ball (no flight of an aircraft of ours).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import re
+import xml.etree.ElementTree as ET
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from fcs_design.io.export import (ENGAGE_PROPERTY, ExportAircraft, GainSchedule, ScheduledCondition, export_aircraft,
+                                  export_files, gains_csv, gains_json, jsbsim_system, second_order_filter)
+from fcs_design.laws.closed_loop import Actuator, LoopElements, SensorLag, Washout
+from fcs_design.laws.command import PilotAxis, PilotSide
+
+from test_export import load_in_jsbsim
+
+PA_PER_PSF = 47.88025898            # written out: a wrong constant in the module fails
+M_PER_FT = 0.3048
+G1 = {"K_q": 0.2, "K_alpha": 0.1, "K_p": 0.05, "K_r": 0.3, "K_beta": -0.1}
+G2 = {"K_q": 0.35, "K_alpha": 0.17, "K_p": 0.08, "K_r": 0.45, "K_beta": -0.16}
+KC = {"C1": 1.2, "C2": 1.6}
+PREFILTERS = {"C1": (0.2, 0.1), "C2": (0.3, 0.15)}         # (T_lead, T_lag) [s] of the aileron's
+QBAR_PA = {"C1": 24190.0, "C2": 15940.0}
+
+
+@pytest.fixture(scope="module")
+def jsbsim():
+    import jsbsim as module   # a test dependency: its absence fails the suite, never skips it
+    return module
+
+
+def _pilot(prefilter=(0.2, 0.1)):
+    return PilotSide((PilotAxis("roll", "aileron", None, None, 1.0, True, (0.5, 4.0), prefilter),))
+
+
+def full_schedule(kind="per_condition", aircraft=None, pilot=True, prefilters=True, loop=True):
+    """Five laws, a pilot command path with a prefilter on the aileron and an aileron actuator."""
+    conditions = (ScheduledCondition("C1", 5000.0, 0.8, QBAR_PA["C1"], dict(G1), {"aileron": KC["C1"]},
+                                     {"aileron": PREFILTERS["C1"]} if prefilters else None),
+                  ScheduledCondition("C2", 8000.0, 0.8, QBAR_PA["C2"], dict(G2), {"aileron": KC["C2"]},
+                                     {"aileron": PREFILTERS["C2"]} if prefilters else None))
+    coefficients = {}
+    if kind == "fixed":
+        conditions = tuple(dataclasses.replace(c, gains=dict(G1), command_gains={"aileron": KC["C1"]},
+                                               prefilters={"aileron": PREFILTERS["C1"]} if prefilters else None)
+                           for c in conditions)
+        coefficients = dict(G1)
+    act = Actuator("aileron", 20.0, position_limit_rad=math.radians(20.0), rate_limit_radps=math.radians(80.0))
+    return GainSchedule("demo", kind, tuple(G1), conditions, coefficients, 20000.0,
+                        loop=LoopElements(actuators=(act,)) if loop else None, aircraft=aircraft,
+                        pilot=_pilot() if pilot else None)
+
+
+JSBSIM_SOURCE = ExportAircraft("the source's signs", "installed by fly", stability_rates=True, trim_referenced=True,
+                               engage_default=0.0)
+
+
+def interp_qbar(state, values):
+    """A per-condition gain as the file's table over aero/qbar-psf gives it (held beyond the ends)."""
+    q = [QBAR_PA["C2"] / PA_PER_PSF, QBAR_PA["C1"] / PA_PER_PSF]
+    return float(np.interp(state["aero/qbar-psf"], q, [values["C2"], values["C1"]]))
+
+
+READ = ("aero/qbar-psf", "aero/alpha-rad", "aero/beta-rad", "velocities/p-aero-rad_sec",
+        "velocities/q-aero-rad_sec", "velocities/r-aero-rad_sec")
+
+
+def _start(fdm):
+    fdm["ic/h-sl-ft"], fdm["ic/mach"] = 20000.0, 0.8
+    fdm["ic/alpha-deg"], fdm["ic/beta-deg"] = 3.0, 2.0
+    fdm["ic/p-rad_sec"], fdm["ic/q-rad_sec"], fdm["ic/r-rad_sec"] = 0.2, 0.1, -0.15
+    assert fdm.run_ic()
+
+
+# ---------------------------------------------------------------------- the JSBSim file, computed by JSBSim
+
+def test_jsbsim_computes_stability_axis_rates_and_angles_from_their_value_at_engagement(jsbsim, tmp_path):
+    """A JSBSim source's export: p and r in stability axes (p cos α + r sin α, r cos α − p sin α);
+    α and β fed back as their change since the SAS was engaged (declared disengaged: 0)."""
+    fdm = load_in_jsbsim(jsbsim, tmp_path, jsbsim_system(full_schedule(aircraft=JSBSIM_SOURCE)))
+    assert fdm[ENGAGE_PROPERTY] == 0.0
+    _start(fdm)
+    frames = []
+    for k in range(8):
+        if k == 3:
+            fdm[ENGAGE_PROPERTY] = 1.0
+        state = {p: fdm[p] for p in READ}
+        assert fdm.run()
+        frames.append(state)
+        a, p, r = state["aero/alpha-rad"], state["velocities/p-aero-rad_sec"], state["velocities/r-aero-rad_sec"]
+        p_s, r_s = p * math.cos(a) + r * math.sin(a), r * math.cos(a) - p * math.sin(a)
+        assert fdm["fcs/sas/p-stability-rad_sec"] == pytest.approx(p_s, rel=1e-9)
+        assert fdm["fcs/sas/r-stability-rad_sec"] == pytest.approx(r_s, rel=1e-9)
+        k_of = {g: interp_qbar(state, {"C1": G1[g], "C2": G2[g]}) for g in G1}
+        # disengaged the references track α and β (no change since engagement); engaged they hold
+        # the last tracked values, those the FCS read in the frame before engagement
+        alpha_ref = a if k < 3 else frames[2]["aero/alpha-rad"]
+        beta_ref = state["aero/beta-rad"] if k < 3 else frames[2]["aero/beta-rad"]
+        elevator = k_of["K_q"] * state["velocities/q-aero-rad_sec"] + k_of["K_alpha"] * (a - alpha_ref)
+        rudder = k_of["K_r"] * r_s + k_of["K_beta"] * (state["aero/beta-rad"] - beta_ref)
+        assert fdm["fcs/sas/elevator-cmd-rad"] == pytest.approx(elevator, rel=1e-6, abs=1e-12)
+        assert fdm["fcs/sas/aileron-cmd-rad"] == pytest.approx(k_of["K_p"] * p_s, rel=1e-6)
+        assert fdm["fcs/sas/rudder-cmd-rad"] == pytest.approx(rudder, rel=1e-6)
+    # engaged, α moved: the α law sees the change since engagement, not zero and not α itself
+    moved = frames[-1]["aero/alpha-rad"] - frames[2]["aero/alpha-rad"]
+    assert abs(moved) > 1e-6 and abs(moved) < 0.1 * abs(frames[-1]["aero/alpha-rad"])
+
+
+def test_the_generated_aircrafts_export_is_engaged_from_the_start_and_reads_body_rates(jsbsim, tmp_path):
+    """An aircraft generated from tables (trims at α = β = 0): engaged from the start, references 0,
+    so α and β are fed back absolutely; rates are JSBSim's own (its body axes are the design's)."""
+    tables = ExportAircraft("the tables' signs", None, stability_rates=False, trim_referenced=True, engage_default=1.0)
+    xml = jsbsim_system(full_schedule(aircraft=tables))
+    assert "fcs/sas/p-stability-rad_sec" not in xml
+    fdm = load_in_jsbsim(jsbsim, tmp_path, xml)
+    assert fdm[ENGAGE_PROPERTY] == 1.0
+    _start(fdm)
+    for _ in range(3):
+        state = {p: fdm[p] for p in READ}
+        assert fdm.run()
+        k_of = {g: interp_qbar(state, {"C1": G1[g], "C2": G2[g]}) for g in G1}
+        assert fdm["fcs/sas/alpha-reference-rad"] == 0.0 and fdm["fcs/sas/beta-reference-rad"] == 0.0
+        elevator = k_of["K_q"] * state["velocities/q-aero-rad_sec"] + k_of["K_alpha"] * state["aero/alpha-rad"]
+        rudder = k_of["K_r"] * state["velocities/r-aero-rad_sec"] + k_of["K_beta"] * state["aero/beta-rad"]
+        assert fdm["fcs/sas/elevator-cmd-rad"] == pytest.approx(elevator, rel=1e-6)
+        assert fdm["fcs/sas/aileron-cmd-rad"] == pytest.approx(k_of["K_p"] * state["velocities/p-aero-rad_sec"],
+                                                               rel=1e-6)
+        assert fdm["fcs/sas/rudder-cmd-rad"] == pytest.approx(rudder, rel=1e-6)
+
+
+def test_jsbsim_schedules_the_prefilter_and_the_command_gain_and_sums_the_engaged_sas(jsbsim, tmp_path):
+    """The pilot's stick through (T_lead s + 1)/(T_lag s + 1) (time constants scheduled over q̄ like
+    the gains), times K_c, plus the engaged SAS command, into the actuator ωa/(s + ωa)."""
+    fdm = load_in_jsbsim(jsbsim, tmp_path, jsbsim_system(full_schedule()))
+    _start(fdm)
+    dt = fdm.get_delta_t()
+    assert fdm["fcs/sas/trimming"] == 0.0 and fdm[ENGAGE_PROPERTY] == 1.0
+    fdm["fcs/sas/aileron-pilot-rad"] = u = 0.01
+    state = {p: fdm[p] for p in READ}
+    assert fdm.run()
+    lead = interp_qbar(state, {n: PREFILTERS[n][0] for n in PREFILTERS})
+    lag = interp_qbar(state, {n: PREFILTERS[n][1] for n in PREFILTERS})
+    kc = interp_qbar(state, KC)
+    assert fdm["fcs/sas/aileron-prefilter-lead-s"] == pytest.approx(lead, rel=1e-9)
+    assert fdm["fcs/sas/aileron-prefilter-lag-s"] == pytest.approx(lag, rel=1e-9)
+    # Tustin's first sample of a step from rest: (2 T_lead + dt)/(2 T_lag + dt) u
+    filtered = (2.0 * lead + dt) / (2.0 * lag + dt) * u
+    assert fdm["fcs/sas/aileron-prefiltered-rad"] == pytest.approx(filtered, rel=1e-6)
+    assert fdm["fcs/sas/aileron-command-rad"] == pytest.approx(kc * filtered, rel=1e-6)
+    sas = interp_qbar(state, {"C1": G1["K_p"], "C2": G2["K_p"]}) * state["velocities/p-aero-rad_sec"]
+    assert fdm["fcs/sas/aileron-cmd-rad"] == pytest.approx(sas, rel=1e-6)
+    assert fdm["fcs/sas/aileron-engaged-rad"] == pytest.approx(sas, rel=1e-9)
+    assert fdm["fcs/sas/aileron-demand-rad"] == pytest.approx(kc * filtered + sas, rel=1e-6)
+    # disengaged, the pilot alone; trimming, the prefilter bypassed (its gain at zero frequency is 1)
+    fdm[ENGAGE_PROPERTY] = 0.0
+    fdm["fcs/sas/trimming"] = 1.0
+    state = {p: fdm[p] for p in READ}
+    assert fdm.run()
+    assert fdm["fcs/sas/aileron-prefiltered-rad"] == u
+    assert fdm["fcs/sas/aileron-engaged-rad"] == 0.0
+    assert fdm["fcs/sas/aileron-demand-rad"] == pytest.approx(interp_qbar(state, KC) * u, rel=1e-6)
+
+
+def test_a_fixed_schedules_prefilter_and_command_gain_are_the_declared_constants(jsbsim, tmp_path):
+    fdm = load_in_jsbsim(jsbsim, tmp_path, jsbsim_system(full_schedule("fixed")))
+    _start(fdm)
+    dt = fdm.get_delta_t()
+    assert fdm["fcs/sas/aileron-prefilter-lead-s"] == PREFILTERS["C1"][0]
+    assert fdm["fcs/sas/aileron-prefilter-lag-s"] == PREFILTERS["C1"][1]
+    fdm[ENGAGE_PROPERTY] = 0.0
+    fdm["fcs/sas/aileron-pilot-rad"] = u = 0.02
+    assert fdm.run()
+    filtered = (2.0 * PREFILTERS["C1"][0] + dt) / (2.0 * PREFILTERS["C1"][1] + dt) * u
+    assert fdm["fcs/sas/aileron-command-rad"] == pytest.approx(KC["C1"] * filtered, rel=1e-9)
+    assert fdm["fcs/sas/aileron-demand-rad"] == pytest.approx(KC["C1"] * filtered, rel=1e-9)
+
+
+def test_without_a_prefilter_the_command_gain_reads_the_stick_itself(jsbsim, tmp_path):
+    xml = jsbsim_system(full_schedule(prefilters=False))
+    assert "prefilter" not in xml and "fcs/sas/unit" not in xml and "fcs/sas/trimming" not in xml
+    fdm = load_in_jsbsim(jsbsim, tmp_path, xml)
+    _start(fdm)
+    fdm[ENGAGE_PROPERTY] = 0.0
+    fdm["fcs/sas/aileron-pilot-rad"] = u = 0.01
+    state = {p: fdm[p] for p in READ}
+    assert fdm.run()
+    assert fdm["fcs/sas/aileron-command-rad"] == pytest.approx(interp_qbar(state, KC) * u, rel=1e-6)
+
+
+def test_a_pilot_path_without_an_actuator_declares_the_stick_and_writes_the_command(jsbsim, tmp_path):
+    """No loop elements: no actuator component, but the command path is still computed from the
+    declared stick property (the aircraft's FCS writes it and adds the command)."""
+    xml = jsbsim_system(full_schedule("fixed", loop=False, prefilters=False))
+    root = ET.fromstring(xml)
+    assert root.find(".//actuator") is None
+    assert [p.text for p in root.findall("property")].count("fcs/sas/aileron-pilot-rad") == 1
+    fdm = load_in_jsbsim(jsbsim, tmp_path, xml)
+    _start(fdm)
+    fdm["fcs/sas/aileron-pilot-rad"] = 0.01
+    assert fdm.run()
+    assert fdm["fcs/sas/aileron-command-rad"] == pytest.approx(KC["C1"] * 0.01, rel=1e-12)
+
+
+# ---------------------------------------------------------------------- what the problem's aircraft says
+
+def _model(states, inputs, B):
+    return SimpleNamespace(states=states, inputs=inputs, B=np.array(B, dtype=float))
+
+
+def _analysis(lon, lat, source=None, aircraft_name="toy"):
+    first = SimpleNamespace(name="C7", open_loop=SimpleNamespace(longitudinal=lon, lateral=lat))
+    problem = SimpleNamespace(name="problem_name", aircraft=SimpleNamespace(name=aircraft_name), source=source)
+    return SimpleNamespace(problem=problem, conditions=[first, SimpleNamespace(name="C8")])
+
+
+LON = _model(("u", "w", "q", "theta"), ("elevator",), [[0.1], [-2.0], [-22.694], [0.0]])
+LAT = _model(("beta", "p", "r", "phi"), ("aileron", "rudder"), [[0.0, 0.01], [-57.94, 3.1], [1.25, -3.9624], [0, 0]])
+
+
+def test_the_sign_convention_states_each_surfaces_moment_from_the_first_conditions_model():
+    a = export_aircraft(_analysis(LON, LAT))
+    assert a.sign_convention == (
+        "Surface deflections are positive in toy's own model sense (its tables', or its state-space B's). "
+        "At C7 its models give pitch acceleration per rad of elevator -22.69 1/s^2, roll acceleration per rad "
+        "of aileron -57.94 1/s^2, yaw acceleration per rad of rudder -3.962 1/s^2: a rate damper's gain has "
+        "the sign that opposes its surface's moment. Each law's output is added to the pilot's surface command.")
+    assert a.installation is None and not a.stability_rates and a.trim_referenced and a.engage_default == 1.0
+    # an axis not modelled, or a surface its model does not have, is left out; a positive moment has its +
+    lat = _model(("beta", "p", "r", "phi"), ("rudder",), [[0.0], [0.5], [4.5], [0]])
+    text = export_aircraft(_analysis(None, lat)).sign_convention
+    assert "At C7 its models give yaw acceleration per rad of rudder +4.5 1/s^2: a rate" in text
+    assert "pitch" not in text and "roll" not in text
+    # a problem without an aircraft file (user matrices) is named by the problem
+    bare = _analysis(LON, None)
+    bare.problem.aircraft = None
+    assert export_aircraft(bare).sign_convention.startswith("Surface deflections are positive in problem_name's ")
+
+
+def test_a_jsbsim_source_reads_stability_rates_engages_in_trim_and_names_its_surfaces():
+    source = SimpleNamespace(source=SimpleNamespace(name="a4"), signs={"fcs/elevator-pos-rad": 1.0,
+                                                                       "fcs/left-aileron-pos-rad": -1.0,
+                                                                       "fcs/right-aileron-pos-rad": 1.0},
+                             surfaces={"elevator": ["fcs/elevator-pos-rad"],
+                                       "aileron": ["fcs/left-aileron-pos-rad", "fcs/right-aileron-pos-rad"]})
+    a = export_aircraft(_analysis(LON, LAT, source))
+    assert a.stability_rates and a.trim_referenced and a.engage_default == 0.0
+    assert a.sign_convention.startswith(
+        "Surface deflections are radians at the surfaces a4's aerodynamics reads, after its own gearing, positive "
+        "as its pilot's positive command moves them (elevator: fcs/elevator-pos-rad (+); aileron: "
+        "fcs/left-aileron-pos-rad (-), fcs/right-aileron-pos-rad (+)). At C7 its models give pitch acceleration")
+    assert a.installation == (
+        "fcs-design fly installs this file in a copy of a4: each command is added at the surface positions its "
+        "aerodynamics reads (fcs-design/surface/...), faded in over 1 s by fcs-design/sas-engage; installed "
+        "elsewhere, add them there the same way.")
+
+
+# ---------------------------------------------------------------------- a dynamic compensator
+
+from fcs_design.laws.elements.state_space import StateSpace, matrices_tuple  # noqa: E402
+
+# lateral, order 2, reads K_p's and K_r's signals and the pilot's aileron command, commands both surfaces;
+# some entries equal at both conditions (a constant), some different (a table over q̄), some zero (left out)
+COMP = {
+    "C1": (np.array([[-2.0, 0.5], [0.0, -3.0]]), np.array([[1.0, 0.0], [0.2, -0.4]]),
+           np.array([[0.7, 0.0], [0.1, 0.3]]), np.array([[0.05, 0.0], [0.0, 0.02]]),
+           np.array([[0.3], [0.0]]), np.array([[0.01], [0.0]])),
+    "C2": (np.array([[-2.0, 0.8], [0.0, -4.0]]), np.array([[1.0, 0.0], [0.25, -0.4]]),
+           np.array([[0.9, 0.0], [0.1, 0.35]]), np.array([[0.05, 0.0], [0.0, 0.03]]),
+           np.array([[0.3], [0.0]]), np.array([[0.02], [0.0]])),
+}
+COMP_GAINS = {"K_p": 0.05, "K_r": 0.3}
+
+
+def compensator(pilot=("aileron",), matrices=COMP, names=("C1", "C2")):
+    points = tuple((n, *(matrices_tuple(M) for M in (matrices[n][:6] if pilot else matrices[n][:4])))
+                   for n in names)
+    return StateSpace("lateral", ("K_p", "K_r"), ("aileron", "rudder"), points, tuple(pilot))
+
+
+def compensated_schedule(pilot=("aileron",), element=None, command_path=True):
+    conditions = tuple(ScheduledCondition(n, h, 0.8, QBAR_PA[n], dict(COMP_GAINS), {"aileron": KC[n]})
+                       for n, h in (("C1", 5000.0), ("C2", 8000.0)))
+    side = PilotSide((PilotAxis("roll", "aileron", None, None, 1.0, True),)) if command_path else None
+    return GainSchedule("lqg_demo", "per_condition", ("K_p", "K_r"), conditions, {}, 20000.0,
+                        loop=LoopElements(compensators=(element or compensator(pilot),)), pilot=side)
+
+
+def test_gains_json_holds_each_conditions_compensator_matrices_and_its_form():
+    d = json.loads(gains_json(compensated_schedule()))
+    for row in d["conditions"]:
+        (rec,) = row["compensators"]
+        A, B, C, D, Bp, Dp = COMP[row["name"]]
+        assert (rec["axis"], rec["inputs"], rec["outputs"], rec["pilot_inputs"], rec["order"]) == \
+            ("lateral", ["K_p", "K_r"], ["aileron", "rudder"], ["aileron"], 2)
+        for key, M in (("A", A), ("B", B), ("C", C), ("D", D), ("B_pilot", Bp), ("D_pilot", Dp)):
+            np.testing.assert_array_equal(np.array(rec[key]), M)
+        assert rec["form"] == (
+            "x' = A x + B y + B_pilot d, u = C x + D y + D_pilot d (y: the input laws' measured signals, d: the "
+            "pilot's commands on pilot_inputs after their command gains, u: added to the outputs' surface "
+            "commands; rad, rad/s)")
+    plain = json.loads(gains_json(compensated_schedule(pilot=())))["conditions"][1]["compensators"][0]
+    assert "pilot_inputs" not in plain and "B_pilot" not in plain
+    np.testing.assert_array_equal(np.array(plain["A"]), COMP["C2"][0])
+    assert plain["form"] == ("x' = A x + B y, u = C x + D y (y: the input laws' measured signals, u: added to "
+                             "the outputs' surface commands; rad, rad/s)")
+
+
+def test_gains_csv_has_one_column_per_compensator_entry_named_by_matrix_row_and_column():
+    rows = list(csv.DictReader(io.StringIO(gains_csv(compensated_schedule()))))
+    header = list(rows[0])
+    expected = [f"compensator_lat_{letter}{i + 1}{j + 1}" for letter, (r, c) in
+                (("A", (2, 2)), ("B", (2, 2)), ("C", (2, 2)), ("D", (2, 2)), ("Bp", (2, 1)), ("Dp", (2, 1)))
+                for i in range(r) for j in range(c)]
+    assert header == ["name", "altitude_m", "mach", "dynamic_pressure_pa", "K_r", "K_p", "Kc_aileron"] + expected
+    for row in rows:
+        for k, letter in enumerate(("A", "B", "C", "D", "Bp", "Dp")):
+            M = COMP[row["name"]][k]
+            for i in range(M.shape[0]):
+                for j in range(M.shape[1]):
+                    assert float(row[f"compensator_lat_{letter}{i + 1}{j + 1}"]) == M[i, j]
+    # without the pilot's inputs no Bp, Dp columns; a longitudinal one is tagged lon
+    plain = gains_csv(compensated_schedule(pilot=())).splitlines()[0]
+    assert plain.endswith(",compensator_lat_D21,compensator_lat_D22") and "Bp" not in plain
+    lon = StateSpace("longitudinal", ("K_q",), ("elevator",), (("C1", ((-1.0,),), ((2.0,),), ((3.0,),), ((0.5,),)),))
+    s = GainSchedule("lon", "fixed", ("K_q",), (ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {"K_q": 0.1}),),
+                     {"K_q": 0.1}, 24190.0, loop=LoopElements(compensators=(lon,)))
+    head, row = gains_csv(s).splitlines()
+    assert head.endswith(",K_q,compensator_lon_A11,compensator_lon_B11,compensator_lon_C11,compensator_lon_D11")
+    assert row.endswith(",0.1,-1.0,2.0,3.0,0.5")
+
+
+def _law_signals(state):
+    return np.array([state["velocities/p-aero-rad_sec"], state["velocities/r-aero-rad_sec"]])
+
+
+COMP_READ = READ + ("fcs/sas/compensator-lat-x1", "fcs/sas/compensator-lat-x2", "fcs/sas/aileron-compensator-rad",
+                    "fcs/sas/rudder-compensator-rad")
+
+
+def _scheduled(state, k):
+    """Matrix k of the compensator as the file schedules it over q̄ (each entry linear between the two)."""
+    q = state["aero/qbar-psf"]
+    lo, hi = QBAR_PA["C2"] / PA_PER_PSF, QBAR_PA["C1"] / PA_PER_PSF
+    t = min(max((q - lo) / (hi - lo), 0.0), 1.0)
+    return COMP["C2"][k] + t * (COMP["C1"][k] - COMP["C2"][k])
+
+
+def test_jsbsim_computes_the_compensator_told_the_pilots_command(jsbsim, tmp_path):
+    """ẋ = A x + B y + Bp d, u = C x + D y + Dp d, every entry scheduled over q̄ (a constant where
+    equal at both conditions), d the pilot's command after its command gain; u reaches the laws'
+    summers one frame later (the compensator's channel runs after theirs)."""
+    fdm = load_in_jsbsim(jsbsim, tmp_path, jsbsim_system(compensated_schedule()))
+    _start(fdm)
+    fdm[ENGAGE_PROPERTY] = 1.0
+    fdm["fcs/sas/aileron-pilot-rad"] = 0.02
+    before = {p: fdm[p] for p in COMP_READ}
+    for _ in range(4):
+        assert fdm.run()
+        after = {p: fdm[p] for p in COMP_READ}
+        y = _law_signals(before)
+        d = np.array([interp_qbar(before, KC) * 0.02])
+        assert fdm["fcs/sas/aileron-command-rad"] == pytest.approx(d[0], rel=1e-9)
+        x_old = np.array([before["fcs/sas/compensator-lat-x1"], before["fcs/sas/compensator-lat-x2"]])
+        x_new = np.array([after["fcs/sas/compensator-lat-x1"], after["fcs/sas/compensator-lat-x2"]])
+        A, B, C, D, Bp, Dp = (_scheduled(before, k) for k in range(6))
+        rate = A @ x_old + B @ y + Bp @ d
+        got_rate = [fdm["fcs/sas/compensator-lat-x1-rate"], fdm["fcs/sas/compensator-lat-x2-rate"]]
+        np.testing.assert_allclose(got_rate, rate, rtol=1e-6, atol=1e-12)
+        u = C @ x_new + D @ y + Dp @ d
+        np.testing.assert_allclose([after["fcs/sas/aileron-compensator-rad"], after["fcs/sas/rudder-compensator-rad"]],
+                                   u, rtol=1e-6, atol=1e-12)
+        # the laws' summers: K y plus the compensator's output of the frame before
+        k = np.array([COMP_GAINS["K_p"], COMP_GAINS["K_r"]])
+        np.testing.assert_allclose([fdm["fcs/sas/aileron-cmd-rad"], fdm["fcs/sas/rudder-cmd-rad"]],
+                                   k * y + [before["fcs/sas/aileron-compensator-rad"],
+                                            before["fcs/sas/rudder-compensator-rad"]], rtol=1e-6, atol=1e-12)
+        before = after
+    assert abs(before["fcs/sas/compensator-lat-x1"]) > 1e-6      # the states moved: x was tested, not only 0
+
+
+def test_a_compensator_without_a_command_path_reads_the_declared_stick(jsbsim, tmp_path):
+    xml = jsbsim_system(compensated_schedule(command_path=False))
+    root = ET.fromstring(xml)
+    assert [p.text for p in root.findall("property")] == ["fcs/sas/aileron-pilot-rad"]
+    assert ("<!-- lateral dynamic compensator of order 2: reads K_p, K_r's signals and the pilot's aileron commands, "
+            "commands aileron, rudder: x' = A x + B y, u = C x + D y, realised per state by a summer of gained "
+            "signals feeding an integrator (JSBSim has no state-space component). -->") in xml
+    assert "The pilot's commands (aileron: fcs/sas/aileron-pilot-rad) feed its states" in xml
+    fdm = load_in_jsbsim(jsbsim, tmp_path, xml)
+    _start(fdm)
+    fdm["fcs/sas/aileron-pilot-rad"] = 0.02          # the stick itself: no command gain on this path
+    before = {p: fdm[p] for p in COMP_READ}
+    assert fdm.run()
+    A, B, Bp = (_scheduled(before, k) for k in (0, 1, 4))
+    x = np.array([before["fcs/sas/compensator-lat-x1"], before["fcs/sas/compensator-lat-x2"]])
+    rate = A @ x + B @ _law_signals(before) + Bp @ [0.02]
+    np.testing.assert_allclose([fdm["fcs/sas/compensator-lat-x1-rate"], fdm["fcs/sas/compensator-lat-x2-rate"]],
+                               rate, rtol=1e-6, atol=1e-12)
+
+
+def test_a_compensator_entry_equal_at_every_condition_is_a_constant_and_different_ones_a_qbar_table():
+    root = ET.fromstring(jsbsim_system(compensated_schedule()))
+    channel = next(c for c in root.iter("channel") if c.get("name") == "SAS lateral compensator")
+    by_name = {c.get("name"): c for c in channel}
+    constant = by_name["SAS lateral compensator x1 rate x1"]            # A11 = -2 at both
+    assert constant.tag == "pure_gain" and float(constant.findtext("gain")) == -2.0
+    assert constant.findtext("input") == "fcs/sas/compensator-lat-x1"
+    table = by_name["SAS lateral compensator x1 rate x2"]               # A12 = 0.5 at C1, 0.8 at C2
+    assert table.tag == "scheduled_gain" and table.findtext("table/independentVar") == "aero/qbar-psf"
+    data = np.array(table.findtext("table/tableData").split(), dtype=float).reshape(-1, 2)
+    np.testing.assert_allclose(data, [[QBAR_PA["C2"] / PA_PER_PSF, 0.8], [QBAR_PA["C1"] / PA_PER_PSF, 0.5]],
+                               rtol=1e-15)
+    assert "SAS lateral compensator x2 rate x1" not in by_name             # A21 = 0 at both: left out
+    assert table.findtext("output") == "fcs/sas/compensator-lat-x1-rate-x2"
+
+
+def test_a_compensator_that_cannot_be_scheduled_over_qbar_is_refused():
+    twin = {"C1": COMP["C1"], "C2": tuple(M + 0.01 for M in COMP["C1"])}
+    s = compensated_schedule(element=compensator(matrices=twin))
+    same_q = dataclasses.replace(s, conditions=tuple(dataclasses.replace(c, dynamic_pressure_pa=QBAR_PA["C1"],
+                                                                         gains=dict(COMP_GAINS))
+                                                     for c in s.conditions), interpolation="altitude_mach")
+    with pytest.raises(ValueError, match="^a dynamic compensator is scheduled over aero/qbar-psf only: two "
+                                         "conditions share a dynamic pressure with different matrices$"):
+        jsbsim_system(same_q)
+    other = compensated_schedule(element=compensator(names=("C1",)))
+    with pytest.raises(ValueError, match=re.escape("the lateral compensator's conditions ['C1'] are not "
+                                                   "the schedule's")):
+        jsbsim_system(other)
