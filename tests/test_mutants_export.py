@@ -440,3 +440,176 @@ def test_a_compensator_that_cannot_be_scheduled_over_qbar_is_refused():
     with pytest.raises(ValueError, match=re.escape("the lateral compensator's conditions ['C1'] are not "
                                                    "the schedule's")):
         jsbsim_system(other)
+
+
+# ---------------------------------------------------------------------- gains.json's command path and loop
+
+def test_gains_json_states_the_command_path_with_its_properties_pilot_and_prefilter():
+    d = json.loads(gains_json(full_schedule()))
+    assert d["command_path"] == {
+        "law": "surface command = K_c * pilot's command + the feedback laws' sum, into the actuator",
+        "units": "K_c rad of surface command per rad of pilot's command (full stick = full_deflection_deg)",
+        "jsbsim": {"aileron": {"input": "fcs/sas/aileron-pilot-rad", "output": "fcs/sas/aileron-command-rad"}},
+        "pilot": {"roll": {"surface": "aileron", "full_deflection_deg": None, "stick_force_gradient_n_per_deg": None,
+                           "command": {"designed": True, "gain": 1.0, "gain_limits": [0.5, 4.0]},
+                           "prefilter": {"lead_s": 0.2, "lag_s": 0.1}}},
+        "prefilter": "the pilot's command through (lead_s s + 1)/(lag_s s + 1) before K_c, per condition (JSBSim: "
+                     "a lead_lag_filter whose coefficients are the scheduled time constants)"}
+    for row, name in zip(d["conditions"], ("C1", "C2")):
+        assert row["command_gains"] == {"aileron": KC[name]}
+        assert row["prefilters"] == {"aileron": {"lead_s": PREFILTERS[name][0], "lag_s": PREFILTERS[name][1]}}
+    # a prefilter at some conditions only is no prefilter of the path; without prefilters no such text
+    s = full_schedule()
+    partial = dataclasses.replace(s, conditions=(s.conditions[0], dataclasses.replace(s.conditions[1], prefilters={})))
+    d = json.loads(gains_json(partial))
+    assert "prefilter" not in d["command_path"] and all("prefilters" not in r for r in d["conditions"])
+
+
+def test_a_condition_without_its_own_command_gain_takes_the_pilot_sides_fixed_one():
+    s = full_schedule(prefilters=False)
+    side = PilotSide((PilotAxis("roll", "aileron", None, None, 2.5, False),))
+    s = dataclasses.replace(s, pilot=side, conditions=(dataclasses.replace(s.conditions[0], command_gains=None),
+                                                       s.conditions[1]))
+    assert [r["command_gains"] for r in json.loads(gains_json(s))["conditions"]] == [{"aileron": 2.5},
+                                                                                     {"aileron": KC["C2"]}]
+    assert [float(r["Kc_aileron"]) for r in csv.DictReader(io.StringIO(gains_csv(s)))] == [2.5, KC["C2"]]
+
+
+@pytest.mark.parametrize("field, change", [
+    ("C2.command_gains.aileron", dict(command_gains={"aileron": float("inf")})),
+    ("C2.prefilters.aileron", dict(prefilters={"aileron": (float("nan"), 0.1)})),
+    ("C2.prefilters.aileron", dict(prefilters={"aileron": (0.2, float("nan"))})),
+])
+def test_a_non_finite_command_gain_or_prefilter_is_refused_naming_its_condition(field, change):
+    s = full_schedule()
+    bad = dataclasses.replace(s, conditions=(s.conditions[0], dataclasses.replace(s.conditions[1], **change)))
+    with pytest.raises(ValueError, match=f"^{re.escape(field)}: expected a finite number, got (inf|nan)$"):
+        gains_json(bad)
+
+
+def test_gains_json_records_the_yaw_washout_by_name_and_filters_only_where_there_are_some():
+    from fcs_design.laws.elements import LeadLag
+
+    loop = LoopElements(washouts=(Washout("r", 1.5), Washout("p", 4.0)), sensor_lags=(SensorLag("q", 0.05),),
+                        delay_s=0.02, pade_order=2)
+    s = dataclasses.replace(full_schedule(pilot=False, prefilters=False), loop=loop)
+    row = json.loads(gains_json(s))["conditions"][0]
+    assert row["washout_time_constant_s"] == 1.5
+    assert row["washout"] == {"yaw": {"time_constant_s": 1.5}, "roll": {"time_constant_s": 4.0}}
+    assert (row["delay_s"], row["pade_order"], row["sensors"]) == (0.02, 2, {"q": {"lag_s": 0.05}})
+    assert "filters" not in row and "command_gains" not in row and "compensators" not in row
+    roll_only = dataclasses.replace(s, loop=LoopElements(washouts=(Washout("p", 4.0),),
+                                                         filters=(LeadLag("K_q", 0.3, 0.1),)))
+    row = json.loads(gains_json(roll_only))["conditions"][1]
+    assert row["washout_time_constant_s"] is None and row["washout"] == {"roll": {"time_constant_s": 4.0}}
+    assert row["filters"] == [LeadLag("K_q", 0.3, 0.1).record()]
+
+
+# ---------------------------------------------------------------------- what the JSBSim file says of itself
+
+def comments(xml):
+    return [c.strip() for c in re.findall(r"<!--(.*?)-->", xml, flags=re.S)]
+
+
+def _psf(pa):
+    return f"{pa:.6g} Pa = {pa / PA_PER_PSF:.6g} psf"
+
+
+GENERIC = [
+    "Surface deflections are positive in the aircraft aerodynamic tables' own sense (a positive elevator, aileron or "
+    "rudder deflection produces Cm_de*de, Cl_da*da, Cn_dr*dr with the tables' signs; for the seed fighter Cm_de, "
+    "Cl_da and Cn_dr are all negative). Each law's output is added to the pilot's surface command.",
+    "Units: commands written in rad to fcs/sas/elevator-cmd-rad, fcs/sas/aileron-cmd-rad, fcs/sas/rudder-cmd-rad; "
+    "rates read in rad/s, angles in rad. These outputs drive no surface by themselves: add them to the aircraft's "
+    "surface commands (converting to its sign convention and to normalised units if its FCS works in -1..1)."]
+LAWS_THREE = ("Laws, added to the pilot's command: elevator += K_q * q [rad per rad/s]; aileron += K_p * p "
+              "[rad per rad/s]; rudder += K_r * r [rad per rad/s].")
+LAWS_FIVE = ("Laws, added to the pilot's command: elevator += K_q * q [rad per rad/s]; elevator += K_alpha * alpha "
+             "[rad/rad]; aileron += K_p * p [rad per rad/s]; rudder += K_r * r [rad per rad/s]; rudder += K_beta * "
+             "beta [rad/rad].")
+
+
+def _three(kind, conditions, coefficients=None, qref=20000.0):
+    return GainSchedule("toy", kind, ("K_q", "K_p", "K_r"),
+                        tuple(ScheduledCondition(n, h, m, q, dict(g)) for n, h, m, q, g in conditions),
+                        coefficients or {}, qref)
+
+
+def test_the_qbar_tables_comments_give_each_conditions_breakpoint_in_pa_and_psf():
+    g = {"K_q": 0.2, "K_p": 0.05, "K_r": 0.3}
+    s = _three("per_condition", [("low", 9000.0, 0.8, 12345.6, g), ("high", 3000.0, 0.8, 30120.2,
+                                                                    {k: 2 * v for k, v in g.items()})])
+    assert comments(jsbsim_system(s)) == [
+        "Stability augmentation exported by fcs-design from problem 'toy', per_condition gain schedule.",
+        LAWS_THREE, *GENERIC,
+        "Gains tabulated over aero/qbar-psf (1 psf = 47.88025898 Pa), one breakpoint per condition, interpolated "
+        "linearly. JSBSim clamps tables at their ends: below the first or above the last breakpoint the end gain is "
+        "held, never extrapolated.",
+        f"Breakpoints, by condition: low {_psf(12345.6)}; high {_psf(30120.2)}"]
+
+
+def test_the_altitude_mach_tables_comments_give_the_grid_in_m_and_ft_and_its_mach_numbers():
+    g = {"K_q": 0.2, "K_p": 0.05, "K_r": 0.3}
+    points = [("A", 4000.0, 0.7, 20000.0, g), ("B", 4000.0, 0.9, 30000.0, {k: 2 * v for k, v in g.items()}),
+              ("C", 7500.0, 0.9, 20000.0, {k: 3 * v for k, v in g.items()})]
+    text = comments(jsbsim_system(_three("per_condition", points)))
+    assert text[4] == (
+        "Conditions A and C share one dynamic pressure with different gains, so the gains are scheduled on altitude "
+        "(position/h-sl-ft, geometric above sea level) and Mach (velocities/mach): along each design altitude linear "
+        "in Mach between that altitude's own design points and held beyond them, linear in altitude between two "
+        "design altitudes (fcs_design.design.schedule). A row's values at Mach numbers it has no design point at are "
+        "filled by that same interpolation, so the table's bilinear interpolation computes exactly this schedule. "
+        "JSBSim clamps tables at their ends: beyond the first or last breakpoint in either direction the edge gain "
+        "is held, never extrapolated.")
+    assert text[5] == (f"Grid: altitudes 4000 m = {4000.0 / M_PER_FT:.6g} ft, 7500 m = {7500.0 / M_PER_FT:.6g} ft; "
+                       "Mach 0.7, 0.9; conditions A, B, C.")
+    asked = dataclasses.replace(_three("per_condition", points[:2] + [("C", 7500.0, 0.9, 25000.0, g)]),
+                                interpolation="altitude_mach")
+    assert comments(jsbsim_system(asked))[4].startswith("The gains are scheduled on altitude (position/h-sl-ft, ")
+
+
+def test_the_qbar_laws_comment_gives_qref_and_the_range_qbar_is_held_in():
+    g = {"K_q": 0.2, "K_p": 0.05, "K_r": 0.3}
+    k = {n: (0.1, 0.2) for n in g}
+
+    def law(q):
+        return {n: k0 + k1 * 17500.25 / q for n, (k0, k1) in k.items()}
+
+    s = _three("qbar", [(n, h, m, q, law(q)) for n, h, m, q in (("a", 5000.0, 0.8, 24190.5), ("b", 9000.0, 0.8, 11111.25),
+                                                                   ("c", 2000.0, 0.6, 19000.0))], k, qref=17500.25)
+    assert comments(jsbsim_system(s))[4] == (
+        "Gains K = k0 + k1*qref/qbar with qref = 17500.2 Pa, evaluated exactly by fcs_function (a table would only "
+        "approximate the 1/qbar curve between conditions). qbar is held inside the designed range "
+        f"[11111.2, 24190.5] Pa = [{11111.25 / PA_PER_PSF:.6g}, {24190.5 / PA_PER_PSF:.6g}] psf: beyond it the "
+        "gains are clamped like a table's, never extrapolated (and stay finite at qbar = 0).")
+    fixed = _three("fixed", [("a", 5000.0, 0.8, 24190.5, g)], dict(g))
+    assert comments(jsbsim_system(fixed))[4:] == ["Constant gains: the same at every flight condition."]
+
+
+def test_the_engagement_comments_say_how_alpha_beta_theta_and_phi_are_referenced():
+    source = comments(jsbsim_system(full_schedule(aircraft=JSBSIM_SOURCE)))
+    assert source[2:5] == [
+        "the source's signs",
+        "Units: commands written in rad to fcs/sas/elevator-cmd-rad, fcs/sas/aileron-cmd-rad, fcs/sas/rudder-cmd-rad; "
+        "rates read in rad/s, angles in rad. installed by fly",
+        "alpha and beta are fed back as their change since engagement: fcs/sas/engage from 0 to 1 in trimmed flight "
+        "latches their reference (tracked while it is 0, held while it is 1). Declared 0.0 here."]
+    tables = dataclasses.replace(JSBSIM_SOURCE, engage_default=1.0, installation=None)
+    assert comments(jsbsim_system(full_schedule(aircraft=tables)))[4] == (
+        "alpha and beta are fed back as their change since engagement: fcs/sas/engage from 0 to 1 in trimmed flight "
+        "latches their reference (tracked while it is 0, held while it is 1). Declared 1.0 here: left at 1 from the "
+        "start, the reference stays 0 and alpha and beta are fed back absolutely, as for an aircraft that trims at "
+        "alpha = beta = 0.")
+    attitude = GainSchedule("hold", "fixed", ("K_theta", "K_q"),
+                            (ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {"K_theta": 1.5, "K_q": 0.2}),),
+                            {"K_theta": 1.5, "K_q": 0.2}, 24190.0, aircraft=tables)
+    xml = jsbsim_system(attitude)
+    assert ("theta and phi (the outer loops) likewise: the attitude held is the one at engagement (a reference "
+            "attitude, theta_c or phi_c, is not exported).") in comments(xml)
+    declared = {p.text: p.get("value") for p in ET.fromstring(xml).findall("property")}
+    assert declared == {ENGAGE_PROPERTY: "1.0", "fcs/sas/theta-reference-rad": "0"}
+    # rates only (no angle fed back): nothing to reference, no engage property declared by the laws
+    rates = dataclasses.replace(full_schedule(aircraft=tables, pilot=False, loop=False, prefilters=False),
+                                gain_names=("K_q", "K_p", "K_r"))
+    assert ET.fromstring(jsbsim_system(rates)).findall("property") == []
+    assert "engagement" not in jsbsim_system(rates)
