@@ -499,10 +499,10 @@ def test_gains_json_records_the_yaw_washout_by_name_and_filters_only_where_there
     assert (row["delay_s"], row["pade_order"], row["sensors"]) == (0.02, 2, {"q": {"lag_s": 0.05}})
     assert "filters" not in row and "command_gains" not in row and "compensators" not in row
     roll_only = dataclasses.replace(s, loop=LoopElements(washouts=(Washout("p", 4.0),),
-                                                         filters=(LeadLag("K_q", 0.3, 0.1),)))
+                                                         filters=(LeadLag("q", 0.3, 0.1, law="K_q"),)))
     row = json.loads(gains_json(roll_only))["conditions"][1]
     assert row["washout_time_constant_s"] is None and row["washout"] == {"roll": {"time_constant_s": 4.0}}
-    assert row["filters"] == [LeadLag("K_q", 0.3, 0.1).record()]
+    assert row["filters"] == [LeadLag("q", 0.3, 0.1, law="K_q").record()]
 
 
 # ---------------------------------------------------------------------- what the JSBSim file says of itself
@@ -613,3 +613,66 @@ def test_the_engagement_comments_say_how_alpha_beta_theta_and_phi_are_referenced
                                 gain_names=("K_q", "K_p", "K_r"))
     assert ET.fromstring(jsbsim_system(rates)).findall("property") == []
     assert "engagement" not in jsbsim_system(rates)
+
+
+# ---------------------------------------------------------------------- measurement paths and filters in JSBSim
+
+def _tustin_lead_lag(x, lead, lag, dt):
+    """(T_lead s + 1)/(T_lag s + 1) by Tustin's rule over the samples x (from rest)."""
+    b0, b1, a = (2 * lead + dt) / (2 * lag + dt), (dt - 2 * lead) / (2 * lag + dt), (2 * lag - dt) / (2 * lag + dt)
+    y, x_old, y_old = [], 0.0, 0.0
+    for v in x:
+        y_old = a * y_old + b0 * v + b1 * x_old
+        x_old = v
+        y.append(y_old)
+    return np.array(y)
+
+
+def test_three_filters_of_one_kind_on_one_law_are_chained_each_under_its_own_name(jsbsim, tmp_path):
+    from fcs_design.laws.elements import LeadLag
+
+    from test_export import with_test_inputs
+
+    chain = ((0.3, 0.1), (0.2, 0.05), (0.4, 0.1))
+    loop = LoopElements(filters=tuple(LeadLag("q", a, b, law="K_q") for a, b in chain) + (LeadLag("alpha", 0.3, 0.1),))
+    c = ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {"K_q": 0.2, "K_alpha": 0.1})
+    xml = jsbsim_system(GainSchedule("p", "fixed", ("K_q", "K_alpha"), (c,), {"K_q": 0.2, "K_alpha": 0.1}, 24190.0,
+                                     loop=loop))
+    root = ET.fromstring(xml)
+    outputs = [e.findtext("output") for e in root.iter() if e.find("output") is not None]
+    assert len(outputs) == len(set(outputs))                  # no property written twice
+    fdm = load_in_jsbsim(jsbsim, tmp_path, with_test_inputs(xml))
+    _start(fdm)
+    dt = fdm.get_delta_t()
+    fdm["test/velocities/q-aero-rad_sec"] = 0.1
+    got = []
+    for _ in range(30):
+        assert fdm.run()
+        got.append(fdm["fcs/sas/elevator-q-rad"])
+    expected = np.full(30, 0.1)
+    for lead, lag in chain:
+        expected = _tustin_lead_lag(expected, lead, lag, dt)
+    np.testing.assert_allclose(got, 0.2 * expected, rtol=1e-9, atol=1e-12)
+
+
+def test_the_second_order_filter_is_w2_over_s2_2zws_w2_and_bypassed_while_trimming(jsbsim, tmp_path):
+    system = ET.Element("system", name="t")
+    ET.SubElement(system, "property", value="0").text = "fcs/sas/trimming"
+    ET.SubElement(system, "property", value="0").text = "test/in"
+    channel = ET.SubElement(system, "channel", name="c")
+    assert second_order_filter(channel, "act", "test/in", "fcs/sas/act-rad", 30.0, 0.6) == "fcs/sas/act-rad"
+    f = channel.find("second_order_filter")
+    assert [float(f.findtext(f"c{i}")) for i in range(1, 7)] == [0.0, 0.0, 900.0, 1.0, 36.0, 900.0]
+    ET.indent(system)
+    fdm = load_in_jsbsim(jsbsim, tmp_path, ET.tostring(system, encoding="unicode"))
+    _start(fdm)
+    fdm["test/in"] = 1.0
+    out = []
+    for _ in range(400):
+        assert fdm.run()
+        out.append(fdm["fcs/sas/act-rad"])
+    assert out[0] < 0.05 and out[-1] == pytest.approx(1.0, abs=1e-3)     # a lag, unit gain at zero frequency
+    assert max(out) == pytest.approx(1.0 + math.exp(-math.pi * 0.6 / math.sqrt(1 - 0.36)), abs=0.01)  # ζ's overshoot
+    fdm["fcs/sas/trimming"] = 1.0
+    fdm["test/in"] = 0.3
+    assert fdm.run() and fdm["fcs/sas/act-rad"] == 0.3
