@@ -676,3 +676,91 @@ def test_the_second_order_filter_is_w2_over_s2_2zws_w2_and_bypassed_while_trimmi
     fdm["fcs/sas/trimming"] = 1.0
     fdm["test/in"] = 0.3
     assert fdm.run() and fdm["fcs/sas/act-rad"] == 0.3
+
+
+# ---------------------------------------------------------------------- names, properties, well-formedness
+
+def test_each_component_is_named_by_its_channel_signal_and_role():
+    """JSBSim names a component's own property after it (fcs/<name>) and prints the names when it
+    loads the file: each says its axis, signal and role, once."""
+    root = ET.fromstring(jsbsim_system(full_schedule(aircraft=JSBSIM_SOURCE)))
+    assert [(ch.get("name"), [c.get("name") for c in ch]) for ch in root.findall("channel")] == [
+        ("SAS stability-axis rates", ["SAS stability-axis p", "SAS stability-axis r"]),
+        ("SAS pitch", ["SAS pitch q feedback", "SAS pitch alpha reference", "SAS pitch alpha from trim",
+                       "SAS pitch alpha feedback", "SAS pitch command"]),
+        ("SAS roll", ["SAS roll p feedback", "SAS roll aileron prefilter T_lead", "SAS roll aileron prefilter T_lag",
+                      "SAS roll aileron prefilter", "SAS roll aileron prefilter bypass while trimming",
+                      "SAS roll aileron command gain", "SAS roll aileron engage", "SAS roll aileron demand",
+                      "SAS roll aileron actuator"]),
+        ("SAS yaw", ["SAS yaw r feedback", "SAS yaw beta reference", "SAS yaw beta from trim", "SAS yaw beta feedback",
+                     "SAS yaw command"])]
+    fixed = ET.fromstring(jsbsim_system(full_schedule("fixed", prefilters=False)))
+    roll = next(ch for ch in fixed.findall("channel") if ch.get("name") == "SAS roll")
+    assert [(c.tag, c.get("name")) for c in roll] == [
+        ("pure_gain", "SAS roll p feedback"), ("pure_gain", "SAS roll aileron command gain"),
+        ("pure_gain", "SAS roll aileron engage"), ("summer", "SAS roll aileron demand"),
+        ("actuator", "SAS roll aileron actuator")]
+    comp = ET.fromstring(jsbsim_system(compensated_schedule()))
+    roll, yaw = (next(ch for ch in comp.findall("channel") if ch.get("name") == n) for n in ("SAS roll", "SAS yaw"))
+    assert [c.get("name") for c in roll] == ["SAS roll p feedback", "SAS roll command", "SAS roll aileron command gain"]
+    assert [c.text for c in roll.find("summer").findall("input")] == [
+        "fcs/sas/aileron-compensator-rad", "fcs/sas/aileron-p-rad"]
+    assert [c.get("name") for c in yaw] == ["SAS yaw r feedback", "SAS yaw command"]
+
+
+def test_the_qbar_laws_gains_are_readable_at_their_own_properties(jsbsim, tmp_path):
+    from test_export import seed_schedule
+
+    s = seed_schedule(("K_q", "K_p", "K_r", "K_alpha", "K_beta"), "qbar")
+    root = ET.fromstring(jsbsim_system(s))
+    assert [(c.tag, c.get("name")) for c in root.find("channel")] == [
+        ("fcs_function", "SAS pitch q gain"), ("pure_gain", "SAS pitch q feedback"),
+        ("fcs_function", "SAS pitch alpha gain"), ("pure_gain", "SAS pitch alpha feedback"),
+        ("summer", "SAS pitch command")]
+    fdm = load_in_jsbsim(jsbsim, tmp_path, jsbsim_system(s))
+    _start(fdm)
+    state = {p: fdm[p] for p in READ}
+    assert fdm.run()
+    q = [c.dynamic_pressure_pa for c in s.conditions]
+    held = min(max(state["aero/qbar-psf"] * PA_PER_PSF, min(q)), max(q))
+    for g, (k0, k1) in s.coefficients.items():
+        assert fdm[f"fcs/sas/gain-{g[2:]}"] == pytest.approx(k0 + k1 * s.qbar_ref_pa / held, rel=1e-9)
+
+
+def test_the_file_holds_no_character_data_outside_its_values():
+    root = ET.fromstring(jsbsim_system(full_schedule(aircraft=JSBSIM_SOURCE)))
+    for e in root.iter():
+        assert (e.tail or "").strip() == ""
+        if len(e):                                   # a container: only elements inside it
+            assert (e.text or "").strip() == ""
+
+
+@pytest.mark.parametrize("gains, channel", [(("K_p",), True), (("K_r",), True), (("K_q",), False)])
+def test_stability_axis_rates_are_computed_where_a_rate_law_reads_them(gains, channel):
+    s = GainSchedule("rates", "fixed", gains, (ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {g: 0.1 for g in gains}),),
+                     {g: 0.1 for g in gains}, 24190.0, aircraft=JSBSIM_SOURCE)
+    root = ET.fromstring(jsbsim_system(s))
+    assert ("SAS stability-axis rates" in [c.get("name") for c in root.findall("channel")]) == channel
+    assert root.findall("property") == []          # no angle law: nothing to reference, nothing declared
+
+
+def test_a_bank_hold_alone_is_referenced_from_engagement_too():
+    tables = dataclasses.replace(JSBSIM_SOURCE, engage_default=1.0, installation=None, stability_rates=False)
+    s = GainSchedule("bank", "fixed", ("K_phi", "K_p"),
+                     (ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {"K_phi": 2.0, "K_p": 0.2}),),
+                     {"K_phi": 2.0, "K_p": 0.2}, 24190.0, aircraft=tables)
+    xml = jsbsim_system(s)
+    assert "theta and phi (the outer loops) likewise" in xml
+    assert [(p.text, p.get("value")) for p in ET.fromstring(xml).findall("property")] == [
+        (ENGAGE_PROPERTY, "1.0"), ("fcs/sas/phi-reference-rad", "0")]
+
+
+def test_the_comment_on_conditions_nearly_sharing_a_qbar_names_them_and_says_why_they_keep_their_own():
+    g = {"K_q": 0.2, "K_p": 0.05, "K_r": 0.3}
+    points = [(f"S{i}", 1000.0 + 50.0 * i, 0.6 + 0.003 * i, 10000.0 + 100.0 * i, {k: v * (1 + 0.01 * i) for k, v in g.items()})
+              for i in range(99)] + [("S99", 6000.0, 0.75, 10000.0 * (1 + 1e-7), {k: 1.5 * v for k, v in g.items()})]
+    text = comments(jsbsim_system(_three("per_condition", points)))
+    assert text[5] == ("Conditions S0 and S99 (and any others so close) are within 1e-6 in dynamic pressure with "
+                       "different gains: each keeps its own breakpoint, as an altitude x Mach table of these "
+                       "scattered conditions would need a row and a column per condition.")
+    assert text[6].startswith(f"Breakpoints, by condition: S0 {_psf(10000.0)}; S99 {_psf(10000.0 * (1 + 1e-7))}; S1 ")
