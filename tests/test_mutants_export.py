@@ -764,3 +764,52 @@ def test_the_comment_on_conditions_nearly_sharing_a_qbar_names_them_and_says_why
                        "different gains: each keeps its own breakpoint, as an altitude x Mach table of these "
                        "scattered conditions would need a row and a column per condition.")
     assert text[6].startswith(f"Breakpoints, by condition: S0 {_psf(10000.0)}; S99 {_psf(10000.0 * (1 + 1e-7))}; S1 ")
+
+
+def test_a_double_dash_in_a_name_is_broken_so_that_the_comment_stays_xml():
+    g = {"K_q": 0.2, "K_p": 0.05, "K_r": 0.3}
+    s = dataclasses.replace(_three("fixed", [("a", 5000.0, 0.8, 24190.0, g)], dict(g)), problem="x--y---z")
+    xml = jsbsim_system(s)
+    assert comments(xml)[0] == "Stability augmentation exported by fcs-design from problem 'x- -y- - -z', fixed gain schedule."
+    ET.fromstring(xml)
+    assert ET.fromstring(xml).get("name") == "fcs-design SAS: x--y---z"     # an attribute may hold it
+
+
+def test_gains_csv_lines_end_in_a_newline_alone():
+    text = gains_csv(full_schedule())
+    assert "\r" not in text and text.endswith("\n") and len(text.splitlines()) == 3
+
+
+def test_every_property_is_declared_once_with_its_value():
+    root = ET.fromstring(jsbsim_system(full_schedule(aircraft=JSBSIM_SOURCE)))
+    declared = [(p.text, p.get("value")) for p in root.findall("property")]
+    assert declared == [(ENGAGE_PROPERTY, "0.0"), ("fcs/sas/beta-reference-rad", "0"),
+                        ("fcs/sas/alpha-reference-rad", "0"), ("fcs/sas/unit", "1"), ("fcs/sas/trimming", "0"),
+                        ("fcs/sas/aileron-pilot-rad", "0")]
+    plain = ET.fromstring(jsbsim_system(full_schedule(prefilters=False)))
+    assert [(p.text, p.get("value")) for p in plain.findall("property")] == [
+        ("fcs/sas/aileron-pilot-rad", "0"), (ENGAGE_PROPERTY, "1")]
+
+
+def test_a_delay_alone_is_an_actuator_of_no_dynamics_and_trimming_is_declared_for_a_second_order_one():
+    from fcs_design.laws.elements.second_order_actuator import SecondOrderActuator
+
+    g = {"K_q": 0.2, "K_p": 0.05, "K_r": 0.3}
+    delayed = dataclasses.replace(_three("fixed", [("a", 5000.0, 0.8, 24190.0, g)], dict(g)),
+                                  loop=LoopElements(delay_s=0.02))
+    root = ET.fromstring(jsbsim_system(delayed))
+    for surface in ("elevator", "aileron", "rudder"):
+        act = next(a for a in root.iter("actuator") if surface in a.get("name"))
+        assert act.findtext("input") == f"fcs/sas/{surface}-demand-rad" and act.find("lag") is None
+        assert act.find("delay").get("type") == "time" and float(act.findtext("delay")) == 0.02
+        assert act.findtext("output") == f"fcs/sas/{surface}-pos-rad"
+    assert "fcs/sas/trimming" not in [p.text for p in root.findall("property")]
+    first = dataclasses.replace(delayed, loop=LoopElements(actuators=(Actuator("rudder", 20.0),)))
+    assert "fcs/sas/trimming" not in [p.text for p in ET.fromstring(jsbsim_system(first)).findall("property")]
+    second = dataclasses.replace(delayed, loop=LoopElements(actuators=(SecondOrderActuator("rudder", 40.0, 0.7),)))
+    root = ET.fromstring(jsbsim_system(second))
+    assert "fcs/sas/trimming" in [p.text for p in root.findall("property")]
+    yaw = next(ch for ch in root.findall("channel") if ch.get("name") == "SAS yaw")
+    assert [c.get("name") for c in yaw] == [
+        "SAS yaw r feedback", "SAS yaw rudder engage", "SAS yaw rudder demand", "SAS yaw rudder actuator dynamics",
+        "SAS yaw rudder actuator dynamics bypass while trimming", "SAS yaw rudder actuator"]
