@@ -594,6 +594,7 @@ def test_the_engagement_comments_say_how_alpha_beta_theta_and_phi_are_referenced
         "rates read in rad/s, angles in rad. installed by fly",
         "alpha and beta are fed back as their change since engagement: fcs/sas/engage from 0 to 1 in trimmed flight "
         "latches their reference (tracked while it is 0, held while it is 1). Declared 0.0 here."]
+    assert not any(c.startswith("theta and phi") for c in source)
     tables = dataclasses.replace(JSBSIM_SOURCE, engage_default=1.0, installation=None)
     assert comments(jsbsim_system(full_schedule(aircraft=tables)))[4] == (
         "alpha and beta are fed back as their change since engagement: fcs/sas/engage from 0 to 1 in trimmed flight "
@@ -641,6 +642,8 @@ def test_three_filters_of_one_kind_on_one_law_are_chained_each_under_its_own_nam
     root = ET.fromstring(xml)
     outputs = [e.findtext("output") for e in root.iter() if e.find("output") is not None]
     assert len(outputs) == len(set(outputs))                  # no property written twice
+    assert [c.findtext("output") for c in root.iter("lead_lag_filter")] == [
+        "fcs/sas/k-q-leadlag", "fcs/sas/k-q-leadlag-2", "fcs/sas/k-q-leadlag-3", "fcs/sas/alpha-leadlag"]
     fdm = load_in_jsbsim(jsbsim, tmp_path, with_test_inputs(xml))
     _start(fdm)
     dt = fdm.get_delta_t()
@@ -782,13 +785,21 @@ def test_gains_csv_lines_end_in_a_newline_alone():
 
 def test_every_property_is_declared_once_with_its_value():
     root = ET.fromstring(jsbsim_system(full_schedule(aircraft=JSBSIM_SOURCE)))
-    declared = [(p.text, p.get("value")) for p in root.findall("property")]
-    assert declared == [(ENGAGE_PROPERTY, "0.0"), ("fcs/sas/beta-reference-rad", "0"),
-                        ("fcs/sas/alpha-reference-rad", "0"), ("fcs/sas/unit", "1"), ("fcs/sas/trimming", "0"),
-                        ("fcs/sas/aileron-pilot-rad", "0")]
+    declared = sorted((p.text, p.get("value")) for p in root.findall("property"))      # the order says nothing
+    assert declared == sorted([(ENGAGE_PROPERTY, "0.0"), ("fcs/sas/beta-reference-rad", "0"),
+                               ("fcs/sas/alpha-reference-rad", "0"), ("fcs/sas/unit", "1"), ("fcs/sas/trimming", "0"),
+                               ("fcs/sas/aileron-pilot-rad", "0")])
     plain = ET.fromstring(jsbsim_system(full_schedule(prefilters=False)))
-    assert [(p.text, p.get("value")) for p in plain.findall("property")] == [
+    assert sorted((p.text, p.get("value")) for p in plain.findall("property")) == [
         ("fcs/sas/aileron-pilot-rad", "0"), (ENGAGE_PROPERTY, "1")]
+    # two prefiltered surfaces, each on the scheduled time constants of the one unit property
+    s = full_schedule()
+    side = PilotSide(s.pilot.axes + (PilotAxis("yaw", "rudder", None, None, 1.0, False, (0.5, 4.0), (0.0, 0.3)),))
+    both = dataclasses.replace(s, pilot=side, conditions=tuple(
+        dataclasses.replace(c, command_gains={**c.command_gains, "rudder": 1.0},
+                            prefilters={**c.prefilters, "rudder": (0.0, 0.3)}) for c in s.conditions))
+    props = [p.text for p in ET.fromstring(jsbsim_system(both)).findall("property")]
+    assert sorted(props) == sorted(set(props)) and "fcs/sas/unit" in props and "fcs/sas/rudder-pilot-rad" in props
 
 
 def test_a_delay_alone_is_an_actuator_of_no_dynamics_and_trimming_is_declared_for_a_second_order_one():
@@ -813,3 +824,13 @@ def test_a_delay_alone_is_an_actuator_of_no_dynamics_and_trimming_is_declared_fo
     assert [c.get("name") for c in yaw] == [
         "SAS yaw r feedback", "SAS yaw rudder engage", "SAS yaw rudder demand", "SAS yaw rudder actuator dynamics",
         "SAS yaw rudder actuator dynamics bypass while trimming", "SAS yaw rudder actuator"]
+
+
+def test_the_units_comment_names_the_commands_of_the_channels_written_only():
+    s = GainSchedule("pitch", "fixed", ("K_q",), (ScheduledCondition("C1", 5000.0, 0.8, 24190.0, {"K_q": 0.2}),),
+                     {"K_q": 0.2}, 24190.0)
+    assert comments(jsbsim_system(s))[1:4] == [
+        "Laws, added to the pilot's command: elevator += K_q * q [rad per rad/s].", GENERIC[0],
+        "Units: commands written in rad to fcs/sas/elevator-cmd-rad; rates read in rad/s, angles in rad. These outputs "
+        "drive no surface by themselves: add them to the aircraft's surface commands (converting to its sign "
+        "convention and to normalised units if its FCS works in -1..1)."]
