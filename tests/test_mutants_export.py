@@ -834,3 +834,28 @@ def test_the_units_comment_names_the_commands_of_the_channels_written_only():
         "Units: commands written in rad to fcs/sas/elevator-cmd-rad; rates read in rad/s, angles in rad. These outputs "
         "drive no surface by themselves: add them to the aircraft's surface commands (converting to its sign "
         "convention and to normalised units if its FCS works in -1..1)."]
+
+
+def test_a_compensator_reads_each_pilot_command_from_its_path_and_declares_each_stick_once():
+    """Told the aileron and the rudder: the aileron's command after its command gain (a command path),
+    the rudder's stick itself (none), declared once beside the rudder actuator's own declaration."""
+    both = {n: tuple(M if k < 4 else np.hstack([M, 0.5 * M]) for k, M in enumerate(COMP[n])) for n in COMP}
+    s = compensated_schedule(element=compensator(pilot=("aileron", "rudder"), matrices=both))
+    s = dataclasses.replace(s, loop=dataclasses.replace(s.loop, actuators=(Actuator("rudder", 20.0),)))
+    xml = jsbsim_system(s)
+    root = ET.fromstring(xml)
+    assert sorted((p.text, p.get("value")) for p in root.findall("property")) == sorted([
+        (ENGAGE_PROPERTY, "1"), ("fcs/sas/aileron-pilot-rad", "0"), ("fcs/sas/rudder-pilot-rad", "0")])
+    assert ("<!-- The pilot's commands (aileron: fcs/sas/aileron-command-rad, rudder: fcs/sas/rudder-pilot-rad) feed "
+            "its states: the estimator's known input, so that it does not take the pilot's command for a "
+            "disturbance to reject. -->") in xml
+    channel = next(c for c in root.iter("channel") if c.get("name") == "SAS lateral compensator")
+    by_name = {c.get("name"): c for c in channel}
+    assert by_name["SAS lateral compensator x1 rate pilot1"].findtext("input") == "fcs/sas/aileron-command-rad"
+    assert by_name["SAS lateral compensator x1 rate pilot2"].findtext("input") == "fcs/sas/rudder-pilot-rad"
+
+
+def test_without_a_command_path_an_actuators_stick_is_declared_at_zero():
+    s = dataclasses.replace(full_schedule(pilot=False, prefilters=False))
+    assert sorted((p.text, p.get("value")) for p in ET.fromstring(jsbsim_system(s)).findall("property")) == [
+        ("fcs/sas/aileron-pilot-rad", "0"), (ENGAGE_PROPERTY, "1")]
