@@ -96,9 +96,11 @@ def test_a_step_held_then_released_and_an_impulse_are_the_matrix_exponential():
 
 
 def test_a_held_state_is_removed_from_the_loop_and_its_columns():
-    p = _path(axis="longitudinal", states=("u", "w", "q", "theta"))
+    p = PilotPath("longitudinal", ("u", "w", "q", "theta"), _path().A, _path().inputs, LoopElements(),
+                  PilotSide((PilotAxis("pitch", "elevator", 0.2, None),)))
     h = p.held(("u",))
     assert h.states == ("w", "q", "theta") and h.axis == "longitudinal"
+    assert h.elements is p.elements and h.pilot is p.pilot          # the same loop's actuators and cockpit
     np.testing.assert_array_equal(h.A, p.A[1:, 1:])
     np.testing.assert_array_equal(h.inputs["aileron"], p.inputs["aileron"][1:])
     assert p.held(("u",)) is h
@@ -186,12 +188,18 @@ def test_pilot_paths_close_each_modelled_axis_scale_its_columns_and_add_its_pref
 
 
 def test_a_prefilter_leaves_the_other_inputs_out_of_its_state():
-    p = with_prefilter(_path(), "aileron", 0.6, 0.3)
-    assert p.inputs["rudder"][-1] == 0.0 and p.inputs["aileron"][-1] == pytest.approx(1 / 0.3)
-    g = p.response("p", "rudder", W)
-    np.testing.assert_allclose(g, _path().response("p", "rudder", W), rtol=1e-10)
-    g = p.response("p", "aileron", W)
-    np.testing.assert_allclose(g, _path().response("p", "aileron", W) * (0.6j * W + 1) / (0.3j * W + 1), rtol=1e-10)
+    base = _path()
+    base = PilotPath(base.axis, base.states, base.A, base.inputs, LoopElements(),
+                     PilotSide((PilotAxis("roll", "aileron", 0.3, None),)))
+    for lead, lag in ((0.6, 0.3), (0.5, 0.2), (0.1, 0.4)):
+        p = with_prefilter(base, "aileron", lead, lag)
+        assert (p.axis, p.elements, p.pilot) == (base.axis, base.elements, base.pilot)
+        assert p.states == base.states + ("prefilter_aileron",)
+        assert p.inputs["rudder"][-1] == 0.0 and p.inputs["aileron"][-1] == pytest.approx(1 / lag)
+        np.testing.assert_allclose(p.response("p", "rudder", W), base.response("p", "rudder", W), rtol=1e-10)
+        np.testing.assert_allclose(p.response("p", "aileron", W),
+                                   base.response("p", "aileron", W) * (lead * 1j * W + 1) / (lag * 1j * W + 1),
+                                   rtol=1e-10)
 
 
 # ---------------------------------------------------------------------- authority
@@ -276,7 +284,7 @@ def test_the_full_stick_roll_on_plants_is_each_plants_analytic_time_to_bank():
 
     elements = LoopElements()
     times = {}
-    for gain in (1.0, 1.6):
+    for gain in (1.0, 1.6, 2.0):
         roll, t = authority.full_stick_roll_on_plants([_roll_model(40.0, 0.5), _roll_model(25.0, 0.8)], {"K_p": 0.0},
                                                       elements, 90.0, command_gain=gain)
         assert roll.name == "full_stick_roll" and roll.amplitude_rad == math.radians(20.0)
@@ -288,3 +296,25 @@ def test_the_full_stick_roll_on_plants_is_each_plants_analytic_time_to_bank():
     assert times[1.6][0] < times[1.0][0]
     _, never = authority.full_stick_roll_on_plants([_roll_model(0.5, 0.5)], {"K_p": 0.0}, elements, 360.0)
     assert never == [None]
+
+
+def test_the_full_stick_roll_on_plants_flies_the_pilots_full_stick_through_the_loop_and_its_actuator():
+    """With a roll damper K_p, a rate-limited actuator of its own stop and the pilot side's full
+    deflection: the time to bank of that closed loop flown with those limits (simulate, the
+    definition), and K_p and the actuator each change it."""
+    from fcs_design.qualities.time_response import simulate
+
+    act = Actuator("aileron", 15.0, position_limit_rad=math.radians(12.0), rate_limit_radps=math.radians(40.0))
+    elements = LoopElements(actuators=(act,))
+    side = PilotSide((PilotAxis("roll", "aileron", math.radians(9.0), None),))
+    plants = [_roll_model(40.0, 0.5), _roll_model(25.0, 0.8)]
+    gains = {"K_p": -0.02, "K_q": 5.0}          # K_q: not a lateral law, left out of the lateral loop
+    roll, times = authority.full_stick_roll_on_plants(plants, gains, elements, 90.0, pilot=side)
+    assert roll.amplitude_rad == math.radians(9.0)
+    for plant, got in zip(plants, times):
+        r = simulate([build(plant, ("K_p",), elements)], [{"K_p": -0.02}], roll, elements)
+        assert got == pytest.approx(time_to_bank_s(r.time_s, r.states["phi"][0], 90.0), rel=1e-12)
+    _, undamped = authority.full_stick_roll_on_plants(plants, {"K_p": 0.0}, elements, 90.0, pilot=side)
+    _, ideal = authority.full_stick_roll_on_plants(plants, gains, LoopElements(), 90.0, pilot=side)
+    _, stop = authority.full_stick_roll_on_plants(plants, gains, elements, 90.0)
+    assert undamped[0] < times[0] and ideal[0] < times[0] and stop[0] < times[0]
