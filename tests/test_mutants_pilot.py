@@ -318,3 +318,81 @@ def test_the_full_stick_roll_on_plants_flies_the_pilots_full_stick_through_the_l
     _, ideal = authority.full_stick_roll_on_plants(plants, gains, LoopElements(), 90.0, pilot=side)
     _, stop = authority.full_stick_roll_on_plants(plants, gains, elements, 90.0)
     assert undamped[0] < times[0] and ideal[0] < times[0] and stop[0] < times[0]
+
+
+def _roll_analysis():
+    conditions = [SimpleNamespace(name=n, open_loop=SimpleNamespace(longitudinal=None, lateral=_roll_model(L, T)))
+                  for n, L, T in (("C1", 40.0, 0.5), ("C2", 25.0, 0.8))]
+    return SimpleNamespace(conditions=conditions)
+
+
+def test_condition_authority_flies_each_condition_through_its_command_gain_prefilter_and_full_stick():
+    side = PilotSide((PilotAxis("roll", "aileron", math.radians(15.0), None),))
+    gains = {"C1": {"K_p": -0.02}, "C2": {"K_p": -0.01}}
+    elements = LoopElements()
+
+    def bank(flown, name, which="closed_loop"):
+        return flown["full_stick_roll"]["records"][which][flown["full_stick_roll"]["row"][name]]["time_to_bank_s"]["90"]
+
+    plain = authority.condition_authority(_roll_analysis(), gains, elements, pilot=side)
+    assert list(plain) == ["full_stick_roll"] and "command_gains" not in plain["full_stick_roll"]
+    assert plain["full_stick_roll"]["closed_loop"].manoeuvre.amplitude_rad == math.radians(15.0)
+    kc = {"C2": {"aileron": 1.5}}
+    shaped = authority.condition_authority(_roll_analysis(), gains, elements, command_gains=kc, pilot=side,
+                                           prefilters={"C1": {"aileron": (0.05, 0.6)}})
+    assert shaped["full_stick_roll"]["command_gains"] is kc
+    assert bank(shaped, "C2") < bank(plain, "C2")                # 1.5 times the stick
+    assert bank(shaped, "C1") > bank(plain, "C1")                # its stick through a slow lag
+    assert bank(shaped, "C2", "open_loop") == bank(plain, "C2", "open_loop")   # the bare airframe: neither
+    # each record is the block's own, as _flown_record makes it; a caller's per_row replaces it
+    rows = []
+    mine = authority.condition_authority(_roll_analysis(), gains, elements, pilot=side,
+                                         per_row=lambda r, k: rows.append(k) or {"row": k})
+    assert mine["full_stick_roll"]["records"]["closed_loop"] == [{"row": 0}, {"row": 1}] and rows == [0, 1, 0, 1]
+    analytic = authority.condition_authority(_roll_analysis(), {"C1": {}, "C2": {}}, elements, pilot=side)
+    d = math.radians(15.0)
+    for name, L, T in (("C1", 40.0, 0.5), ("C2", 25.0, 0.8)):
+        lo, hi = 1e-6, 10.0
+        for _ in range(80):
+            mid = 0.5 * (lo + hi)
+            reached = L * d * T * (mid - T * (1 - math.exp(-mid / T))) >= math.pi / 2
+            lo, hi = (lo, mid) if reached else (mid, hi)
+        assert bank(analytic, name) == pytest.approx(lo, abs=2e-3)
+
+
+def test_the_authority_record_reads_the_records_made_while_flying_and_skips_a_manoeuvre_not_flown_there():
+    flown = _flown_dict()
+    made = {"open_loop": [{"made": "open C1"}, {"made": "open C2"}],
+            "closed_loop": [{"made": "closed C1"}, {"made": "closed C2"}]}
+    pedal = dict(flown, conditions=["C1"])
+    rec = authority.authority_record({"pedal_step": pedal, "full_stick_roll": dict(flown, records=made)}, "C2")
+    assert list(rec) == ["full_stick_roll"]
+    assert rec["full_stick_roll"]["open_loop"] == {"made": "open C2"}
+    assert rec["full_stick_roll"]["closed_loop"] == {"made": "closed C2"}
+
+
+def test_the_block_records_read_the_final_sample_and_refuse_a_bank_reached_past_a_gap():
+    from fcs_design.qualities.time_response import Manoeuvre, Response
+
+    t = np.array([0.0, 1.0, 2.0, 3.0])
+    phi = np.radians([[0.0, 20.0, 40.0, np.nan],          # 30 deg at 1.5 s, a NaN after it
+                      [0.0, 10.0, np.nan, 40.0],          # reached past a NaN: no time
+                      [0.0, 5.0, 10.0, 20.0]])
+    p = np.array([[0.0, 1.0, 2.0, 3.0], [0.0, 0.5, 0.2, 0.1], [1.0, 2.0, 4.0, 8.0]])
+    m = Manoeuvre("full_stick_roll", "lateral", "aileron", "step", 0.3, 0.0, 3.0)
+    r = Response(m, t, {"phi": phi, "p": p}, {}, {})          # no surface histories at all
+    recs = [authority._flown_record(r, k) for k in range(3)]
+    assert [rec["time_to_bank_s"]["30"] for rec in recs] == [pytest.approx(1.5), None, None]
+    assert [rec["final_p_degps"] for rec in recs] == [pytest.approx(math.degrees(v)) for v in (3.0, 0.1, 8.0)]
+    assert [rec["peak_p_degps"] for rec in recs] == [pytest.approx(math.degrees(v)) for v in (3.0, 0.5, 8.0)]
+    assert all(rec["surfaces"] == {} for rec in recs)
+
+
+def test_pilot_paths_build_each_axis_with_its_conditions_elements():
+    act = Actuator("aileron", 20.0, position_limit_rad=0.3)
+    elements = LoopElements(actuators=(act,))
+    condition = SimpleNamespace(name="C1", open_loop=SimpleNamespace(longitudinal=None, lateral=_roll_model()))
+    (lat,) = pilot_paths.pilot_paths(condition, {"K_p": 0.05}, elements).values()
+    loop = build(_roll_model(), ("K_p",), elements)
+    assert lat.axis == "lateral" and lat.states == tuple(loop.states) and "actuator_aileron" in lat.states
+    np.testing.assert_allclose(lat.A, loop.matrix({"K_p": 0.05}))
