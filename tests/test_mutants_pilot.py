@@ -316,7 +316,8 @@ def test_the_full_stick_roll_on_plants_flies_the_pilots_full_stick_through_the_l
         assert got == pytest.approx(time_to_bank_s(r.time_s, r.states["phi"][0], 90.0), rel=1e-12)
     _, undamped = authority.full_stick_roll_on_plants(plants, {"K_p": 0.0}, elements, 90.0, pilot=side)
     _, ideal = authority.full_stick_roll_on_plants(plants, gains, LoopElements(), 90.0, pilot=side)
-    _, stop = authority.full_stick_roll_on_plants(plants, gains, elements, 90.0)
+    stopped, stop = authority.full_stick_roll_on_plants(plants, gains, elements, 90.0)
+    assert stopped.amplitude_rad == math.radians(12.0)          # no pilot side: full stick is the actuator's stop
     assert undamped[0] < times[0] and ideal[0] < times[0] and stop[0] < times[0]
 
 
@@ -386,6 +387,7 @@ def test_the_block_records_read_the_final_sample_and_refuse_a_bank_reached_past_
     assert [rec["final_p_degps"] for rec in recs] == [pytest.approx(math.degrees(v)) for v in (3.0, 0.1, 8.0)]
     assert [rec["peak_p_degps"] for rec in recs] == [pytest.approx(math.degrees(v)) for v in (3.0, 0.5, 8.0)]
     assert all(rec["surfaces"] == {} for rec in recs)
+    assert recs[0]["final_p_degps"] == round(math.degrees(3.0), 6) == 171.887339      # results.json's six decimals
 
 
 def test_pilot_paths_build_each_axis_with_its_conditions_elements():
@@ -396,3 +398,13 @@ def test_pilot_paths_build_each_axis_with_its_conditions_elements():
     loop = build(_roll_model(), ("K_p",), elements)
     assert lat.axis == "lateral" and lat.states == tuple(loop.states) and "actuator_aileron" in lat.states
     np.testing.assert_allclose(lat.A, loop.matrix({"K_p": 0.05}))
+    # a compensator scheduled over conditions: the path closes this condition's matrices
+    from fcs_design.laws.elements.state_space import StateSpace
+
+    comp = StateSpace("lateral", ("K_p",), ("aileron",), tuple((n, ((-a,),), ((1.0,),), ((0.5,),), ((0.0,),))
+                                                             for n, a in (("C0", 1.0), ("C1", 4.0))))
+    with_comp = LoopElements(actuators=(act,), compensators=(comp,))
+    (lat,) = pilot_paths.pilot_paths(condition, {"K_p": 0.05}, with_comp).values()
+    closed = build(_roll_model(), ("K_p",), with_comp.at("C1"))
+    np.testing.assert_allclose(lat.A, closed.matrix({"K_p": 0.05}))
+    assert -4.0 in np.diag(lat.A)
