@@ -25,6 +25,10 @@ def _repo_cwd(monkeypatch):
     os.environ.setdefault("MPLBACKEND", "Agg")
 
 
+def _unrendered_png(fig, dpi=110):
+    return b"\x89PNG\r\n\x1a\nnot rendered (tests/conftest.py)"
+
+
 @pytest.fixture
 def unrendered_figures(monkeypatch):
     """The report's figures made but not rasterised: fcs_design.report.render.png (Agg,
@@ -34,7 +38,28 @@ def unrendered_figures(monkeypatch):
     tests reading a real report (tests/test_solve_cli.py's seed_solved, tests/solved_runs.py)."""
     from fcs_design.report import render
 
-    monkeypatch.setattr(render, "png", lambda fig, dpi=110: b"\x89PNG\r\n\x1a\nnot rendered (tests/conftest.py)")
+    monkeypatch.setattr(render, "png", _unrendered_png)
+
+
+def _with_unrendered_figures(item):
+    """``unrendered_figures`` for an item this folder's fixtures do not reach (the README's
+    doctest, collected from the repository root): its run wrapped instead."""
+    run = item.runtest
+
+    def runtest():
+        from fcs_design.report import render
+
+        with pytest.MonkeyPatch.context() as patch:
+            patch.setattr(render, "png", _unrendered_png)
+            run()
+    item.runtest = runtest
+
+
+# The README's example writes seed_fighter's whole report (fd.write_outputs) and shows the
+# names of the files that are not figures: its figures are made, not rasterised (about 4 s of
+# its 9 s of CPU, 2026-12-20); the same report is rendered by tests/test_solve_cli.py's
+# seed_solved (the `solve` command on problems/seed_fighter.yaml) and its figures read there.
+UNRENDERED_DOCTESTS = {"README.md::README.md"}
 
 
 # -- the slow marker -----------------------------------------------------------------------
@@ -178,6 +203,7 @@ SHARED_GROUPS = {
     # seed_fighter_full at C1 with its whole report (solved_runs.full_c1_report)
     "tests/test_report_worker.py": "full_c1_report",
     "tests/test_robust_design.py": "full_c1_report",
+    "tests/test_forked.py": "full_c1_report",
     # seed_fighter_full at its three conditions, solved and written with its report (solved_runs.full_written)
     "tests/test_robust_vertices.py": "full_written",
     "tests/test_pilot_criteria.py": "full_written",
@@ -187,17 +213,26 @@ SHARED_GROUPS = {
     # seed_fighter_lqg solved (solved_runs.lqg)
     "tests/test_lqg_ltr_solve.py": "lqg",
     "tests/test_lqg_pilot_command.py": "lqg",
+    # the seed's --no-report solves (solved_runs.solved)
+    "tests/test_independent_check.py": "solved",
+    "tests/test_figure_content.py": "solved",
+    "tests/test_jsbsim_solve_exports.py": "solved",
 }
+# the group of each result tests/solved_runs.py shares (tests/test_suite_rules.py checks
+# that a file importing one of them is in its group)
+SHARED_RESULTS = {"full_c1_report": "full_c1_report", "full_written": "full_written",
+                  "combat_full": "full_written", "lqg": "lqg", "solved": "solved"}
 
 
-# The groups handed out first, the longest first (CPU measured per file on 2026-12-20), so
-# that the two workers share the rest and finish together instead of one waiting for the
+# The groups handed out first, the longest first (CPU measured per file on 2026-12-20, again
+# after the shared results were regrouped and trimmed: about 19, 16, 14, 8, 8, 7, 7, 6 s ...),
+# so that the two workers share the rest and finish together instead of one waiting for the
 # other's last long file; every other file keeps its place after them.
-LONGEST_FIRST = ("full_written", "full_c1_report", "tests/test_design_figures.py", "lqg",
-                 "tests/test_cli_bad_input.py", "tests/test_envelope.py", "README.md",
-                 "tests/test_jsbsim_source.py", "tests/test_api.py", "tests/test_margins_honest.py",
-                 "tests/test_designer_settings.py", "tests/test_fly.py", "tests/test_solve_cli.py",
-                 "tests/test_loop_config.py", "tests/test_pilot_command.py")
+LONGEST_FIRST = ("full_written", "full_c1_report", "tests/test_design_figures.py", "tests/test_fly.py",
+                 "tests/test_solve_cli.py", "tests/test_envelope.py", "tests/test_margins_honest.py",
+                 "tests/test_jsbsim_source.py", "tests/test_loop_config.py", "lqg",
+                 "tests/test_designer_settings.py", "README.md", "tests/test_pilot_command.py",
+                 "tests/test_cli_bad_input.py", "tests/test_api.py")
 
 
 def _group(item):
@@ -210,6 +245,8 @@ def pytest_collection_modifyitems(config, items):
     for item in items:
         if _listed(item):
             item.add_marker(slow)
+        if item.nodeid in UNRENDERED_DOCTESTS:
+            _with_unrendered_figures(item)
         if not any(True for _ in item.iter_markers("xdist_group")):
             item.add_marker(pytest.mark.xdist_group(_group(item)))
     if hasattr(config, "workerinput"):          # on a pytest-xdist worker (`-n 0` keeps the file order)
