@@ -41,3 +41,39 @@ def test_the_limit_load_factor_is_the_pilots_else_the_classs_own():
     assert {c: limit_load_factor_g(None, _spec(c)) for c in AIRCRAFT_CLASSES} == DEFAULT_LIMIT_LOAD_FACTOR_G
     assert limit_load_factor_g(PilotAxis("pitch", "elevator", None, 1.0, limit_load_factor_g=4.5), _spec("I")) == 4.5
     assert limit_load_factor_g(PilotAxis("pitch", "elevator", None, 1.0), _spec("I")) == 6.0
+
+
+def _equivalent(level, delay_s, delay_level, noticeable=False):
+    from types import SimpleNamespace
+
+    return SimpleNamespace(level=level, delay_s=delay_s, delay_level=delay_level, mismatch_noticeable=noticeable)
+
+
+def test_the_equivalent_systems_grade_holds_each_axis_level_and_delay_against_010_s():
+    from fcs_design.qualities.criteria import Evidence
+    from fcs_design.qualities.flying_qualities import Check
+
+    criterion = registered_criterion("equivalent_systems")
+    assert criterion.evaluate(Evidence(), _spec()) is None and criterion.evaluate(Evidence(equivalents={}), _spec()) is None
+    g = criterion.evaluate(Evidence(equivalents={"pitch": _equivalent(1, 0.04, 1),
+                                                 "roll": _equivalent(2, 0.14, 2, noticeable=True)}), _spec())
+    assert g.mode == "equivalent_systems" and g.level == 2
+    assert list(g.checks) == [
+        Check("pitch.level", 1, 1, "equivalent Level 1", 1.0),
+        Check("pitch.delay_s", 0.04, 1, "delay_s <= 0.10", pytest.approx(0.6), None, 0.10),
+        Check("roll.level", 2, 2, "equivalent Level 1", -1.0),
+        Check("roll.delay_s", 0.14, 2, "delay_s <= 0.10", pytest.approx(-0.4), None, 0.10)]
+    assert "roll: the mismatch leaves the MUAD envelopes" in g.note and "pitch:" not in g.note
+    good = criterion.evaluate(Evidence(equivalents={"pitch": _equivalent(1, 0.02, 1)}), _spec())
+    assert good.level == 1 and good.margin == pytest.approx(0.8) and not good.note
+
+
+def test_equivalent_systems_are_fitted_for_the_conditions_the_option_names():
+    from fcs_design.qualities.flying_qualities import FlyingQualitiesSpec
+
+    criterion = registered_criterion("equivalent_systems")
+    assert criterion.max_conditions(_spec()) == 20
+    spec = FlyingQualitiesSpec("IV", "A", criterion_options=(("equivalent_systems", (("max_conditions", 3),)),))
+    assert criterion.max_conditions(spec) == 3
+    other = FlyingQualitiesSpec("IV", "A", criterion_options=(("olop", (("max_conditions", 3),)),))
+    assert criterion.max_conditions(other) == 20
