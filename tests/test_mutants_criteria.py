@@ -5,6 +5,7 @@ its Table V bounds, the limit load factor by class."""
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 
@@ -77,3 +78,67 @@ def test_equivalent_systems_are_fitted_for_the_conditions_the_option_names():
     assert criterion.max_conditions(spec) == 3
     other = FlyingQualitiesSpec("IV", "A", criterion_options=(("olop", (("max_conditions", 3),)),))
     assert criterion.max_conditions(other) == 20
+
+
+def test_registering_a_criterion_refuses_a_non_criterion_a_bad_name_and_unknown_evidence_in_one_line():
+    from fcs_design.qualities.criteria import Criterion, register_criterion, registered, unregister_criterion
+
+    with pytest.raises(TypeError, match="^expected a fcs_design Criterion instance, got dict$"):
+        register_criterion({})
+
+    class Bad(Criterion):
+        name = "not an identifier"
+
+    with pytest.raises(ValueError, match="^a criterion's name must be an identifier, got 'not an identifier'$"):
+        register_criterion(Bad())
+    Bad.name = ""
+    with pytest.raises(ValueError, match="^a criterion's name must be an identifier, got ''$"):
+        register_criterion(Bad())
+
+    class Odd(Criterion):
+        name, needs = "odd_one", frozenset({"modes", "telepathy"})
+
+    with pytest.raises(ValueError, match=r"^criterion odd_one: unknown evidence \['telepathy'\] \(known: \('modes', "):
+        register_criterion(Odd())
+
+    class Mine(Criterion):
+        name = "mine_for_the_test"
+
+    before = registered()
+    register_criterion(Mine())
+    assert registered()[-1].name == "mine_for_the_test"
+    unregister_criterion("mine_for_the_test")
+    unregister_criterion("never_registered")          # nothing to remove: nothing happens
+    assert registered() == before
+
+
+def test_registering_a_designer_refuses_unknown_capabilities_in_one_line():
+    from fcs_design.design.designers import CAPABILITIES, DesignerEntry, register_designer
+
+    with pytest.raises(ValueError, match=rf"^designer odd: unknown capabilities \['mind_reading'\] \(known: "
+                                         rf"{re.escape(str(CAPABILITIES))}\)$"):
+        register_designer(DesignerEntry("odd", dict, frozenset({"mind_reading"}), "", {}))
+
+
+def test_a_cockpit_criterion_that_does_not_apply_says_so_under_its_own_name():
+    from fcs_design.design.loop_criteria import _inapplicable
+
+    graded = _inapplicable(_spec("IV", "B"))
+    g = graded["pitch_bandwidth"]
+    assert g.mode == "pitch_bandwidth" and g.level is None and tuple(g.checks) == ()
+    assert g.note == ("not graded: does not apply to Class IV, Category B "
+                      f"({registered_criterion('pitch_bandwidth').source})")
+
+
+def test_the_pitch_bandwidth_grades_the_pitch_paths_theta_over_elevator():
+    from fcs_design.qualities.criteria import Evidence
+    from fcs_design.qualities.criteria.bandwidth import BANDWIDTH_BOUNDS, grade_bandwidth, path_bandwidth
+
+    criterion = registered_criterion("pitch_bandwidth")
+    path = _path(k_q=-0.3)
+    evidence = Evidence(pilot_paths={"longitudinal": path})
+    bw = path_bandwidth(path, "theta", "q", "elevator")
+    assert criterion.evaluate(evidence, _spec()) == grade_bandwidth("pitch_bandwidth", bw, BANDWIDTH_BOUNDS["A"])
+    assert criterion.values(evidence, None) == dict(bw) and set(bw) >= {"omega_bw_radps", "phase_delay_s"}
+    assert criterion.evaluate(Evidence(pilot_paths={"lateral": path}), _spec()) is None
+    assert criterion.values(Evidence(), None) == {}
