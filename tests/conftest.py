@@ -175,6 +175,11 @@ SLOW_TESTS = {
     "tests/test_figure_content.py::test_cap_figure_regions_are_the_level_bands",
     # over half a second of CPU in the fast subset's --durations (2026-12-20, quiet, after the merges)
     "tests/test_forked.py::test_the_loop_checks_with_the_worker_give_the_same_record",
+    # the same, session 8 (2026-12-20 06:40, quiet): the two read the shared full_c1_report solve
+    "tests/test_forked.py::test_the_pilot_paths_blocks_give_the_same_grades_wherever_they_are_graded",
+    "tests/test_forked.py::test_the_work_started_before_the_check_serves_only_the_gains_it_was_started_on",
+    "tests/test_margins_honest.py::test_a_crossover_with_phase_lead_has_a_negative_margin_and_its_delay_margin_is_the_lag_to_minus_one",
+    "tests/test_loop_elements_jsbsim.py::test_notch_lead_lag_integrator_and_second_order_actuator_are_what_the_design_used",
     "tests/test_margins_honest.py::test_the_cubic_of_the_issue_is_unstable_and_says_so",
     "tests/test_linear_model.py::test_statespace_export",
     "tests/test_independent_check.py::test_own_n_alpha_on_the_report_model",

@@ -49,7 +49,6 @@ def test_the_design_without_margin_disks_is_tried_only_where_disks_were_posed(re
     assert all("checked, not designed" in w for w in warnings)
 
 
-@pytest.mark.slow
 def test_posing_the_bandwidth_the_design_is_told_it_has_a_fallback_and_the_design_without_it_is_not():
     """run._design_posing_bandwidth: the posed problem's failure falls back on the design without the
     bandwidth, so the posed one is solved with ``fallback=True`` (no restart); the design without
@@ -81,6 +80,7 @@ def test_posing_the_bandwidth_the_design_is_told_it_has_a_fallback_and_the_desig
     assert designer.fallbacks == [(False, False)]
 
 
+@pytest.mark.slow
 def test_an_unreachable_pitch_bandwidth_fails_once_without_the_adaptive_restart():
     """seed_fighter_combat_full with the pitch damper alone (K_q, no K_alpha) cannot reach the
     posed phase bandwidth (6.5 rad/s x 1.1): IPOPT's infeasibility verdict is taken as it is, since
