@@ -20,8 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-__all__ = ["LoopCriteria", "LoopGrading", "grade_loop_criteria", "authority_of", "start_loop_work",
-           "finish_loop_checks"]
+__all__ = ["LoopCriteria", "LoopGrading", "grade_loop_criteria", "start_loop_work", "finish_loop_checks"]
 
 _PATH_BLOCK = 64        # conditions whose pilot paths are built and primed at once: the stacked temporaries stay ~20 MB
 
@@ -83,16 +82,6 @@ def _needs_beyond_modes(spec):
     from fcs_design.qualities.criteria import selected
 
     return {n for c in selected(spec) for n in c.needs} - {"modes"}
-
-
-def authority_of(problem, analysis, checks, command_gains=None, prefilters=None):
-    """The full-stick manoeuvres :func:`grade_loop_criteria` grades (empty where no selected criterion reads them)."""
-    return _authority(problem, analysis, checks, _needs_beyond_modes(problem.flying_qualities), command_gains,
-                      prefilters)
-
-
-def _authority(problem, analysis, checks, needs, command_gains=None, prefilters=None):
-    return _flown(problem, analysis, {c.name: c.gains for c in checks}, needs, command_gains, prefilters)
 
 
 def _flown(problem, analysis, gains, needs, command_gains=None, prefilters=None):
@@ -208,7 +197,7 @@ def grade_loop_criteria(problem, checks, margins, analysis=None, command_gains=N
     prefilters : dict, optional
         condition -> {surface: (T_lead, T_lag)}: the pilot's prefilters in the pilot paths (default none).
     flown : callable, optional
-        Returns the full-stick manoeuvres flown (what :func:`authority_of` gives), asked for once the
+        Returns the full-stick manoeuvres flown (what :meth:`LoopGrading.authority` gives), asked for once the
         equivalent systems are fitted (a forked worker may be flying them meanwhile: :mod:`fcs_design.forked`).
     """
     return LoopGrading(problem, checks, analysis, command_gains, prefilters).grade(margins, flown)
@@ -286,10 +275,10 @@ class LoopGrading:
         self._flown = None
 
     def authority(self):
-        """The full-stick manoeuvres flown (:func:`authority_of`), once per process."""
+        """The full-stick manoeuvres flown (empty where no selected criterion reads them), once per process."""
         if self._flown is None:
-            self._flown = _authority(self.problem, self.analysis, self.checks, self.needs, self.command_gains,
-                                     self.prefilters)
+            self._flown = _flown(self.problem, self.analysis, {c.name: c.gains for c in self.checks}, self.needs,
+                                 self.command_gains, self.prefilters)
         return self._flown
 
     def worker_share(self):
