@@ -322,3 +322,142 @@ def test_without_the_criterion_selected_no_roll_is_flown(box):
     r, = robustness(without, {"C3": GAINS}, SPEC, conditions=["C3"], elements=elements)
     assert r.sampled.roll_performance is None
     assert r.sampled.fraction_all == result.sampled.fraction_all
+
+
+# -- the worst plant's order, the axes alone, the compensator's matrices, the hook's arguments -------
+
+def _fake_check(level1, level, margins):
+    from types import SimpleNamespace as N
+
+    grade = {"short_period": N(mode="short_period", checks=[N(parameter=f"p{i}", margin=m) for i, m in enumerate(margins)])}
+    return N(level1=level1, closed_loop=N(grade=N(level=level, values=grade.values)))
+
+
+def test_a_worse_level_is_more_severe_than_a_larger_miss_and_the_limiting_requirement_is_the_least_margin():
+    from fcs_design.design.robustness import _limiting, _severity
+
+    level3 = _fake_check(False, 3, [0.2, -0.1])
+    level2 = _fake_check(False, 2, [-0.9, 0.5])
+    level1 = _fake_check(True, 1, [0.05, 0.3])
+    ungraded = _fake_check(False, None, [0.1])
+    assert _limiting(level3) == ("short_period.p1", -0.1) and _limiting(level2) == ("short_period.p0", -0.9)
+    assert max([level2, level3, level1], key=_severity) is level3         # Level 3 however small its miss
+    assert max([level1, level2], key=_severity) is level2
+    assert max([level3, ungraded], key=_severity) is ungraded              # no Level at all: the worst
+    assert _severity(level3) == (True, 3, 0.1) and _severity(ungraded)[1] == 5
+    # the same Level: the larger miss
+    assert max([_fake_check(False, 2, [-0.2]), level2], key=_severity) is level2
+    assert _limiting(_fake_check(True, 1, [])) == ("none", math.inf)
+
+
+def test_lateral_only_plants_are_checked_alone(box):
+    problem, elements, _, sets = box
+    _, plants, _, _ = sets["vertices"]
+    alone = check_plants("C3", [(None, lat) for _, lat in plants[:3]], GAINS, problem.flying_qualities, elements)
+    for b, (_, lat) in zip(alone, plants[:3]):
+        one = check_condition("C3", None, lat, GAINS, problem.flying_qualities, elements)
+        assert b.failures == one.failures and b.level1 == one.level1 and b.closed_loop.longitudinal_modes is None
+        assert b.closed_loop.lateral_modes.dutch_roll.eigenvalues == one.closed_loop.lateral_modes.dutch_roll.eigenvalues
+
+
+def test_a_compensators_plants_are_closed_with_its_conditions_matrices(box):
+    """LQG/LTR compensators scheduled over the three conditions: C3's plants fly C3's matrices."""
+    from fcs_design.design.lqg_ltr import LQGLTR
+    from fcs_design.design.run import build_plants, modelled_axes_only
+    from fcs_design.design.targets import design_targets
+    from fcs_design.qualities.analysis import analyze_problem
+    from fcs_design.qualities.flying_qualities import level_bounds
+
+    problem, _, _, sets = box
+    analysis = analyze_problem(problem)
+    config = dataclasses.replace(modelled_axes_only(problem.design, analysis), designer_settings={"recovery": 20.0})
+    spec = problem.flying_qualities
+    targets = design_targets(level_bounds(spec, 1), config.margin, config.roll_time_constant_min_s, spec)
+    designed = LQGLTR().design(build_plants(analysis, config), targets, config)
+    elements = dataclasses.replace(problem.loop, compensators=tuple(designed.compensators))
+    zero = {g: 0.0 for g in GAINS}
+    r, = robustness(problem, {"C3": zero}, PerturbationSpec(DERIVATIVES, 0.3, max_vertices=1, samples=2, seed=3),
+                    conditions=["C3"], elements=elements)
+    _, plants, _, _ = sets["monte_carlo"]
+    checks = [check_condition("C3", lon, lat, zero, problem.flying_qualities, elements) for lon, lat in plants[:2]]
+    assert r.fraction_level1 == pytest.approx(np.mean([c.level1 for c in checks]))
+    worst = max(range(2), key=lambda i: (not checks[i].level1, checks[i].closed_loop.grade.level or 5,
+                                         -_limiting(checks[i])[1]))
+    assert r.worst.failures[:len(checks[worst].failures)] == checks[worst].failures
+    # and its margins are the recovered loop's, the compensator closed (not the bare airframe's)
+    assert set(r.worst.margins) == {"pitch", "roll", "yaw"}
+
+
+def test_each_evaluator_is_given_the_plants_models_the_gains_the_conditions_loop_and_the_spec(box, monkeypatch):
+    problem, elements, _, sets = box
+    _, plants, _, _ = sets["monte_carlo"]
+    seen = []
+    monkeypatch.setitem(PLANT_EVALUATORS, "test_arguments",
+                        lambda lon, lat, gains, el, spec: seen.append((lon, lat, gains, el, spec)) or (True, 0.0, None))
+    robustness(problem, {"C3": GAINS}, SPEC, conditions=["C3"], elements=elements)
+    assert len(seen) == 4
+    for (lon, lat, gains, el, spec), (lon0, lat0) in zip(seen, plants):
+        np.testing.assert_allclose(lon.A, lon0.A, rtol=1e-12)
+        np.testing.assert_allclose(lat.A, lat0.A, rtol=1e-12)
+        assert gains == GAINS and el == elements.at("C3") and spec == problem.flying_qualities
+
+
+def test_a_row_no_plant_meets_puts_its_line_last_on_the_worst_plant(box, monkeypatch):
+    from fcs_design.qualities.criteria import roll_performance
+
+    problem, elements, _, sets = box
+    factors, plants, _, _ = sets["vertices"]
+    _, times = _flown(problem, elements, plants, 90.0)
+    limit = 0.5 * min(times)
+    monkeypatch.setitem(roll_performance.ROLL_PERFORMANCE, ("IV", "A"), (90.0, (limit, 5.0, 6.0), True))
+    r, = robustness(problem, {"C3": GAINS}, PerturbationSpec(DERIVATIVES, 0.3, max_vertices=16), conditions=["C3"],
+                    elements=elements)
+    assert r.vertices.roll_performance["fraction_level1"] == 0.0 and r.vertices.fraction_all == 0.0
+    i = [tuple(row) for row in factors].index(tuple(r.worst.factors[d] for d in DERIVATIVES))
+    assert r.worst.failures[-1] == (f"C3: roll performance {times[i]:.3f} s to 90 deg with full stick "
+                                    f"(Level 1 needs {limit:g} s)")
+
+
+def test_no_roll_is_flown_without_a_row_a_lateral_model_its_bank_angle_or_its_aileron(box):
+    """The full-stick roll needs the spec's row of MIL-F-8785C 3.3.4 (Class III has none here),
+    and every plant's lateral model with φ and the aileron: else nothing is counted against them."""
+    from fcs_design.design.robustness import _roll_performance
+
+    problem, elements, _, sets = box
+    factors, plants, _, _ = sets["monte_carlo"]
+    spec = problem.flying_qualities
+    unchanged = (None, [True] * 2, [()] * 2)
+    run = lambda p, s=spec: _roll_performance(p, GAINS, s, elements.at("C3"), DERIVATIVES, factors[:2], "C3")
+    assert run(plants[:2])[0] is not None                                   # the plants as they are: flown
+    assert run(plants[:2], dataclasses.replace(spec, aircraft_class="III")) == unchanged
+    assert run([(lon, None) for lon, _ in plants[:2]]) == unchanged
+    lon, lat = plants[0]
+    i = lat.inputs.index("aileron")
+    no_aileron = dataclasses.replace(lat, inputs=tuple(x for x in lat.inputs if x != "aileron"),
+                                     B=np.delete(lat.B, i, axis=1))
+    assert run([(lon, no_aileron), plants[1]]) == unchanged
+    j = lat.states.index("phi")
+    keep = [k for k in range(len(lat.states)) if k != j]
+    no_phi = dataclasses.replace(lat, states=tuple(lat.states[k] for k in keep), A=lat.A[np.ix_(keep, keep)],
+                                 B=lat.B[keep])
+    assert run([plants[1], (lon, no_phi)]) == unchanged
+
+
+def test_the_pilots_full_stick_is_the_rolls_command_flown_through_the_command_gain(box):
+    """A pilot side whose full lateral stick is 11.5 deg of aileron (the manoeuvre's full stick, said
+    at a command gain of 1), flown through the condition's command gain of 1.5 on every plant."""
+    from fcs_design.laws.command import PilotAxis, PilotSide
+
+    problem, elements, _, sets = box
+    side = PilotSide((PilotAxis("roll", "aileron", math.radians(11.5), None),))
+    piloted = dataclasses.replace(problem, pilot=side)
+    r, = robustness(piloted, {"C3": GAINS}, SPEC, conditions=["C3"], elements=elements,
+                    command_gains={"C3": {"aileron": 1.5}})
+    roll = r.sampled.roll_performance
+    assert roll["command_deg"] == pytest.approx(11.5, abs=1e-9)
+    from fcs_design.qualities.authority import full_stick_roll_on_plants
+
+    _, plants, _, _ = sets["monte_carlo"]
+    _, times = full_stick_roll_on_plants([lat for _, lat in plants], GAINS, elements.at("C3"), 90.0, 1.5, side)
+    slowest = max(times, key=lambda t: math.inf if t is None else t)
+    assert roll["worst"]["time_s"] == (None if slowest is None else pytest.approx(slowest, rel=1e-9))
