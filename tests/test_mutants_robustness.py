@@ -164,13 +164,13 @@ def test_more_vertices_than_the_check_grades_are_skipped_and_the_samples_kept(bo
     import fcs_design.design.robustness as robustness_module
 
     problem, elements, _, _ = box
-    spec = PerturbationSpec(DERIVATIVES[:2], 0.3, max_vertices=1, samples=1, seed=3)
-    monkeypatch.setattr(robustness_module, "MAX_CHECK_VERTICES", 2)       # 2^2 = 4 vertices: too many
+    spec = PerturbationSpec(DERIVATIVES[:3], 0.3, max_vertices=1, samples=1, seed=3)
+    monkeypatch.setattr(robustness_module, "MAX_CHECK_VERTICES", 7)       # 2^3 = 8 vertices: too many
     r, = robustness(problem, {"C3": GAINS}, spec, conditions=["C3"], elements=elements, vertices=True)
     assert r.vertices is None and r.sampled.samples == 1
-    monkeypatch.setattr(robustness_module, "MAX_CHECK_VERTICES", 4)       # exactly 4: graded
+    monkeypatch.setattr(robustness_module, "MAX_CHECK_VERTICES", 8)       # exactly 8: graded
     r, = robustness(problem, {"C3": GAINS}, spec, conditions=["C3"], elements=elements, vertices=True)
-    assert r.vertices.samples == 4 and r.vertices.method == "vertices"
+    assert r.vertices.samples == 8 and r.vertices.method == "vertices"
 
 
 def test_vertices_not_asked_are_not_graded(box):
@@ -269,6 +269,9 @@ def test_the_roll_is_flown_on_every_plant_and_reported_on_an_unverified_row(box)
     assert roll["worst"]["time_s"] == pytest.approx(times[i], rel=1e-9)
     assert roll["worst"]["factors"] == {d: pytest.approx(float(f)) for d, f in zip(DERIVATIVES, factors[i])}
     assert roll["worst"]["factors"]["Cl_p"] == 1.3                      # the most roll damping is the slowest
+    # its Level by the row's times (1.3, 1.7, 2.6 s), graded though not gating
+    slowest = times[i]
+    assert roll["worst"]["level"] == next((k + 1 for k, limit in enumerate((1.3, 1.7, 2.6)) if slowest <= limit), 4)
     assert roll["fraction_level1"] == pytest.approx(np.mean([t is not None and t <= 1.3 for t in times]))
     # not gating: the fractions are the modes' and margins' alone
     assert result.vertices.fraction_all == pytest.approx(
@@ -461,3 +464,27 @@ def test_the_pilots_full_stick_is_the_rolls_command_flown_through_the_command_ga
     _, times = full_stick_roll_on_plants([lat for _, lat in plants], GAINS, elements.at("C3"), 90.0, 1.5, side)
     slowest = max(times, key=lambda t: math.inf if t is None else t)
     assert roll["worst"]["time_s"] == (None if slowest is None else pytest.approx(slowest, rel=1e-9))
+
+
+def test_a_bank_no_plant_reaches_is_said_not_reached(box, monkeypatch):
+    from fcs_design.qualities.criteria import roll_performance
+
+    problem, elements, _, _ = box
+    monkeypatch.setitem(roll_performance.ROLL_PERFORMANCE, ("IV", "A"), (5000.0, (1.0, 2.0, 3.0), True))
+    r, = robustness(problem, {"C3": GAINS}, SPEC, conditions=["C3"], elements=elements)
+    roll = r.sampled.roll_performance
+    assert roll["worst"]["time_s"] is None and roll["fraction_level1"] == 0.0 and r.sampled.fraction_all == 0.0
+    assert r.worst.failures[-1] == "C3: roll performance not reached to 5000 deg with full stick (Level 1 needs 1 s)"
+
+
+def test_the_vertices_fly_the_same_pilot_and_command_gain_as_the_samples(box):
+    from fcs_design.laws.command import PilotAxis, PilotSide
+
+    problem, elements, _, _ = box
+    piloted = dataclasses.replace(problem, pilot=PilotSide((PilotAxis("roll", "aileron", math.radians(11.5), None),)))
+    spec = PerturbationSpec(("Cl_p", "Cn_r"), 0.3, max_vertices=1, samples=1, seed=3)
+    r, = robustness(piloted, {"C3": GAINS}, spec, conditions=["C3"], elements=elements, vertices=True,
+                    command_gains={"C3": {"aileron": 1.5}})
+    assert r.vertices.samples == 4 and r.vertices.roll_performance["command_deg"] == pytest.approx(11.5, abs=1e-9)
+    plain, = robustness(piloted, {"C3": GAINS}, spec, conditions=["C3"], elements=elements, vertices=True)
+    assert r.vertices.roll_performance["worst"]["time_s"] < plain.vertices.roll_performance["worst"]["time_s"]
