@@ -486,5 +486,9 @@ def test_the_vertices_fly_the_same_pilot_and_command_gain_as_the_samples(box):
     r, = robustness(piloted, {"C3": GAINS}, spec, conditions=["C3"], elements=elements, vertices=True,
                     command_gains={"C3": {"aileron": 1.5}})
     assert r.vertices.samples == 4 and r.vertices.roll_performance["command_deg"] == pytest.approx(11.5, abs=1e-9)
-    plain, = robustness(piloted, {"C3": GAINS}, spec, conditions=["C3"], elements=elements, vertices=True)
-    assert r.vertices.roll_performance["worst"]["time_s"] < plain.vertices.roll_performance["worst"]["time_s"]
+    from fcs_design.qualities.authority import full_stick_roll_on_plants
+
+    laterals = [build_models(perturbed_problem(problem, dict(zip(("Cl_p", "Cn_r"), map(float, row)))),
+                             problem.conditions[2])[1] for row in vertex_factors(("Cl_p", "Cn_r"), 0.3)]
+    _, times = full_stick_roll_on_plants(laterals, GAINS, elements.at("C3"), 90.0, 1.5, piloted.pilot)
+    assert r.vertices.roll_performance["worst"]["time_s"] == pytest.approx(max(times), rel=1e-9)
