@@ -176,9 +176,13 @@ def test_more_vertices_than_the_check_grades_are_skipped_and_the_samples_kept(bo
 def test_vertices_not_asked_are_not_graded(box):
     _, _, result, _ = box
     problem, elements, _, _ = box
+    import time
+
+    t0 = time.perf_counter()
     r, = robustness(problem, {"C3": GAINS}, PerturbationSpec(DERIVATIVES[:2], 0.3, max_vertices=1, samples=1),
                     conditions=["C3"], elements=elements)
     assert r.vertices is None and result.vertices is not None
+    assert 0.0 < r.elapsed_s <= time.perf_counter() - t0              # the condition's own wall time
 
 
 def test_every_condition_in_the_problems_order_unless_named(box):
