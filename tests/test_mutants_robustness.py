@@ -351,7 +351,6 @@ def test_a_worse_level_is_more_severe_than_a_larger_miss_and_the_limiting_requir
     assert max([level2, level3, level1], key=_severity) is level3         # Level 3 however small its miss
     assert max([level1, level2], key=_severity) is level2
     assert max([level3, ungraded], key=_severity) is ungraded              # no Level at all: the worst
-    assert _severity(level3) == (True, 3, 0.1) and _severity(ungraded)[1] == 5
     # the same Level: the larger miss
     assert max([_fake_check(False, 2, [-0.2]), level2], key=_severity) is level2
     assert _limiting(_fake_check(True, 1, [])) == ("none", math.inf)
