@@ -111,3 +111,11 @@ def test_bad_plants_are_refused_naming_what_is_wrong():
         design_pole_region([])
     with pytest.raises(ValueError, match="square A"):
         region_poles([(np.ones((2, 3)), np.ones((2, 1)))], np.zeros((1, 3)))
+
+
+def test_two_decoupled_scalar_plants_need_the_larger_ones_least_gain():
+    """x1' = x1 + u1, x2' = 2 x2 + u2 asked for Re s < -1: the second needs |k2| = 3.0005 (the
+    scalar bound), the first less: the least ||Y||₂ = ||K||₂ (P = I) is 3.0005."""
+    d = design_pole_region([(np.diag([1.0, 2.0]), np.eye(2))], decay_rate_radps=1.0)
+    assert d.feasible and d.all_in_region
+    assert d.gain_norm == pytest.approx(3.0005, abs=1e-4)
