@@ -119,3 +119,12 @@ def test_two_decoupled_scalar_plants_need_the_larger_ones_least_gain():
     d = design_pole_region([(np.diag([1.0, 2.0]), np.eye(2))], decay_rate_radps=1.0)
     assert d.feasible and d.all_in_region
     assert d.gain_norm == pytest.approx(3.0005, abs=1e-4)
+
+
+def test_each_vertex_is_judged_against_the_region_asked_for():
+    """A slow decay bound (0.05 1/s) with a wide cone (ζ ≥ 0.5): the oscillator's design decays at
+    about 0.33 1/s, inside this region (and not inside one asking 0.5 1/s)."""
+    d = design_pole_region([OSCILLATOR], decay_rate_radps=0.05, damping_ratio_min=0.5)
+    v, = d.vertices
+    assert d.all_in_region and 0.05 < v.decay_rate_radps < 0.5 and v.damping_ratio >= 0.5 - 1e-9
+    assert not region_poles([OSCILLATOR], d.K, 0.5, 0.5)[0].in_region
