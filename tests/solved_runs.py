@@ -4,8 +4,7 @@
   ``python -m fcs_design.solve --no-report`` run, one in-process call of the command's
   ``main`` on a problem file written next to its output.
 * :func:`full_c1_report`: seed_fighter_full at C1 solved, its record and every file of its
-  whole report, the figures a forked worker may draw (static derivatives, time responses)
-  rendered, the others made but not rasterised (about 3 s of CPU to draw).
+  whole report, the figures made but not rasterised.
 * :func:`full_written` (``tmp_path_factory``): seed_fighter_full at its three conditions
   solved through the API (``fd.solve``) and written with its whole report
   (``fd.write_outputs``), as ``solve`` does, the figures made but not rasterised:
@@ -89,12 +88,11 @@ def full_c1_report():
     its whole report made here ({name: bytes}, the forked worker not used: one condition is
     below render.PARALLEL_MIN_CONDITIONS): (outcome, record, files), made once per worker.
 
-    The figures the report's forked worker draws where it pays (render._fixed_figures: the
-    static derivatives and the time responses) are rendered, as tests/test_report_worker.py
-    compares them byte for byte with the worker's; the design and pilot figures, which this
-    process draws with or without the worker, are made but not rasterised (conftest's stub;
-    about 2 s of CPU; seed_fighter's are rendered and read by tests/test_solve_cli.py's
-    seed_solved). The files are the report's own otherwise; callers must not change them."""
+    Every figure is made but not rasterised (conftest's stub; about 4 s of CPU saved): the
+    figures a forked worker draws (the static derivatives, the time responses) are rendered
+    and compared byte for byte by tests/test_report_worker.py, a few of them, on its own;
+    seed_fighter's report is rendered and read by tests/test_solve_cli.py's seed_solved. The
+    files are the report's own otherwise; callers must not change them."""
     if not _FULL_C1:
         import dataclasses
 
@@ -109,9 +107,6 @@ def full_c1_report():
         with pytest.MonkeyPatch.context() as patch:
             patch.setattr(render, "png", _unrendered_png)
             files = render.solve_files(outcome, record, with_report=True)
-        fixed = render._fixed_figures(outcome)
-        assert fixed and all(f"figures/{name}" in files for name, _, _ in fixed)
-        files.update({f"figures/{name}": data for name, _, data in fixed})
         _FULL_C1["run"] = (outcome, record, files)
     return _FULL_C1["run"]
 

@@ -12,13 +12,40 @@ from solved_runs import full_c1_report
 pytestmark = pytest.mark.skipif("fork" not in multiprocessing.get_all_start_methods(), reason="no fork here")
 
 
+def _few_fixed_figures(patch):
+    """The worker's figures cut to one static derivative and one manoeuvre's response (the
+    same code draws the others; about 1 s of CPU each): the worker shows with two figures
+    what it does with twenty."""
+    from fcs_design.plotting import responses, static
+
+    figures = responses.response_figures
+    patch.setattr(static, "STATIC_DERIVATIVES", static.STATIC_DERIVATIVES[:1])
+    patch.setattr(responses, "response_figures", lambda flown: figures(dict(list(flown.items())[:1])))
+
+
 @pytest.fixture(scope="module")
 def solved():
     """seed_fighter_full at C1 alone (the worker is forced on below its threshold, so one
-    condition shows it as well as a thousand), and its report drawn here, once
-    (tests/solved_runs.py: tests/test_robust_design.py reads the same report)."""
-    outcome, record, files = full_c1_report()
+    condition shows it as well as a thousand; tests/solved_runs.py: tests/test_robust_design.py
+    reads the same report), and the figures the worker would draw rendered here, once (the
+    others are the shared report's, made but not rasterised)."""
+    from conftest import _unrendered_png
+
+    outcome, record, _ = full_c1_report()
+    with pytest.MonkeyPatch.context() as patch:
+        _few_fixed_figures(patch)
+        fixed = render._fixed_figures(outcome)
+        patch.setattr(render, "png", _unrendered_png)
+        files = render.solve_files(outcome, record, with_report=True)
+    assert [name[:9] for name, _, _ in fixed] == ["static_Cm", "response_"]
+    assert all(f"figures/{name}" in files for name, _, _ in fixed)
+    files.update({f"figures/{name}": data for name, _, data in fixed})
     return outcome, record, _figures_and_text(files)
+
+
+@pytest.fixture(autouse=True)
+def few_fixed_figures(monkeypatch):
+    _few_fixed_figures(monkeypatch)
 
 
 def _figures_and_text(files):
