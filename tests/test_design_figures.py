@@ -107,6 +107,23 @@ def _check(figs):
         assert len(data) > 5000, name
 
 
+def _check_drawn(figs):
+    """The figures made and drawn once on the Agg canvas, every artist of them (what fails on
+    a value a chart cannot show fails here), without the report's PNG encoding and its
+    tight-box layout pass (the report's own path, :func:`design_figures`, is
+    test_seed_fighter_figures'): about half the CPU of a rendering."""
+    import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    assert [name for name, _, _ in figs] == NAMES
+    for name, caption, fig in figs:
+        assert isinstance(caption, str) and caption
+        canvas = FigureCanvasAgg(fig)
+        canvas.draw()
+        pixels = np.asarray(canvas.buffer_rgba())[..., :3]
+        assert (pixels < 128).mean() > 0.005, name          # drawn: axes, text, curves
+
+
 def test_seed_fighter_figures():
     figs = design_figures(seed_fighter_records(), BOUNDS, "A", ["K_q", "K_p", "K_r"])
     _check(figs)
@@ -119,7 +136,7 @@ def test_seed_fighter_figures():
 
 
 def test_single_condition():
-    _check(design_figures(seed_fighter_records()[:1], BOUNDS, "B", ["K_q", "K_p", "K_r"]))
+    _check_drawn(plotting.design_figures(seed_fighter_records()[:1], BOUNDS, "B", ["K_q", "K_p", "K_r"]))
 
 
 def test_optional_gains_and_default_gain_names():
@@ -156,7 +173,7 @@ def test_none_fields_are_skipped():
     c["dynamic_pressure_pa"] = None                            # left off the gains figure
     c["closed_loop"]["spiral"]["eigenvalue"] = None
     c["open_loop"]["short_period"] = {"natural_frequency_radps": None, "damping_ratio": None, "cap": None}
-    _check(design_figures(records, BOUNDS, "C", ["K_q", "K_p", "K_r"]))
+    _check_drawn(plotting.design_figures(records, BOUNDS, "C", ["K_q", "K_p", "K_r"]))
 
 
 def test_nothing_identified():
@@ -164,14 +181,14 @@ def test_nothing_identified():
              "level": None, "eigenvalues": {"longitudinal": None, "lateral": None}}
     records = [{"name": "X", "dynamic_pressure_pa": None, "gains": {},
                 "open_loop": copy.deepcopy(empty), "closed_loop": copy.deepcopy(empty)}]
-    _check(design_figures(records, BOUNDS, "A", ["K_q"]))
+    _check_drawn(plotting.design_figures(records, BOUNDS, "A", ["K_q"]))
 
 
 def test_unstable_and_missing_levels():
     # an unstable short period (zeta < 0) cannot go on the log CAP axis; a Level 3 missing from the bounds
     records = seed_fighter_records()
     records[2]["open_loop"] = _loop((-0.05, 4.0, 0.9), (0.02, 0.06), 0.5, (-0.02, 2.5), 0.03)
-    _check(design_figures(records, {1: BOUNDS[1], 2: BOUNDS[2]}, "A", ["K_q", "K_p", "K_r"]))
+    _check_drawn(plotting.design_figures(records, {1: BOUNDS[1], 2: BOUNDS[2]}, "A", ["K_q", "K_p", "K_r"]))
 
 
 def test_captions_name_category():
