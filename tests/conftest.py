@@ -186,6 +186,42 @@ SLOW_TESTS = {
     "tests/test_laws.py::test_adjugate_rows_give_the_eigenvector_ratio",
     "tests/test_lmi.py::test_double_integrator_region",
     "tests/test_jsbsim_source.py::test_own_aircraft_file_with_a_root_and_a_bad_removal",
+    # the fast subset's own calls over about 0.3 s of CPU (pytest_runtest_call, getrusage, `-m "not slow"`
+    # under `-n 2`, 2026-12-20 07:55, session 9): 30 s for the fast subset on two cores needs
+    # the edit loop's tests to average about 30 ms; a parametrised case may be listed alone
+    "tests/test_margins_honest.py::test_the_criterion_grades_stability_and_the_disk_margin",
+    "tests/test_margins.py::test_disk_margin_is_python_controls",
+    "tests/test_cockpit_design.py::test_the_designer_poses_the_bandwidth_and_the_check_finds_it",
+    "tests/test_figure_content.py::test_dutch_roll_figure_points_and_level1_floor",
+    "tests/test_independent_check.py::test_written_design_is_level1_by_the_independent_check[fixed]",
+    "tests/test_jsbsim_source.py::test_removed_yaw_damper_is_verified_gone",
+    "tests/test_cli_bad_input.py::test_a_huge_bad_value_is_echoed_as_a_short_excerpt",
+    "tests/test_independent_check.py::test_written_design_is_level1_by_the_independent_check[qbar_alpha_beta]",
+    "tests/test_criteria_registry.py::test_a_users_criterion_is_designed_for_checked_recorded_and_reported",
+    "tests/test_lmi.py::test_every_vertex_and_the_polytope_between_them_in_the_region",
+    "tests/test_margin_constraints.py::test_disks_with_no_solution_fall_back_to_checked_margins_and_say_so",
+    "tests/test_solve_cli.py::test_other_schedules_from_the_command_line[fixed]",
+    "tests/test_laws.py::test_a_law_added_to_the_registry_flows_everywhere",
+    "tests/test_design.py::test_every_seed_condition_reaches_level1[max_margin-qbar]",
+    "tests/test_independent_check.py::test_written_design_is_level1_by_the_independent_check[per_condition_alpha_beta]",
+    "tests/test_design.py::test_every_seed_condition_reaches_level1[max_margin-per_condition]",
+    "tests/test_jsbsim_source.py::test_a_condition_sets_its_own_jsbsim_properties",
+    "tests/test_physics_mutants.py::test_max_margin_moves_the_design_away_from_the_level1_boundary",
+    "tests/test_modes_closed_loop.py::test_747_yaw_damper_with_washout_keeps_the_washout_root_out_of_the_modes",
+    "tests/test_independent_check.py::test_written_design_is_level1_by_the_independent_check[qbar]",
+    "tests/test_margin_constraints.py::test_a_relaxed_stability_airframe_gets_its_gain_reduction_margin_only_when_designed_for",
+    "tests/test_reliability.py::test_a_file_of_too_many_conditions_is_refused_from_the_parser_events",
+    "tests/test_figure_content.py::test_gains_figure_plots_each_gain_against_qbar",
+    "tests/test_design.py::test_every_seed_condition_reaches_level1[max_margin-fixed]",
+    "tests/test_jsbsim_source.py::test_a_condition_that_does_not_trim_names_it_and_the_band",
+    "tests/test_criteria_registry.py::test_a_problem_selecting_no_modal_criterion_is_designed_and_still_refuses_an_unstable_loop",
+    "tests/test_modes_closed_loop.py::test_747_yaw_damper_modes_are_the_ends_of_the_open_loop_branches",
+    "tests/test_design_rules.py::test_shipped_designs_meet_table_vi_with_the_phi_beta_rule[seed_fighter_combat.yaml-key0]",
+    "tests/test_fit.py::test_decaying_roots_stay_decaying_from_a_start_on_the_bound",
+    "tests/test_figure_content.py::test_dutch_roll_figure_draws_every_raised_floor_but_names_a_few",
+    "tests/test_pilot_criteria.py::test_seed_fighter_combat_says_its_roll_performance_at_c3_on_the_unverified_class_iv_row",
+    "tests/test_independent_check.py::test_written_design_is_level1_by_the_independent_check[class_III_C]",
+    "tests/test_solve_cli.py::test_other_schedules_from_the_command_line[qbar]",
 }
 # a test using one of these (module-scoped, each a whole solve with its report) is slow
 SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined",
@@ -195,7 +231,7 @@ SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined",
 
 def _listed(item):
     path = item.nodeid.split("::", 1)[0]
-    return (path in SLOW_MODULES or item.nodeid.split("[", 1)[0] in SLOW_TESTS
+    return (path in SLOW_MODULES or item.nodeid.split("[", 1)[0] in SLOW_TESTS or item.nodeid in SLOW_TESTS
             or not SLOW_FIXTURES.isdisjoint(getattr(item, "fixturenames", ())))
 
 

@@ -84,7 +84,8 @@ def test_the_worst_phase_margin_is_the_smallest_in_size():
 
 
 @pytest.mark.slow
-def test_lqg_ltr_is_compared_through_solve_on_an_autopilot_example(tmp_path, capsys):
+# its figure made, not rasterised (conftest's unrendered_figures): the test above reads one
+def test_lqg_ltr_is_compared_through_solve_on_an_autopilot_example(tmp_path, capsys, unrendered_figures):
     data = yaml.safe_load((ROOT / "problems" / "seed_fighter_turn.yaml").read_text())
     data["aircraft"] = str(ROOT / "data" / "seed_fighter" / "aircraft.yaml")
     data["conditions"] = data["conditions"][:1]

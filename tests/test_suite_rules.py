@@ -24,6 +24,7 @@ def test_every_test_listed_slow_still_exists():
         assert (ROOT / module).is_file(), module
     for test in SLOW_TESTS:
         path, _, name = test.partition("::")
+        name = name.split("[", 1)[0]                           # a parametrised case: its function
         assert (ROOT / path).is_file(), test
         if path.startswith("tests/"):
             assert re.search(rf"^def {re.escape(name)}\(", (ROOT / path).read_text(), re.M), test
