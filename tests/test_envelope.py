@@ -76,7 +76,19 @@ def independent_gains(points, gains, altitude_m, mach):
 
 @pytest.fixture(scope="module")
 def refined():
-    return load_problem(small_problem()), solve_problem(load_problem(small_problem()))
+    """The small envelope solved once, on a stderr that says it is a terminal (what it wrote
+    kept for test_progress_on_a_terminal_only): (problem, outcome)."""
+    from fcs_design.design import between
+
+    problem, terminal = load_problem(small_problem()), _Terminal()
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(between.sys, "stderr", terminal)
+        outcome = solve_problem(problem)
+    _PROGRESS["refined"] = "".join(terminal.text)
+    return problem, outcome
+
+
+_PROGRESS = {}
 
 
 def test_failing_midpoints_become_design_points_until_every_point_is_level1(refined):
@@ -103,8 +115,9 @@ def test_midpoints_are_checked_with_the_schedules_gains_by_the_independent_check
         assert check_condition(p.name, lon, lat, want, problem.flying_qualities).level1 == b.level1
 
 
-def test_without_room_to_add_points_the_failure_is_reported_not_hidden():
+def test_without_room_to_add_points_the_failure_is_reported_not_hidden(capsys):
     outcome = solve_problem(load_problem(small_problem(max_added_points=0)))
+    assert "checking between" not in capsys.readouterr().err     # stderr not a terminal: no progress
     assert not outcome.all_level1 and not outcome.added
     assert all(c.level1 for c in outcome.checks)          # the design points themselves pass
     assert any(not b.level1 for b in outcome.between)
@@ -219,17 +232,11 @@ class _Terminal:
         pass
 
 
-def test_progress_on_a_terminal_only(monkeypatch, refined):
-    from fcs_design.design import between
-
-    # the refined problem above, solved quietly there (its stderr not a terminal), again here
-    problem, quiet = refined
-    terminal = _Terminal()
-    monkeypatch.setattr(between.sys, "stderr", terminal)
-    loud = solve_problem(problem)
-    text = "".join(terminal.text)
+def test_progress_on_a_terminal_only(refined):
+    # the refined problem above, solved on a terminal; test_without_room_to_add_points_the_
+    # failure_is_reported_not_hidden solves with stderr not a terminal and sees no progress
+    text = _PROGRESS["refined"]
     assert "checking between them" in text and "designing again" in text
-    assert [b.level1 for b in loud.between] == [b.level1 for b in quiet.between]
 
 
 def test_jsbsim_computes_the_gains_the_check_verified(tmp_path, solved_envelope):

@@ -21,12 +21,31 @@ def run_solve(args, capsys):
     return info.value.code, captured.out, captured.err
 
 
+# The seed's report rasterises one figure of each kind it draws: the four design figures
+# (read below), the three pilot figures, one static derivative and a longitudinal and a
+# lateral response; the other five static derivatives and three responses, the same
+# drawing code on other columns and manoeuvres, are made but not rasterised (about 2.5 s of
+# CPU; tests/test_report_worker.py renders a static and a response figure too).
+RASTERISED = {"poles.png", "cap_zeta.png", "dutch_roll.png", "gains_qbar.png", "bandwidth.png", "dropback.png",
+              "roll_performance.png", "static_Cm_alpha.png", "response_pitch_step.png", "response_aileron_step.png"}
+
+
 @pytest.fixture(scope="module")
 def seed_solved(tmp_path_factory):
+    from conftest import _unrendered_png
+    from fcs_design.report import render
+
+    def some_rendered(figures):
+        return [(name, caption, (render.png if name in RASTERISED else _unrendered_png)(fig))
+                for name, caption, fig in figures]
+
     out = tmp_path_factory.mktemp("solve")
-    with pytest.raises(SystemExit) as info:
+    with pytest.MonkeyPatch.context() as patch, pytest.raises(SystemExit) as info:
+        patch.setattr(render, "_rendered", some_rendered)
         cli.run(solve.main, [str(SEED_PROBLEM), "--out", str(out)])
     assert info.value.code == 0
+    drawn = {p.name for p in (out / "figures").iterdir() if len(p.read_bytes()) > 5000}
+    assert drawn == RASTERISED                     # every kind the report draws is rasterised here
     return out
 
 
