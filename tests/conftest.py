@@ -229,6 +229,20 @@ SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined",
                  "designed"}          # tests/test_robust_vertices.py: seed_fighter_full solved
 
 
+def pytest_ignore_collect(collection_path, config):
+    """With ``-m "not slow"`` the files slow as a whole are not collected at all: their
+    import and pytest's rewriting of their asserts (each worker's, on every run where
+    bytecode is not cached) would be spent on tests deselected anyway."""
+    if config.getoption("markexpr", "") == "not slow" and collection_path.suffix == ".py":
+        try:
+            relative = collection_path.relative_to(ROOT).as_posix()
+        except ValueError:
+            return None
+        if relative in SLOW_MODULES:
+            return True
+    return None
+
+
 def _listed(item):
     path = item.nodeid.split("::", 1)[0]
     return (path in SLOW_MODULES or item.nodeid.split("[", 1)[0] in SLOW_TESTS or item.nodeid in SLOW_TESTS
