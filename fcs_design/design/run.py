@@ -13,6 +13,7 @@ requirement fails where and by how much, and its gains show the best level reach
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from dataclasses import dataclass
 
@@ -76,13 +77,15 @@ class SolveOutcome:
         surface held on a limit: the exit code."""
         return self.all_level1 and self.margins_ok and self.criteria_ok and not self.saturated
 
-    @property
+    # cached: the export and the record read them once per condition (a property rebuilding the
+    # whole table at each read made the output step quadratic: 8.5 s at 3000 conditions)
+    @functools.cached_property
     def command_gains(self):
         """condition -> {surface: K_c} of every declared pilot axis ({} without a ``pilot:`` section):
         the designed gain where the designer chose it, else the problem's fixed one."""
         return _command_gains(self.analysis, self.design, [c.name for c in self.checks])
 
-    @property
+    @functools.cached_property
     def prefilters(self):
         """condition -> {surface: (T_lead, T_lag) [s]} of every pilot prefilter ({} without one): the
         designed one where the design run set it, else the problem's fixed one."""
