@@ -198,7 +198,7 @@ def test_an_unstable_airframe_loses_the_guarantee_through_its_gain_reduction_mar
 # -- the designer on seed_fighter_full's loops ------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def designed():
+def lqr_designed():
     import fcs_design as fd
     from fcs_design.design.run import build_plants, modelled_axes_only
     from fcs_design.design.targets import design_targets
@@ -221,17 +221,17 @@ def _axis(plants, axis, i):
     return loop, surfaces, Bs
 
 
-def test_the_law_inputs_are_the_driven_surfaces_in_the_models_order(designed):
-    _, plants, *_ = designed
+def test_the_law_inputs_are_the_driven_surfaces_in_the_models_order(lqr_designed):
+    _, plants, *_ = lqr_designed
     loop, surfaces, Bs = _axis(plants, "lateral", 0)
     assert surfaces == ("aileron", "rudder")
     np.testing.assert_array_equal(Bs, np.column_stack([loop.command["aileron"], loop.command["rudder"]]))
 
 
-def test_the_laws_gains_minimise_the_bryson_cost_of_each_loop(designed):
+def test_the_laws_gains_minimise_the_bryson_cost_of_each_loop(lqr_designed):
     """Per condition and axis the designed gains are a minimum of J = tr(P X₀) over the law gains,
     the weights Bryson's from the actuators' position limits (25, 20, 30 deg) and the state maxima."""
-    _, plants, _, _, _, result = designed
+    _, plants, _, _, _, result = lqr_designed
     limits = {"elevator": 25.0, "aileron": 20.0, "rudder": 30.0}
     for axis in ("longitudinal", "lateral"):
         for i, name in enumerate(plants.names):
@@ -271,8 +271,8 @@ def test_the_laws_gains_minimise_the_bryson_cost_of_each_loop(designed):
             assert set(record["guaranteed_margins"]) == set(surfaces)
 
 
-def test_the_design_result_says_what_it_converged_and_what_it_left_to_the_check(designed):
-    _, plants, targets, config, _, result = designed
+def test_the_design_result_says_what_it_converged_and_what_it_left_to_the_check(lqr_designed):
+    _, plants, targets, config, _, result = lqr_designed
     iterations = sum(rec[a]["laws"]["iterations"] for rec in result.report["conditions"] for a in ("longitudinal", "lateral"))
     assert result.designer == "lqr" and result.success and not result.relaxed
     assert result.summary == (f"LQR: Riccati and the laws' output-feedback iteration converged at 3 conditions "
@@ -283,10 +283,10 @@ def test_the_design_result_says_what_it_converged_and_what_it_left_to_the_check(
     assert set(result.gains) == set(config.gains) and all(len(v) == 3 for v in result.gains.values())
 
 
-def test_the_relaxed_call_of_the_same_problem_is_the_same_design(designed):
+def test_the_relaxed_call_of_the_same_problem_is_the_same_design(lqr_designed):
     import dataclasses
 
-    _, plants, targets, config, designer, result = designed
+    _, plants, targets, config, designer, result = lqr_designed
     relaxed = designer.design(plants, targets, config, relaxed=True)
     assert relaxed.relaxed and relaxed.gains is result.gains
     short = dataclasses.replace(config, designer_settings={"max_iter": 1})
