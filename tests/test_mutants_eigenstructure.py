@@ -238,3 +238,32 @@ def test_the_achieved_distance_is_the_closed_loop_vectors_distance_from_the_desi
                 # and the achievable vector's own distance, before the least squares over the laws
                 a = np.array([complex(*m["achievable_vector"][s]) for s in m["desired_vector"]])
                 assert m["distance"] == pytest.approx(np.linalg.norm(a - d) / np.linalg.norm(d), rel=1e-9, abs=1e-15)
+
+
+def test_an_undetermined_gain_is_judged_relative_to_the_largest_row_seen():
+    structure = [(0, np.array([1.0, 0.0, 0.0])), (1, np.array([0.0, 1.0, 0.0])), (1, np.array([0.0, 0.0, 1.0]))]
+    vectors = [np.array([1.0, 1e-9, 0.5]), np.array([0.2, 0.0, 0.0])]
+    for scale in (1e-3, 1.0, 1e3):                        # the same verdict at any scale of the vectors
+        assert es.undetermined(structure, [scale * v for v in vectors]) == [1]
+
+
+def test_the_desired_dutch_roll_keeps_the_open_loops_frequency(dampers):
+    plants, targets, result = dampers
+    for i, rec in enumerate(result.report["conditions"]):
+        dutch = plants.axis("lateral").open_loop_modes[i].dutch_roll
+        wanted = complex(*rec["lateral"]["modes"]["dutch_roll"]["desired_eigenvalue"])
+        assert abs(wanted) == pytest.approx(max(dutch.natural_frequency_radps, targets.dutch_roll_frequency_min_radps))
+        assert abs(wanted) != pytest.approx(2.0)                        # not the default of a missing mode
+    assert result.report["name"] == "eigenstructure assignment (Andry, Shapiro & Chung 1983)"
+    assert result.report["iterations"] is None and len(result.report["poses"]) == 1
+
+
+@pytest.mark.parametrize("gains, axis", [(("K_q",), "longitudinal"), (("K_p", "K_r"), "lateral")])
+def test_one_axis_alone_is_assigned_by_least_squares_and_says_so(gains, axis):
+    plants, _, result = _run(gains)
+    other = "lateral" if axis == "longitudinal" else "longitudinal"
+    assert plants.axis(other) is None
+    for rec in result.report["conditions"]:
+        assert axis in rec and other not in rec and rec[axis]["residual"] > 1e-6
+    assert result.report["status"] == "least squares"
+    assert set(result.gains) == set(gains)
