@@ -284,3 +284,72 @@ def test_the_designer_schedules_one_compensator_per_axis_with_zero_static_gains(
     assert result.report["recovery"] == 20.0 and result.report["status"] == "designed"
     assert result.report["not_posed"] == [n for n, r in targets.requirements.items() if r.target(targets) is not None]
     assert [c["condition"] for c in result.report["conditions"]] == ["C1", "C2", "C3"]
+
+
+def test_a_pole_is_fast_by_its_modulus_not_its_real_part():
+    # a lightly damped pair -50 ± 200j (|p| = 206) beside a slow pole: residualised at 100 rad/s
+    A = np.array([[-50.0, 200.0, 0.0], [-200.0, -50.0, 0.0], [0.0, 0.0, -1.0]])
+    B, C, D = np.array([[1.0], [1.0], [1.0]]), np.array([[1.0, 0.0, 1.0]]), np.zeros((1, 1))
+    Ar, Br, Cr, Dr, removed = lqg_ltr.residualise(A, B, C, D, 100.0)
+    assert Ar.shape == (1, 1) and Ar[0, 0] == pytest.approx(-1.0) and len(removed) == 2
+    np.testing.assert_allclose(Dr - Cr @ np.linalg.solve(Ar, Br), -C @ np.linalg.solve(A, B), rtol=1e-9)
+
+
+def test_every_pole_residualised_leaves_a_feedthrough_of_order_zero(seed):
+    _, _, _, plants = seed
+    loop = plants.axis("longitudinal").loops[0]
+    inputs, outputs, pilot, matrices, record = lqg_ltr._points_axis(loop, {"max_pole_radps": 1e-9},
+                                                                    dict(plants.surface_limits_rad))
+    assert record["order"] == 0 and record["fastest_pole_kept_radps"] == 0.0 and matrices[0].shape == (0, 0)
+    comp = lqg_ltr.design_compensator(loop, 100.0, {}, dict(plants.surface_limits_rad))
+    np.testing.assert_allclose(matrices[3], -comp.C @ np.linalg.solve(comp.A, comp.B), rtol=1e-4, atol=1e-9)
+
+
+def test_the_settings_reach_the_regulator_the_poles_kept_and_the_pilots_path(seed):
+    from fcs_design.design.targets import design_targets
+    from fcs_design.qualities.flying_qualities import level_bounds
+
+    problem, _, config, plants = seed
+    limits = dict(plants.surface_limits_rad)
+    loop = plants.axis("lateral").loops[2]
+    settings = {"control_weight": 4.0, "max_pole_radps": 0.05}
+    _, _, _, matrices, record = lqg_ltr._points_axis(loop, settings, limits)
+    comp = lqg_ltr.design_compensator(loop, 100.0, {"control_weight": 4.0}, limits)
+    assert record["regulator_norm"] == pytest.approx(np.linalg.norm(comp.regulator))
+    kept = [abs(p) for p in np.linalg.eigvals(comp.A) if abs(p) <= 0.05]
+    assert record["order"] == len(kept) == matrices[0].shape[0] and 0 < len(kept) < 3
+    # the designer without the pilot's path, its settings' defaults: outputs are still the surfaces
+    spec = problem.flying_qualities
+    targets = design_targets(level_bounds(spec, 1), config.margin, config.roll_time_constant_min_s, spec)
+    import time
+
+    t0 = time.perf_counter()
+    result = lqg_ltr.LQGLTR().design(plants, targets, dataclasses.replace(config, designer_settings={
+        "pilot_to_estimator": False}), relaxed=True)
+    wall = time.perf_counter() - t0
+    comps = {c.axis: c for c in result.compensators}
+    assert comps["lateral"].outputs == ("aileron", "rudder") and comps["lateral"].pilot == ()
+    assert all(len(p) == 5 for p in comps["lateral"].points)
+    assert result.report["recovery"] == 100.0 and result.summary.startswith("LQG/LTR: q = 100, ")
+    assert result.relaxed is True and result.schedule == config.schedule and result.objective == config.objective
+    assert result.coefficients == {} and result.qbar_ref_pa == 1.0 and result.violations == ()
+    assert result.build_time_s == 0.0 and 0.0 < result.solve_time_s <= wall
+    assert result.report["name"] == ("LQG/LTR (scipy solve_continuous_are: regulator and Kalman filter), fast modes "
+                                     "residualised")
+    assert result.report["poses"] == ["an LQR cost (Bryson's weights), recovered at the plant input by a Kalman "
+                                      "filter on the laws' measured signals"]
+
+
+def test_a_lateral_only_design_has_one_compensator(seed):
+    from fcs_design.design.run import build_plants
+    from fcs_design.design.targets import design_targets
+    from fcs_design.qualities.flying_qualities import level_bounds
+
+    problem, analysis, config, _ = seed
+    lateral = dataclasses.replace(config, gains=("K_p", "K_r"))
+    plants = build_plants(analysis, lateral)
+    spec = problem.flying_qualities
+    targets = design_targets(level_bounds(spec, 1), config.margin, config.roll_time_constant_min_s, spec)
+    result = lqg_ltr.LQGLTR().design(plants, targets, lateral)
+    assert [c.axis for c in result.compensators] == ["lateral"]
+    assert all("longitudinal" not in rec and "lateral" in rec for rec in result.report["conditions"])
