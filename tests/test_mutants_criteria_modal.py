@@ -591,3 +591,72 @@ def test_each_margin_failure_fails_its_own_check_and_the_loop_fails_the_criterio
     # a loop not ok without a listed failure still fails
     assert crit.evaluate(Evidence(margins={"pitch": _margins(ok=False)}), SPEC).level == 4
     assert crit.evaluate(Evidence(margins={}), SPEC) is None and crit.evaluate(Evidence(), SPEC) is None
+
+
+# --- the run's survivors, by what they changed ---------------------------------------------------
+
+def test_each_design_expression_is_named_in_words_for_the_diagnosis():
+    """The designer's diagnosis and warnings name a requirement by its label (design/run.py)."""
+    labels = {r.name: r.label for name in ("short_period", "phugoid", "roll_subsidence", "dutch_roll", "spiral")
+              for r in registered_criterion(name).requirements()}
+    assert labels == {
+        "short_period_damping_min": "short-period damping ratio ζsp, minimum",
+        "short_period_damping_max": "short-period damping ratio ζsp, maximum",
+        "cap_min": "CAP, minimum", "cap_max": "CAP, maximum",
+        "short_period_frequency_min": "short-period frequency ωsp, minimum",
+        "phugoid_damping_min": "phugoid damping ratio ζp, minimum",
+        "roll_time_constant_max": "roll-mode time constant T_R, maximum",
+        "roll_time_constant_min": "roll-mode time constant T_R, design minimum",
+        "dutch_roll_damping_min": "Dutch-roll damping ratio ζd, minimum",
+        "dutch_roll_zeta_omega_min": "Dutch-roll ζd·ωd, minimum",
+        "dutch_roll_frequency_min": "Dutch-roll frequency ωd, minimum",
+        "dutch_roll_zeta_omega_phi_beta": "Dutch-roll ζd·ωd, minimum increased for ωd²|φ/β|d (Table VI)",
+        "spiral_time_to_double_min": "spiral time to double, minimum",
+    }
+
+
+def test_the_roll_time_constant_is_normalised_by_one_over_its_level_1_maximum():
+    # Class IV Category B: T_R <= 1.4 s at Level 1, so the root's normaliser is 1/1.4, not 1.4
+    t = design_targets(level_bounds(FlyingQualitiesSpec("IV", "B")), 0.10)
+    assert t.level1.roll_time_constant_max_s == 1.4
+    row = _rows("roll_subsidence")["roll_time_constant_max"]
+    assert row.normaliser(t) == pytest.approx(1.0 / 1.4) and row.target(t) == pytest.approx(1.0 / (1.4 * 0.9))
+
+
+def test_a_users_margin_criterion_is_graded_on_the_spec_it_is_given():
+    from dataclasses import replace
+
+    from fcs_design.qualities.criteria import grade_evidence, register_criterion, unregister_criterion
+    from fcs_design.qualities.flying_qualities import absent_grade
+
+    probe = _Probe.make("margin_probe", needs=frozenset({"margins"}),
+                        evaluate=lambda self, e, s: absent_grade(self.name, f"Category {s.category}"))
+    register_criterion(probe)
+    try:
+        spec = replace(FlyingQualitiesSpec("IV", "C"), criteria=("margin_probe",))
+        grades = grade_evidence(Evidence(margins={}), spec, "margins")
+        assert grades["margin_probe"].note == "Category C"
+    finally:
+        unregister_criterion("margin_probe")
+
+
+def test_the_default_graded_values_are_the_values_of_that_grade():
+    probe = _Probe.make(values=lambda self, e, g: {"level": g.level})
+    graded = registered_criterion("spiral").evaluate(Evidence(lateral_modes=lat(spiral=real("spiral", -0.01))), SPEC)
+    assert probe.graded_values(Evidence(), graded, SPEC) == {"level": 1}
+
+
+def test_a_bound_without_a_unit_is_written_bare():
+    from fcs_design.qualities.criteria._tables import check_max, check_min
+
+    assert check_min("ratio", 2.0, (1.0, 0.5, None)).level1_bound == "ratio >= 1"
+    assert check_max("ratio", 0.5, (1.0, 2.0, None)).level1_bound == "ratio <= 1"
+
+
+def test_the_roll_spiral_grade_carries_the_modes_note():
+    from dataclasses import replace
+
+    rs = replace(oscillatory("roll_spiral", 0.5, 1.5), note="roll and spiral coupled")
+    g = registered_criterion("roll_spiral").evaluate(Evidence(lateral_modes=lat(roll_spiral=rs)),
+                                                     FlyingQualitiesSpec("IV", "C"))
+    assert g.note == "roll and spiral coupled" and g.level == 1
