@@ -660,3 +660,51 @@ def test_the_roll_spiral_grade_carries_the_modes_note():
     g = registered_criterion("roll_spiral").evaluate(Evidence(lateral_modes=lat(roll_spiral=rs)),
                                                      FlyingQualitiesSpec("IV", "C"))
     assert g.note == "roll and spiral coupled" and g.level == 1
+
+
+def test_a_condition_grades_private_names_and_an_unmade_grade_are_no_criteria():
+    from fcs_design.qualities.criteria import ConditionGrade
+
+    g = ConditionGrade({"_hidden": "a grade"}, 1)
+    assert g["_hidden"] == "a grade"
+    with pytest.raises(AttributeError, match="^_hidden$"):
+        g._hidden
+    # an instance not yet initialised (as copy and pickle make them) has no grades, and says so
+    with pytest.raises(AttributeError, match="^grades$"):
+        ConditionGrade.__new__(ConditionGrade).grades
+
+
+def test_a_users_modal_criterion_reads_the_state_spaces_and_gates_by_the_spec():
+    from dataclasses import replace
+
+    from fcs_design.qualities.criteria import grade_condition, register_criterion, unregister_criterion
+    from fcs_design.qualities.flying_qualities import Check, mode_grade
+
+    seen = []
+
+    def evaluate(self, evidence, spec):
+        seen.append((evidence.longitudinal, evidence.lateral))
+        return mode_grade(self.name, [Check("x", 1.0, 3, "x <= 0", -1.0)], [])
+
+    # gating in Category A only: Level 3 there, reported only elsewhere
+    probe = _Probe.make("model_probe", evaluate=evaluate, gates=lambda self, spec: spec.category == "A")
+    register_criterion(probe)
+    try:
+        longitudinal, lateral = _good_condition()
+        models = ("the longitudinal model", "the lateral model")
+        for category, level in (("A", 3), ("B", 1)):
+            spec = replace(FlyingQualitiesSpec("IV", category), criteria=("short_period", "model_probe"))
+            g = grade_condition(longitudinal, lateral, 20.0, spec, models)
+            assert g.level == level and g["model_probe"].level == 3
+        assert seen == [models, models]
+    finally:
+        unregister_criterion("model_probe")
+
+
+def test_the_coupled_roll_and_spiral_grades_keep_their_names():
+    from fcs_design.qualities.criteria._reading import COUPLED
+
+    modes = lat(dutch=oscillatory("dutch_roll", 0.4, 3.0), roll_spiral=oscillatory("roll_spiral", 0.5, 1.5))
+    for name in ("roll_subsidence", "spiral"):
+        g = registered_criterion(name).evaluate(Evidence(lateral_modes=modes), FlyingQualitiesSpec("IV", "C"))
+        assert (g.mode, g.level, g.note) == (name, None, COUPLED)
