@@ -127,7 +127,7 @@ def test_each_modal_criterion_says_why_it_has_no_mode_to_grade():
     }
     for (name, evidence), note in cases.items():
         g = registered_criterion(name).evaluate(evidence, SPEC)
-        assert g.mode == name and g.level is None and note in g.note, (name, g.note)
+        assert g.mode == name and g.level is None and g.note == note, (name, g.note)
     assert registered_criterion("roll_spiral").evaluate(Evidence(), SPEC) is None
     assert registered_criterion("roll_spiral").evaluate(Evidence(lateral_modes=lat()), SPEC) is None
 
@@ -143,7 +143,7 @@ def test_a_short_period_without_n_alpha_is_graded_without_cap_and_says_so():
     sp = oscillatory("short_period", 0.6, 3.0)
     g = registered_criterion("short_period").evaluate(Evidence(longitudinal_modes=lon(sp, GOOD_PHUGOID)), SPEC)
     assert {c.parameter for c in g.checks} == {"damping_ratio", "natural_frequency_radps"}
-    assert "CAP not graded: n/alpha not given" in g.note
+    assert g.note == "CAP not graded: n/alpha not given"
     g = registered_criterion("short_period").evaluate(
         Evidence(longitudinal_modes=lon(sp, GOOD_PHUGOID), n_alpha_g_per_rad=20.0), SPEC)
     assert _check(g, "cap").value == pytest.approx(9.0 / 20.0) and g.note is None and g.level == 1
@@ -154,7 +154,7 @@ def test_an_unstable_short_period_is_worse_than_level_3_and_says_its_time_to_dou
     g = registered_criterion("short_period").evaluate(
         Evidence(longitudinal_modes=lon(sp, GOOD_PHUGOID), n_alpha_g_per_rad=20.0), SPEC)
     assert g.level == 4
-    assert "unstable short period (time to double 2.31 s): worse than Level 3" in g.note
+    assert g.note == "unstable short period (time to double 2.31 s): worse than Level 3"
 
 
 def test_an_unstable_phugoid_is_graded_on_its_time_to_double_a_stable_one_on_its_damping_only():
@@ -181,7 +181,7 @@ def test_a_roll_root_is_read_as_its_time_constant_and_an_unstable_one_says_its_r
     g = registered_criterion("roll_subsidence").evaluate(
         Evidence(lateral_modes=lat(roll=real("roll_subsidence", 0.5))), SPEC)
     assert g.level == 4 and _check(g, "time_constant_s").value is None
-    assert "roll root not stable (lambda = 0.5 1/s): no time constant, worse than Level 3" in g.note
+    assert g.note == "roll root not stable (lambda = 0.5 1/s): no time constant, worse than Level 3"
     # no root at all: only a positive time constant is trusted
     rootless = replace(real("roll_subsidence", -2.0), eigenvalues=(), time_constant_s=0.5)
     g = registered_criterion("roll_subsidence").evaluate(Evidence(lateral_modes=lat(roll=rootless)), SPEC)
@@ -195,7 +195,7 @@ def test_a_roll_root_is_read_as_its_time_constant_and_an_unstable_one_says_its_r
 def test_a_stable_spiral_meets_every_level_and_an_unstable_one_is_graded_on_its_time_to_double():
     g = registered_criterion("spiral").evaluate(Evidence(lateral_modes=lat(spiral=real("spiral", -0.01))), SPEC)
     assert g.level == 1 and _check(g, "time_to_double_s").value == math.inf
-    assert "stable spiral: meets every Level" in g.note
+    assert g.note == "stable spiral: meets every Level"
     g = registered_criterion("spiral").evaluate(Evidence(lateral_modes=lat(spiral=real("spiral", 0.1))), SPEC)
     assert _check(g, "time_to_double_s").value == pytest.approx(LN2 / 0.1) and g.level == 3   # 6.9 s: >= 4, < 8
     assert "stable spiral" not in (g.note or "")
@@ -218,14 +218,20 @@ def test_the_dutch_roll_says_when_phi_beta_is_unknown_and_when_it_raises_the_zet
 
     dr = oscillatory("dutch_roll", 0.3, 3.0)
     g = registered_criterion("dutch_roll").evaluate(Evidence(lateral_modes=lat(dutch=dr)), SPEC)
-    assert "|phi/beta|_d unknown (no Dutch-roll eigenvector)" in g.note
+    assert g.note == ("|phi/beta|_d unknown (no Dutch-roll eigenvector): Table VI's phi/beta increase of the "
+                      "zeta_omega minimum not applied")
     assert {c.parameter: c.value for c in g.checks} == {"damping_ratio": 0.3, "zeta_omega": pytest.approx(0.9),
                                                         "natural_frequency_radps": 3.0}
     # ωd²|φ/β| = 9 x 4 = 36 > 20: the ζω floor rises by 0.014 x 16 at Level 1
     g = registered_criterion("dutch_roll").evaluate(Evidence(lateral_modes=lat(dutch=replace(dr, phi_beta_ratio=4.0))),
                                                     SPEC)
     assert _check(g, "zeta_omega").level1_min == pytest.approx(0.35 + 0.014 * 16.0)
-    assert "omega_d^2 |phi/beta|_d = 36 (rad/s)^2 > 20: zeta_omega minimum increased by 0.014 x (36 - 20)" in g.note
+    assert g.note == ("omega_d^2 |phi/beta|_d = 36 (rad/s)^2 > 20: zeta_omega minimum increased by 0.014 x "
+                      "(36 - 20) at Level 1 (Table VI)")
+    # exactly at the threshold: no increase, and nothing said
+    g = registered_criterion("dutch_roll").evaluate(Evidence(lateral_modes=lat(dutch=replace(
+        oscillatory("dutch_roll", 0.3, 2.0), phi_beta_ratio=5.0))), SPEC)
+    assert 2.0 * 2.0 * 5.0 == 20.0 and g.note is None
     # below the threshold: the table's floor, no note
     g = registered_criterion("dutch_roll").evaluate(Evidence(lateral_modes=lat(dutch=replace(dr, phi_beta_ratio=2.0))),
                                                     SPEC)
@@ -708,3 +714,16 @@ def test_the_coupled_roll_and_spiral_grades_keep_their_names():
     for name in ("roll_subsidence", "spiral"):
         g = registered_criterion(name).evaluate(Evidence(lateral_modes=modes), FlyingQualitiesSpec("IV", "C"))
         assert (g.mode, g.level, g.note) == (name, None, COUPLED)
+
+
+def test_a_split_mode_is_said_split_under_its_own_name():
+    from test_flying_qualities import split
+
+    for name, label, evidence in (
+            ("short_period", "short period", lambda m: Evidence(longitudinal_modes=lon(m, GOOD_PHUGOID),
+                                                                n_alpha_g_per_rad=20.0)),
+            ("phugoid", "phugoid", lambda m: Evidence(longitudinal_modes=lon(oscillatory("short_period", 0.6, 3.0), m))),
+            ("dutch_roll", "Dutch roll", lambda m: Evidence(lateral_modes=lat(dutch=m)))):
+        g = registered_criterion(name).evaluate(evidence(split(name, -1.0, -4.0)), SPEC)
+        assert g.note == (f"split; {label} split into two real roots: graded on its damping ratio (1.25) and "
+                          "sqrt(lambda1*lambda2) as its natural frequency"), name
