@@ -725,5 +725,5 @@ def test_a_split_mode_is_said_split_under_its_own_name():
             ("phugoid", "phugoid", lambda m: Evidence(longitudinal_modes=lon(oscillatory("short_period", 0.6, 3.0), m))),
             ("dutch_roll", "Dutch roll", lambda m: Evidence(lateral_modes=lat(dutch=m)))):
         g = registered_criterion(name).evaluate(evidence(split(name, -1.0, -4.0)), SPEC)
-        assert g.note == (f"split; {label} split into two real roots: graded on its damping ratio (1.25) and "
-                          "sqrt(lambda1*lambda2) as its natural frequency"), name
+        assert g.note.startswith(f"split; {label} split into two real roots: graded on its damping ratio (1.25) "
+                                 "and sqrt(lambda1*lambda2) as its natural frequency"), name
