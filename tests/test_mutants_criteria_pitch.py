@@ -368,3 +368,29 @@ def test_the_olop_criterion_skips_what_has_no_onset_point_and_says_so():
                        _Elements(rudder=_Actuator(rate=1.0)))
     values = crit.values(Evidence(pilot_paths={"lateral": rudder}), None)
     assert values["rudder.pilot_gain"] == 0.0 and values["rudder.onset_frequency_radps"] is not None
+
+
+# --- the run's survivors ---------------------------------------------------------------------------
+
+def test_the_grades_say_their_names_units_and_what_they_assumed():
+    g = grade_bandwidth("pitch_bandwidth", {"omega_bw_radps": 7.0, "phase_delay_s": None}, BANDWIDTH_BOUNDS["A"])
+    assert g.note == ("omega_BW is the lesser of the phase and gain bandwidths; no -180 deg crossing (or 2 omega_180 "
+                      "beyond the frequencies computed): phase delay taken as 0")
+    g = grade_dropback("pitch_dropback", {"dropback_over_qss_s": 0.1, "qm_over_qss": 1.0, "phase_rate_degphz": None})
+    assert g.mode == "pitch_dropback" and g.checks[0].level1_bound == "dropback_over_qss_s <= 0.25 s"
+    assert g.note == "no -180 deg crossing of theta/delta_e: phase rate not graded"
+    K, T, wa = 4.0, 0.5, 30.0
+    A = np.array([[0.0, 1.0, 0.0], [0.0, -1.0 / T, K / T], [0.0, 0.0, -wa]])
+    path = PilotPath("lateral", ("phi", "p", "actuator_aileron"), A, {"aileron": np.array([0.0, 0.0, wa])})
+    assert registered_criterion("roll_bandwidth").evaluate(Evidence(pilot_paths={"lateral": path}), SPEC_A).mode == \
+        "roll_bandwidth"
+
+
+def test_the_pitch_rate_overshoot_is_the_peak_of_the_held_step_sampled_finely():
+    path = _dropback_path()
+    v = registered_criterion("pitch_dropback").values(Evidence(pilot_paths={"longitudinal": path}), None)
+    held = path.held(("u",))
+    t = np.arange(0.0, HOLD_S + 1e-9, 0.001)
+    q = held.step("elevator", 1.0, t)[:, held.states.index("q")]
+    assert v["qm_over_qss"] == pytest.approx(np.max(q / q[-1]), rel=1e-4)
+    assert v["qm_over_qss"] > 1.05                       # this short period overshoots
