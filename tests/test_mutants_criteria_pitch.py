@@ -394,3 +394,123 @@ def test_the_pitch_rate_overshoot_is_the_peak_of_the_held_step_sampled_finely():
     q = held.step("elevator", 1.0, t)[:, held.states.index("q")]
     assert v["qm_over_qss"] == pytest.approx(np.max(q / q[-1]), rel=1e-4)
     assert v["qm_over_qss"] > 1.05                       # this short period overshoots
+
+
+def test_a_crossing_is_where_the_curve_falls_through_the_level_not_where_it_rises():
+    from fcs_design.qualities.criteria.bandwidth import _crossing
+
+    w = np.array([1.0, 2.0, 4.0, 8.0])
+    # starts below -135, rises above it, then falls through it between 2 and 4 rad/s
+    y = np.array([-150.0, -120.0, -140.0, -160.0])
+    assert _crossing(w, y, -135.0) == pytest.approx(math.exp(math.log(2.0) + math.log(2.0) * 15.0 / 20.0))
+    assert _crossing(w, np.array([-150.0, -140.0, -130.0, -120.0]), -135.0) is None
+
+
+def test_the_phase_is_read_in_whole_turns_from_the_search_start():
+    """θ/δ = e^{-τs}/s with τ = 20 s: at the search start (0.3 rad/s) the phase has fallen 344 deg past
+    -90 deg; anchored into (-360, 0] there, -180 deg is crossed where ωτ = 450 deg, -135 where ωτ = 405 deg."""
+    tau = 20.0
+    w = np.logspace(-2, 1, 40000)
+    bw = attitude_bandwidth(w, np.exp(-1j * w * tau) / (1j * w))
+    assert bw["omega_180_radps"] == pytest.approx(math.radians(450.0) / tau, rel=1e-4)
+    assert bw["omega_bw_phase_radps"] == pytest.approx(math.radians(405.0) / tau, rel=1e-4)
+
+
+def test_a_small_attitude_gain_is_not_mistaken_for_a_reversed_input():
+    K, T, tau = 0.2, 0.5, 0.05                     # jωG at 0.3 rad/s has a real part well below 1
+    w180, w135, wgain, tau_p = _analytic_bandwidth(K, T, tau)
+    bw = attitude_bandwidth(W, _lag_integrator(K, T, tau))
+    assert bw["omega_180_radps"] == pytest.approx(w180, rel=1e-4)
+    assert bw["phase_delay_s"] == pytest.approx(tau_p, rel=1e-3)
+
+
+def test_the_phase_delay_needs_the_frequencies_to_reach_twice_w180_and_no_further():
+    K, T, tau = 4.0, 0.5, 0.05
+    w180, _, _, tau_p = _analytic_bandwidth(K, T, tau)
+    w = W[W <= 2.5 * w180]
+    assert attitude_bandwidth(w, _lag_integrator(K, T, tau, w))["phase_delay_s"] == pytest.approx(tau_p, rel=1e-3)
+    # a coarse grid whose last frequency lies just beyond 2 w180
+    coarse = np.concatenate([np.logspace(-1, math.log10(1.9 * w180), 3000), [2.0005 * w180]])
+    assert attitude_bandwidth(coarse, _lag_integrator(K, T, tau, coarse))["phase_delay_s"] is not None
+
+
+def test_a_paths_bandwidths_are_kept_per_output():
+    from fcs_design.qualities.criteria.bandwidth import path_bandwidth
+
+    path = _pitch_path()
+    theta = path_bandwidth(path, "theta", "q", "elevator")
+    q = path_bandwidth(path, "q", "q", "elevator")
+    assert theta != q and path_bandwidth(path, "theta", "q", "elevator") is theta
+
+
+def test_dropback_reads_the_held_samples_and_the_last_one():
+    t = np.arange(0.0, 4.0 + 1e-9, 0.5)
+    q = np.array([0.0, 0.4, 0.7, 0.9, 1.0, 0.3, 0.1, 0.05, 0.02])     # rising to release at 2 s: no overshoot
+    theta = np.array([0.0, 0.1, 0.4, 0.8, 1.3, 1.5, 1.45, 1.42, 1.40])
+    m = dropback(t, q, theta, 2.0)
+    assert m["qm_over_qss"] == 1.0                                   # the peak is at release
+    assert m["dropback_over_qss_s"] == pytest.approx(1.3 - 1.40)     # the final value is the last sample
+    assert dropback(t, q, theta, 4.0) is None                        # released at the last sample: nothing after
+    assert dropback(t, q, theta, 3.5) == {"qm_over_qss": pytest.approx(1.0 / 0.05), "dropback_over_qss_s":
+                                          pytest.approx((1.42 - 1.40) / 0.05), "peak_dropback_over_qss_s":
+                                          pytest.approx((1.42 - 1.40) / 0.05), "q_ss_radps": 0.05}
+    q2 = q.copy()
+    q2[5] = 5.0                                                      # after the release: not the hold's peak
+    assert dropback(t, q2, theta, 2.0)["qm_over_qss"] == 1.0
+
+
+def test_a_pitch_path_of_just_q_and_theta_has_its_dropback():
+    """q' = −q/T + K δ, θ' = q: q/δ = K T/(T s + 1), no incidence lag: DB/q_ss = −T (it goes on rising)."""
+    T, K = 0.4, 3.0
+    path = PilotPath("longitudinal", ("q", "theta"), np.array([[-1.0 / T, 0.0], [1.0, 0.0]]),
+                     {"elevator": np.array([K, 0.0])})
+    crit = registered_criterion("pitch_dropback")
+    g = crit.evaluate(Evidence(pilot_paths={"longitudinal": path}), SPEC_A)
+    v = crit.values(Evidence(pilot_paths={"longitudinal": path}), g)
+    assert v["dropback_over_qss_s"] == pytest.approx(-T, abs=1e-3) and g.mode == "pitch_dropback"
+    assert {c.parameter for c in g.checks} >= {"dropback_floor_s"}
+    still = PilotPath("longitudinal", ("q", "theta"), path.A, {"elevator": np.zeros(2)})
+    assert crit.evaluate(Evidence(pilot_paths={"longitudinal": still}), SPEC_A).mode == "pitch_dropback"
+
+
+def test_a_loop_with_a_defective_matrix_takes_the_per_loop_olop_in_a_batch():
+    """δ' = ωa (u − δ), x' = −ωa x + ωa δ: a double root at −ωa with one eigenvector (ill-conditioned),
+    batched beside a well-conditioned loop of another size and one of its own size."""
+    from fcs_design.qualities.criteria.olop import olop, olop_many
+
+    wa = 20.0
+    defective = PilotPath("lateral", ("x", "actuator_rudder"), np.array([[-wa, wa], [0.0, -wa]]),
+                          {"rudder": np.array([0.0, wa])})
+    plain = PilotPath("lateral", ("x", "actuator_rudder"), np.array([[-3.0, wa], [0.0, -wa]]),
+                      {"rudder": np.array([0.0, wa])})
+    three = _pitch_path()
+    w = FREQUENCIES_RADPS
+    for order in ([(defective, "rudder", None, 0.0), (three, "elevator", "theta", 0.5)],
+                  [(defective, "rudder", None, 0.0), (plain, "rudder", None, 0.0), (three, "elevator", "theta", 0.5)],
+                  [(plain, "rudder", None, 0.0), (defective, "rudder", None, 0.0)]):
+        jobs = [(p, s, 1.0, 0.35, g, att) for p, s, att, g in order]
+        alone = [olop(*job, w) for job in jobs]
+        assert olop_many(jobs, w) == alone
+        assert all(a[0] is not None for a in alone)
+
+
+def test_the_olop_criterion_skips_a_surface_without_a_bandwidth_and_reads_the_next():
+    crit = registered_criterion("olop")
+    elements = _Elements(elevator=_Actuator(rate=1.0), rudder=_Actuator(rate=1.0))
+    # θ/δ of an integrator behind two fast lags: its phase reaches -135 deg only beyond 300 rad/s
+    pitch = PilotPath("longitudinal", ("theta", "q", "actuator_elevator"),
+                      np.array([[0.0, 1.0, 0.0], [0.0, -1e3, 1e3], [0.0, 0.0, -1e3]]),
+                      {"elevator": np.array([0.0, 0.0, 1e3])}, elements)
+    rudder = PilotPath("lateral", ("actuator_rudder",), np.array([[-WA]]), {"rudder": np.array([WA])}, elements)
+    from fcs_design.qualities.criteria.bandwidth import path_bandwidth
+
+    assert path_bandwidth(pitch, "theta", "q", "elevator")["omega_bw_radps"] is None
+    values = crit.values(Evidence(pilot_paths={"longitudinal": pitch, "lateral": rudder}), None)
+    assert set(values) == {"rudder.onset_frequency_radps", "rudder.olop_gain_db", "rudder.olop_phase_deg",
+                           "rudder.pilot_gain"}
+    g = crit.evaluate(Evidence(pilot_paths={"longitudinal": pitch, "lateral": rudder}), SPEC_A)
+    assert g.mode == "olop"
+    crit.measure_many([{}])                            # a condition without pilot paths: nothing to measure
+    from fcs_design.qualities.criteria.olop import grade_olop
+
+    assert grade_olop({}).mode == "olop"
