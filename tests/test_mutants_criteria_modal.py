@@ -556,6 +556,7 @@ def test_the_margin_checks_are_normalised_by_6_db_45_deg_and_the_6_db_disk():
     g = registered_criterion("stability_margins").evaluate(
         Evidence(margins={"pitch": _margins(gain_reduction_margin_db=-9.0)}), SPEC)
     checks = {c.parameter: c for c in g.checks}
+    assert g.mode == "stability_margins"
     assert list(checks) == ["pitch.closed_loop_unstable_poles", "pitch.gain_increase_margin_db",
                             "pitch.gain_reduction_margin_db", "pitch.phase_margin_deg", "pitch.disk_margin"]
     assert g.level == 1 and g.note is None
