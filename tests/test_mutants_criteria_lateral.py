@@ -285,3 +285,99 @@ def test_the_roll_ratchet_guard_grades_the_closed_loop_roll_mode_of_class_iv():
                      Evidence(pilot_paths=paths)):
         assert crit.evaluate(evidence, SPEC) is None
     assert crit.applies(SPEC) and not crit.applies(FlyingQualitiesSpec("I", "A")) and not crit.gating
+
+
+# --- the run's survivors ---------------------------------------------------------------------------
+
+def test_the_lateral_measures_do_not_depend_on_the_size_of_the_input():
+    """Linear responses: a hundredth of the aileron column (a roll rate well below 1 rad/s, a bank well
+    below 1 rad at the requirement's time) gives the same ratios, ψβ and Δβ/k."""
+    modes = _modes()
+    big = lateral_measures(Evidence(lateral_modes=modes, pilot_paths={"lateral": _path()}), SPEC)
+    small = lateral_measures(Evidence(lateral_modes=modes, pilot_paths={"lateral": _path(b=0.01 * B_AIL)}), SPEC)
+    assert small == pytest.approx(big) and set(small) == set(big)
+
+
+def _slow_sideslip_loop(sigma, omega, slow=-0.05):
+    """A Dutch-roll pair (z1, r) and a slow real mode x, with β = z1 + x (so β keeps growing on the
+    slow mode after its oscillation has died), a roll p' = −2 p + 10 δ and φ' = p − 0.01 φ (a stable spiral)."""
+    states = ("beta", "r", "x", "p", "phi")
+    A = np.zeros((5, 5))
+    # z1' = σ z1 + ω r + 0.1 δ, r' = −ω z1 + σ r, x' = slow x + 0.05 δ, with z1 = β − x
+    A[0, 0], A[0, 1], A[0, 2] = sigma, omega, -sigma + slow
+    A[1, 0], A[1, 1], A[1, 2] = -omega, sigma, omega
+    A[2, 2] = slow
+    A[3, 3], A[4, 3], A[4, 4] = -2.0, 1.0, -0.01
+    b = np.array([0.1 + 0.05, 0.0, 0.05, 10.0, 0.0])
+    return A, b, states
+
+
+@pytest.mark.parametrize("sigma, omega", [(-0.3, 0.8), (-1.0, 3.0)])
+def test_the_sideslip_excursion_window_is_two_seconds_or_half_a_dutch_roll_period(sigma, omega):
+    A, b, states = _slow_sideslip_loop(sigma, omega)
+    path = PilotPath("lateral", states, A, {"aileron": b})
+    modes = _modes(A)
+    assert modes.dutch_roll.eigenvalues[0] == pytest.approx(complex(sigma, omega))
+    m = lateral_measures(Evidence(lateral_modes=modes, pilot_paths={"lateral": path}), SPEC)
+    period = 2 * math.pi / omega
+    t = np.arange(0.0, max(3 * period, 6.0) + 0.005, 0.01)
+    step, imp = _responses(A, b, t)
+    window = t <= max(2.0, 0.5 * period)
+    beta = np.abs(step[window, 0])
+    assert np.argmax(beta) == window.sum() - 1                   # |β| still growing at the window's end
+    k = math.degrees(abs(np.interp(1.3, t, step[:, 4]))) / 90.0
+    assert m["delta_beta_over_k_deg"] == pytest.approx(math.degrees(beta.max()) / k, rel=1e-9)
+    # the oscillation ratios over three Dutch-roll periods (at least 6 s): p has its extrema there
+    assert m["p_osc_over_p_av"] == pytest.approx(oscillation_ratio(t, step[:, 3], modes.dutch_roll.damping_ratio),
+                                                 abs=1e-9)
+    lam, V = np.linalg.eig(A)
+    i = int(np.argmin(abs(lam - complex(sigma, omega))))
+    c = V[0, i] * np.linalg.solve(V, b.astype(complex))[i] / lam[i]
+    assert m["psi_beta_deg"] == pytest.approx(-((-math.degrees(np.angle(c))) % 360.0), abs=1e-6)
+
+
+def test_psi_beta_reads_the_dutch_roll_root_not_one_nearer_its_mirror():
+    """A heavily damped Dutch roll (ζ = 0.7) beside a slow real root: −λ lies nearer that root than λ̄."""
+    A, b, states = _slow_sideslip_loop(-1.4, 1.43, slow=-0.01)
+    path = PilotPath("lateral", states, A, {"aileron": b})
+    root = complex(-1.4, 1.43)
+    lam, V = np.linalg.eig(A)
+    assert min(abs(lam + root)) < abs(root - root.conjugate())      # the mirror's nearest is not λ̄
+    i = int(np.argmin(abs(lam - root)))
+    c = V[0, i] * np.linalg.solve(V, b.astype(complex))[i] / lam[i]
+    assert psi_beta_deg(path, "aileron", root) == pytest.approx(-((-math.degrees(np.angle(c))) % 360.0), abs=1e-6)
+
+
+def test_a_loop_of_just_beta_p_and_phi_has_its_measures():
+    A = np.array([[-0.3, 0.8, 0.0], [-0.8, -0.3, 0.0], [0.0, 0.0, 0.0]])   # (β, p) a damped pair, φ' = p
+    A[2, 1] = 1.0
+    path = PilotPath("lateral", ("beta", "p", "phi"), A - np.diag([0.0, 0.0, 0.01]),
+                     {"aileron": np.array([0.1, 1.0, 0.0])})
+    m = lateral_measures(Evidence(lateral_modes=_modes(path.A), pilot_paths={"lateral": path}), SPEC)
+    assert m is not None and set(m) >= {"p_osc_over_p_av", "psi_beta_deg"}
+
+
+def test_the_ratio_of_exactly_three_extrema_for_a_light_damping():
+    from fcs_design.qualities.criteria.lateral_response import _extrema
+
+    t = np.arange(5.0)
+    y = np.array([0.0, 3.0, 1.0, 2.0, 1.4])
+    p1, p2, p3 = _extrema(t, y)
+    assert oscillation_ratio(t, y, 0.1) == pytest.approx((p1 + p3 - 2 * p2) / (p1 + p3 + 2 * p2))
+
+
+def test_each_lateral_grade_carries_its_criterions_name():
+    evidence = Evidence(lateral_modes=_modes(), pilot_paths={"lateral": _path()})
+    missing = Evidence(lateral_modes=None, pilot_paths={"lateral": _path()})
+    for name in ("roll_rate_oscillation", "bank_oscillation", "sideslip_excursion"):
+        for e in (evidence, missing):
+            assert registered_criterion(name).evaluate(e, SPEC).mode == name
+    crit = registered_criterion("roll_performance")
+    assert crit.evaluate(Evidence(authority={"full_stick_roll": _roll({"90": 1.0})}), SPEC).mode == "roll_performance"
+    assert grade_roll_performance(_roll({}), FlyingQualitiesSpec("III", "B"), name="mine").mode == "mine"
+    ratchet = registered_criterion("roll_ratchet")
+    paths = {"lateral": _path()}
+    for modes in (lat(roll=real("roll_subsidence", -8.0)), lat()):
+        assert ratchet.evaluate(Evidence(lateral_modes=modes, pilot_paths=paths), SPEC).mode == "roll_ratchet"
+    (row,) = ratchet.requirements()
+    assert row.label == "roll-mode root 1/T_R, roll-ratchet ceiling"
