@@ -300,19 +300,21 @@ def test_the_lateral_measures_do_not_depend_on_the_size_of_the_input():
 
 def _slow_sideslip_loop(sigma, omega, slow=-0.05):
     """A Dutch-roll pair (z1, r) and a slow real mode x, with β = z1 + x (so β keeps growing on the
-    slow mode after its oscillation has died), a roll p' = −2 p + 10 δ and φ' = p − 0.01 φ (a stable spiral)."""
+    slow mode after its oscillation has died), a roll p' = −2 p + 10 r + 0.05 δ (r drives p: p oscillates at
+    the Dutch roll's frequency; p does not act on β or r, so the roots stay σ ± jω, −0.05, −2, −0.01) and
+    φ' = p − 0.01 φ (a stable spiral)."""
     states = ("beta", "r", "x", "p", "phi")
     A = np.zeros((5, 5))
     # z1' = σ z1 + ω r + 0.1 δ, r' = −ω z1 + σ r, x' = slow x + 0.05 δ, with z1 = β − x
     A[0, 0], A[0, 1], A[0, 2] = sigma, omega, -sigma + slow
     A[1, 0], A[1, 1], A[1, 2] = -omega, sigma, omega
     A[2, 2] = slow
-    A[3, 3], A[4, 3], A[4, 4] = -2.0, 1.0, -0.01
-    b = np.array([0.1 + 0.05, 0.0, 0.05, 10.0, 0.0])
+    A[3, 1], A[3, 3], A[4, 3], A[4, 4] = 10.0, -2.0, 1.0, -0.01
+    b = np.array([0.1 + 0.05, 0.0, 0.05, 0.05, 0.0])
     return A, b, states
 
 
-@pytest.mark.parametrize("sigma, omega", [(-0.3, 0.8), (-1.0, 3.0)])
+@pytest.mark.parametrize("sigma, omega", [(-0.3, 0.8), (-1.0, 3.0), (-0.2, 0.5)])
 def test_the_sideslip_excursion_window_is_two_seconds_or_half_a_dutch_roll_period(sigma, omega):
     A, b, states = _slow_sideslip_loop(sigma, omega)
     path = PilotPath("lateral", states, A, {"aileron": b})
@@ -328,11 +330,13 @@ def test_the_sideslip_excursion_window_is_two_seconds_or_half_a_dutch_roll_perio
     k = math.degrees(abs(np.interp(1.3, t, step[:, 4]))) / 90.0
     assert m["delta_beta_over_k_deg"] == pytest.approx(math.degrees(beta.max()) / k, rel=1e-9)
     # the oscillation ratios over three Dutch-roll periods (at least 6 s): p has its extrema there
-    assert m["p_osc_over_p_av"] == pytest.approx(oscillation_ratio(t, step[:, 3], modes.dutch_roll.damping_ratio),
-                                                 abs=1e-9)
+    assert len([1 for k in range(1, len(t) - 1) if (step[k, 3] - step[k - 1, 3]) * (step[k + 1, 3] - step[k, 3]) < 0]) >= 2
+    sign = 1.0 if step[-1, 3] >= 0 else -1.0
+    assert m["p_osc_over_p_av"] == pytest.approx(oscillation_ratio(t, sign * step[:, 3],
+                                                                   modes.dutch_roll.damping_ratio), abs=1e-9)
     lam, V = np.linalg.eig(A)
     i = int(np.argmin(abs(lam - complex(sigma, omega))))
-    c = V[0, i] * np.linalg.solve(V, b.astype(complex))[i] / lam[i]
+    c = sign * V[0, i] * np.linalg.solve(V, b.astype(complex))[i] / lam[i]        # of a roll to the right
     assert m["psi_beta_deg"] == pytest.approx(-((-math.degrees(np.angle(c))) % 360.0), abs=1e-6)
 
 
