@@ -410,9 +410,9 @@ def test_a_designer_asked_for_what_it_cannot_do_is_refused_naming_the_field():
                                 (dict(robust=object()), "design.robust", "a robust design set"),
                                 (dict(interpolation="altitude_mach"), "design.interpolation",
                                  "the altitude x Mach envelope")):
-        with pytest.raises(InputError, match=f"the lqr designer cannot do {what}") as info:
+        with pytest.raises(InputError) as info:
             make_designer(SimpleNamespace(**{**vars(config), **change}), file="p.yaml")
-        assert field in str(info.value) and "p.yaml" in str(info.value)
+        assert str(info.value) == f"p.yaml: {field}: the lqr designer cannot do {what}"
         make_designer(SimpleNamespace(**{**vars(config), **change, "designer": "pole_matching"}))   # it can
     with pytest.raises(InputError, match=r"^expected a designer one of pole_matching, lqr, eigenstructure, lqg_ltr.*"
                                          r"got 'ipopt'$") as info:
@@ -432,3 +432,62 @@ def test_the_textbook_designers_are_made_lazily_with_their_own_settings():
     assert type(_lazy("fcs_design.design.lqr", "LQR")()).__name__ == "LQR"
     assert _settings("fcs_design.design.lqr", "LQR_SETTINGS") is LQR_SETTINGS
     assert "Levine-Athans" in designer_entry("lqr").description
+
+
+# --- the run's survivors -----------------------------------------------------------------------------
+
+def test_the_manoeuvres_flown_elsewhere_are_the_ones_graded(seed):
+    g = lc.grade_loop_criteria(seed.problem, seed.checks, seed.margins, seed.analysis, flown=lambda: {})
+    assert g.authority == {}
+    assert g.grades["C1"]["roll_performance"].note.startswith("not graded: its evidence is not there")
+    assert g.grades["C1"]["pitch_bandwidth"] == seed.graded.grades["C1"]["pitch_bandwidth"]
+
+
+def test_the_command_gains_and_prefilters_reach_the_manoeuvres_and_the_pilot_paths(seed):
+    names = [c.name for c in seed.checks]
+    faster = lc.grade_loop_criteria(seed.problem, seed.checks, seed.margins, seed.analysis,
+                                    command_gains={n: {"aileron": 2.0} for n in names})
+    for n in names:
+        # twice the aileron per stick: the full-stick roll banks sooner, and the roll path's bandwidth is the same
+        assert faster.values[n]["roll_performance"]["time_to_bank_90deg_s"] < \
+            seed.graded.values[n]["roll_performance"]["time_to_bank_90deg_s"]
+    lead = lc.grade_loop_criteria(seed.problem, seed.checks, seed.margins, seed.analysis,
+                                  prefilters={n: {"elevator": (0.5, 0.05)} for n in names})
+    for n in names:
+        # a pitch-stick lead (0.5 s over 0.05 s) raises the attitude bandwidth
+        assert lead.values[n]["pitch_bandwidth"]["omega_bw_radps"] > \
+            seed.graded.values[n]["pitch_bandwidth"]["omega_bw_radps"]
+
+
+def test_the_steady_pull_up_holds_the_speed_even_where_it_acts_on_the_pitch_rate():
+    from fcs_design.qualities.criteria.stick_force import stick_per_g
+
+    A = np.array([[-0.02, 0.0, 0.0, -0.04], [0.001, -1.2, 1.0, 0.0], [0.02, -8.0, -1.5, 0.0], [0.0, 0.0, 1.0, 0.0]])
+    b = np.array([0.5, -0.15, -20.0, 0.0])
+    p = _lon_path(A, b)
+    q_ss = float(np.linalg.solve(A[1:3, 1:3], -b[1:3])[1])          # α and q at constant speed and attitude
+    assert stick_per_g(p, 250.0, 9.81)[0] == pytest.approx(250.0 * q_ss / 9.81, rel=1e-12)
+
+
+def test_a_weak_elevator_is_graded_on_its_large_force_per_g():
+    crit = registered_criterion("stick_force_per_g")
+    weak = _lon_path(b=1e-4 * np.array([0.0, -0.15, -20.0, 0.0]))
+    evidence = Evidence(pilot_paths={"longitudinal": weak}, n_alpha_g_per_rad=20.0, pilot=_pilot(),
+                        airspeed_mps=250.0, gravity_mps2=9.81)
+    from fcs_design.qualities.criteria.stick_force import stick_per_g
+
+    n_per_rad = stick_per_g(weak, 250.0, 9.81)[0]
+    assert 1e-12 < abs(n_per_rad) < 1.0
+    g = crit.evaluate(evidence, FlyingQualitiesSpec("IV", "A"))
+    assert g.level == 4 and g.checks[0].value == pytest.approx(2.0 / (abs(n_per_rad) * math.pi / 180.0))
+
+
+def test_the_roll_stick_force_grade_names_its_force_in_newtons():
+    crit = registered_criterion("roll_stick_force")
+    spec = FlyingQualitiesSpec("IV", "A")
+    from fcs_design.qualities.criteria.stick_force import table_x_max_n
+
+    g = crit.evaluate(Evidence(pilot_paths={"lateral": _roll_path()}, authority=_roll_flown(0.8), pilot=_pilot()), spec)
+    (check,) = g.checks
+    assert g.mode == "roll_stick_force" and check.parameter == "roll_stick_force_n"
+    assert check.level1_bound == f"roll_stick_force_n <= {table_x_max_n('centerstick', spec)[0]:g} N"
