@@ -491,3 +491,84 @@ def test_the_roll_stick_force_grade_names_its_force_in_newtons():
     (check,) = g.checks
     assert g.mode == "roll_stick_force" and check.parameter == "roll_stick_force_n"
     assert check.level1_bound == f"roll_stick_force_n <= {table_x_max_n('centerstick', spec)[0]:g} N"
+
+
+def test_the_loop_work_started_with_command_gains_and_prefilters_finishes_with_them(seed):
+    from fcs_design.qualities.time_response import condition_responses
+
+    names = [c.name for c in seed.checks]
+    gains = {c.name: c.gains for c in seed.checks}
+    command = {n: {"aileron": 2.0} for n in names}
+    prefilters = {n: {"elevator": (0.5, 0.05)} for n in names}
+    work = lc.start_loop_work(seed.problem, seed.analysis, gains, command, prefilters)
+    criteria, _, responses = lc.finish_loop_checks(work, seed.problem, seed.checks, seed.analysis, command, prefilters)
+    expected = lc.grade_loop_criteria(seed.problem, seed.checks, seed.margins, seed.analysis, command, prefilters)
+    assert criteria.values == expected.values and criteria.grades == expected.grades
+    assert criteria.values != seed.graded.values
+    assert set(responses) == set(condition_responses(seed.analysis, gains, seed.problem.loop, command_gains=command,
+                                                     prefilters=prefilters))
+
+
+def test_a_workers_blocks_are_graded_with_the_manoeuvres_flown(seed, monkeypatch):
+    monkeypatch.setattr(lc, "_PATH_BLOCK", 1)
+    alone = lc.LoopGrading(seed.problem, seed.checks, seed.analysis)
+    share = alone.worker_share()
+    for b, rows in share.items():
+        for condition, graded in rows.items():
+            assert graded, condition
+            for name, grade, _ in graded:
+                assert grade == seed.graded.grades[condition][name], (condition, name)
+
+
+def _pilot_roll(gradient=2.0, full_deg=20.0, controller=None):
+    from fcs_design.laws.command import PilotAxis, PilotSide
+
+    return PilotSide((PilotAxis("roll", "aileron", None if full_deg is None else math.radians(full_deg), gradient,
+                                controller=controller),))
+
+
+def test_the_roll_force_reads_the_pilots_full_stick_and_controller():
+    from fcs_design.laws.closed_loop import Actuator, LoopElements
+    from fcs_design.qualities.criteria.stick_force import table_x_max_n
+    from fcs_design.qualities.pilot_paths import PilotPath
+
+    crit = registered_criterion("roll_stick_force")
+    spec = FlyingQualitiesSpec("IV", "A")
+    base = _roll_path()
+    # the pilot's own full stick (15 deg): the force of full stick is 15 x the gradient
+    g = crit.evaluate(Evidence(pilot_paths={"lateral": base}, authority=_roll_flown(None),
+                               pilot=_pilot_roll(full_deg=15.0)), spec)
+    assert g.checks[0].value == pytest.approx(30.0)
+    # none declared: the aileron actuator's position limit (0.2 rad)
+    elements = LoopElements(actuators=(Actuator("aileron", 20.0, position_limit_rad=0.2),))
+    limited = PilotPath("lateral", base.states, base.A, base.inputs, elements)
+    g = crit.evaluate(Evidence(pilot_paths={"lateral": limited}, authority=_roll_flown(None),
+                               pilot=_pilot_roll(full_deg=None)), spec)
+    assert g.checks[0].value == pytest.approx(2.0 * math.degrees(0.2))
+    # a wheel: Table X's wheel row, said
+    g = crit.evaluate(Evidence(pilot_paths={"lateral": _roll_path()}, authority=_roll_flown(None),
+                               pilot=_pilot_roll(controller="wheel")), spec)       # a fresh path: measured per path
+    assert g.note.startswith("wheel;") and g.checks[0].level1_max == table_x_max_n("wheel", spec)[0]
+
+
+def test_the_roll_force_of_a_partial_record_and_of_a_fraction_between_one_and_two():
+    crit = registered_criterion("roll_stick_force")
+    spec = FlyingQualitiesSpec("IV", "A")
+    # no closed-loop record: not reached, full stick's force
+    g = crit.evaluate(Evidence(pilot_paths={"lateral": _roll_path()}, authority={"full_stick_roll": {}},
+                               pilot=_pilot_roll()), spec)
+    assert g.checks[0].value == pytest.approx(40.0) and "(flown with the limits: not reached)" in g.note
+    # banked in time, the aileron's surface record missing: no limit said
+    flown = {"full_stick_roll": {"closed_loop": {"time_to_bank_s": {"90": 0.8}, "surfaces": {"rudder": {}}}}}
+    g = crit.evaluate(Evidence(pilot_paths={"lateral": _roll_path()}, authority=flown, pilot=_pilot_roll()), spec)
+    assert "limit" not in g.note.split("unverified")[1]
+    # φ_full(1.3 s) = 8 x 20 deg x 0.5 (1.3 - 0.5 (1 - e^-2.6)): 1.34 times short of 90 deg: full stick's force
+    g = crit.evaluate(Evidence(pilot_paths={"lateral": _roll_path(l_da=8.0)}, authority=_roll_flown(1.0),
+                               pilot=_pilot_roll()), spec)
+    assert g.checks[0].value == pytest.approx(40.0) and "does not bank" in g.note
+    # Category C (30 deg in 1.0 s) banks with 0.77 of full stick, less than 1 rad at 1.0 s
+    c = FlyingQualitiesSpec("IV", "C")
+    v = crit.graded_values(Evidence(pilot_paths={"lateral": _roll_path(l_da=8.0)}, authority=_roll_flown(0.8, bank="30"),
+                                    pilot=_pilot_roll()), None, c)
+    phi = 8.0 * math.radians(20.0) * 0.5 * (1.0 - 0.5 * (1.0 - math.exp(-2.0)))
+    assert phi < 1.0 and v["stick_fraction"] == pytest.approx(math.radians(30.0) / phi)
