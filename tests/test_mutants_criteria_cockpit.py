@@ -299,7 +299,7 @@ def test_stick_force_per_g_says_why_it_is_not_graded():
         for k in kwargs:
             evidence = Evidence(pilot_paths={"longitudinal": _lon_path()}, **k)
             g = crit.evaluate(evidence, spec)
-            assert g.level is None and g.note == f"not graded: {why}"
+            assert g.mode == "stick_force_per_g" and g.level is None and g.note == f"not graded: {why}"
             assert crit.graded_values(evidence, g, spec) == {}
     still = Evidence(pilot_paths={"longitudinal": _lon_path(b=np.zeros(4))}, **base)
     assert crit.evaluate(still, spec).note == "not graded: no load factor per stick"
