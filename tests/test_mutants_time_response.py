@@ -1,0 +1,291 @@
+"""Tests written against the surviving mutants of qualities/time_response.py and
+qualities/analysis.py (benchmarks/mutation.sh time_response): each on what a response
+must be, against an independent computation of the same physics (the matrix exponential
+of a piecewise-constant command, scipy's lsim, a ramp at the rate limit, a stop)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from fcs_design.laws.closed_loop import Actuator, LoopElements, build
+from fcs_design.plant.linear_model import LinearModel
+from fcs_design.qualities.time_response import (HELD_FRACTION, Manoeuvre, Response, SurfaceHistory,
+                                                saturation_lines, simulate, simulate_many)
+
+METHODS = ("composed", "plain")
+
+
+def pitch_model(a=-2.0, b=-10.0):
+    """q' = a q + b δe: one state, the elevator."""
+    return LinearModel("longitudinal", ("q",), ("elevator",), np.array([[a]]), np.array([[b]]))
+
+
+def exact(A, b, m, t):
+    """x(t) of x' = A x + b u(t), x(0) = 0, u the manoeuvre's piecewise-constant command
+    (its jumps at 0, d and 2d), by the matrix exponential over each constant piece."""
+    n = len(A)
+    breaks = sorted({0.0, m.duration_s, 2.0 * m.duration_s, float(t[-1])})
+    out = np.empty((n, len(t)))
+    x, t0 = np.zeros(n), 0.0
+    pieces = [(lo, hi) for lo, hi in zip(breaks, breaks[1:]) if hi > lo]
+    for lo, hi in pieces:
+        u = m.command(lo)
+        M = np.block([[A, (b * u)[:, None]], [np.zeros((1, n + 1))]])
+        sel = (t >= lo) & (t <= hi)
+        for k in np.flatnonzero(sel):
+            out[:, k] = (expm(M * (t[k] - lo)) @ np.concatenate([x, [1.0]]))[:n]
+        x = (expm(M * (hi - lo)) @ np.concatenate([x, [1.0]]))[:n]
+    return out
+
+
+# -- the manoeuvres -------------------------------------------------------------------------
+
+def test_the_manoeuvres_are_the_step_pulse_and_doublet_they_name():
+    a, d = 0.3, 1.5
+    step = Manoeuvre("s", "longitudinal", "elevator", "step", a, 0.0, 5.0)
+    pulse = Manoeuvre("p", "longitudinal", "elevator", "pulse", a, d, 5.0)
+    doublet = Manoeuvre("d", "lateral", "rudder", "doublet", a, d, 5.0)
+    assert [step.command(t) for t in (-1e-9, 0.0, 0.7, 4.0)] == [0.0, a, a, a]
+    assert [pulse.command(t) for t in (-1e-9, 0.0, d - 1e-9, d, 3.0)] == [0.0, a, a, 0.0, 0.0]
+    assert [doublet.command(t) for t in (-1e-9, 0.0, d - 1e-9, d, 2 * d - 1e-9, 2 * d, 4.0)] == \
+        [0.0, a, a, -a, -a, 0.0, 0.0]
+    with pytest.raises(ValueError, match="ramp"):
+        Manoeuvre("r", "longitudinal", "elevator", "ramp", a, d, 5.0).command(0.0)
+
+
+# -- linear loops: the exact solution -----------------------------------------------------
+
+@pytest.mark.parametrize("method", METHODS)
+def test_an_ideal_loop_flies_the_exact_solution_of_its_command(method):
+    """q' = −2q − 10δ, δ = u + K q: q is the matrix exponential's, δ the command plus K q, for
+    a step, a pulse and a doublet flown together (each to its own end) and two gains."""
+    loop = build(pitch_model(), ("K_q",))
+    flown = (Manoeuvre("s", "longitudinal", "elevator", "step", -0.05, 0.0, 1.3),
+             Manoeuvre("p", "longitudinal", "elevator", "pulse", -0.05, 0.4, 2.0),
+             Manoeuvre("d", "longitudinal", "elevator", "doublet", 0.05, 0.3, 1.5))
+    gains = [{"K_q": 0.3}, {"K_q": 0.0}]
+    out = simulate_many([loop, loop], gains, flown, method=method)
+    for m, r in zip(flown, out):
+        t = r.time_s
+        assert t[1] - t[0] == pytest.approx(0.02) and t[-1] == pytest.approx(m.end_s, abs=0.02)
+        assert t[-1] >= m.end_s - 1e-12 and t[-2] < m.end_s
+        u = np.array([m.command(s + 1e-12) for s in t])     # the command just after each sample
+        for row, g in enumerate(gains):
+            k = g["K_q"]
+            q = exact(np.array([[-2.0 - 10.0 * k]]), np.array([-10.0]), m, t)[0]
+            scale = np.max(np.abs(q))
+            assert np.max(np.abs(r.states["q"][row] - q)) < 1e-6 * scale, (m.name, row)
+            assert np.array_equal(r.signals["K_q"][row], r.states["q"][row])
+            assert r.final_state("q")[row] == r.states["q"][row, -1]
+            assert r.final_signal("K_q")[row] == r.signals["K_q"][row, -1]
+            delta = r.surfaces["elevator"].deflection_rad[row]
+            jumps = np.isin(np.round(t, 9), np.round([m.duration_s, 2 * m.duration_s], 9))
+            expected = u + k * r.states["q"][row]
+            np.testing.assert_allclose(delta[~jumps], expected[~jumps], rtol=0, atol=1e-15)
+            h = r.surfaces["elevator"]
+            assert h.rate_radps is None and h.peak_rate_radps is None
+            assert h.peak_rad[row] == pytest.approx(np.max(np.abs(delta)))
+            assert not h.position_limit_reached[row] and not h.rate_limit_reached[row]
+            assert not h.beyond_limits[row]
+
+
+def test_the_step_follows_the_fastest_root_of_the_loops_flown():
+    """0.02 s, or 0.4 / |fastest root|, never below 0.2 ms; a given step is kept."""
+    loop = build(pitch_model(), ("K_q",))
+    m = Manoeuvre("s", "longitudinal", "elevator", "step", -0.01, 0.0, 0.05)
+
+    def step(gains, dt_s=None):
+        t = simulate([loop] * len(gains), [{"K_q": k} for k in gains], m, dt_s=dt_s).time_s
+        return t[1] - t[0]
+
+    assert step([0.0]) == pytest.approx(0.02)
+    assert step([0.0, 19.8]) == pytest.approx(0.4 / 200.0)          # root −2 − 198 = −200 rad/s
+    assert step([-0.2 + 1e5]) == pytest.approx(2e-4)                 # 10⁶ rad/s: the floor
+    assert step([0.0], dt_s=0.005) == pytest.approx(0.005)
+
+
+# -- the limits -------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_rate_limited_actuator_ramps_at_its_limit_into_its_stop(method, sign):
+    """ωa = 20 rad/s, a 1 rad step: ωa(u − δ) ≥ 18 rad/s, far past 0.5 rad/s, so δ = 0.5 t
+    exactly until the 0.1 rad stop, and held there; the recorded rate is the limit, then 0."""
+    act = Actuator("elevator", 20.0, position_limit_rad=0.1, rate_limit_radps=0.5)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
+    m = Manoeuvre("big", "longitudinal", "elevator", "step", sign * 1.0, 0.0, 1.0)
+    r = simulate([loop], [{"K_q": 0.0}], m, elements, method=method)
+    h = r.surfaces["elevator"]
+    t, d, rate = r.time_s, h.deflection_rad[0], h.rate_radps[0]
+    assert t[1] - t[0] == pytest.approx(0.02)
+    ramp = t <= 0.18 + 1e-9
+    np.testing.assert_allclose(d[ramp], sign * 0.5 * t[ramp], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(rate[ramp], sign * 0.5, rtol=0, atol=1e-12)
+    stop = t >= 0.24 - 1e-9
+    assert np.all(d[stop] == sign * 0.1) and np.all(rate[stop] == 0.0)
+    assert np.all(np.abs(d) <= 0.1) and np.all(np.abs(rate) <= 0.5)
+    assert h.peak_rad[0] == pytest.approx(0.1, rel=1e-12) and h.peak_rate_radps[0] == pytest.approx(0.5, rel=1e-12)
+    assert h.position_limit_reached[0] and h.rate_limit_reached[0] and not h.beyond_limits[0]
+    on_pos, on_rate, at_end = h.held()
+    assert np.count_nonzero(stop) / len(t) <= on_pos[0] <= (np.count_nonzero(stop) + 2) / len(t)
+    assert np.count_nonzero(ramp) / len(t) <= on_rate[0] <= (np.count_nonzero(ramp) + 2) / len(t)
+    assert at_end[0]
+    # the airframe flies the limited deflection: q' = −q − 10 δ (central differences, away from the corners)
+    q = r.states["q"][0]
+    smooth = (t > 0.05) & (np.abs(t - 0.2) > 0.06) & (t < 0.95)
+    np.testing.assert_allclose(np.gradient(q, t)[smooth], (-q - 10.0 * d)[smooth], rtol=0, atol=1e-3)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_an_actuator_without_a_rate_limit_lags_into_its_stop(method, sign):
+    """ωa = 2 rad/s, no rate limit: δ = 1 − e^{−2t} (RK4, 1e-8) until the 0.1 rad stop at
+    t = −ln 0.9 / 2 = 0.053 s, then held; its rate ωa(u − δ), never called a rate limit."""
+    act = Actuator("elevator", 2.0, position_limit_rad=0.1)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
+    m = Manoeuvre("big", "longitudinal", "elevator", "step", sign * 1.0, 0.0, 0.5)
+    r = simulate([loop], [{"K_q": 0.0}], m, elements, method=method)
+    h = r.surfaces["elevator"]
+    t, d = r.time_s, h.deflection_rad[0]
+    free = t <= 0.04 + 1e-9
+    np.testing.assert_allclose(d[free], sign * (1.0 - np.exp(-2.0 * t[free])), rtol=0, atol=1e-8)
+    np.testing.assert_allclose(h.rate_radps[0][free], sign * 2.0 * (1.0 - np.abs(d[free])), rtol=0, atol=1e-12)
+    assert np.all(d[t >= 0.08 - 1e-9] == sign * 0.1)
+    assert np.all(h.rate_radps[0][t >= 0.08 - 1e-9] == 0.0)
+    assert h.position_limit_reached[0] and not h.rate_limit_reached[0] and not h.beyond_limits[0]
+    assert h.peak_rate_radps[0] == pytest.approx(2.0)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_a_second_order_actuator_holds_its_rate_state_and_its_stop(method, sign):
+    """ω = 40 rad/s, ζ = 0.7: its rate state rises to the 0.5 rad/s limit and stays there, so δ
+    ramps at exactly 0.5 rad/s into the 0.1 rad stop, where it stays."""
+    act = Actuator("elevator", natural_frequency_radps=40.0, damping_ratio=0.7, position_limit_rad=0.1,
+                   rate_limit_radps=0.5)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
+    m = Manoeuvre("big", "longitudinal", "elevator", "step", sign * 1.0, 0.0, 1.0)
+    r = simulate([loop], [{"K_q": 0.0}], m, elements, method=method)
+    h = r.surfaces["elevator"]
+    t, d, rate = r.time_s, h.deflection_rad[0], h.rate_radps[0]
+    held = np.flatnonzero(np.abs(rate) >= 0.5 * (1 - 1e-12))
+    assert held.size > 5 and held[0] < 10
+    # on the rate limit, each step moves δ by r·dt until the stop
+    k = held[0]
+    while abs(d[k + 1]) < 0.1 - 0.5 * (t[1] - t[0]):
+        assert d[k + 1] - d[k] == pytest.approx(sign * 0.5 * (t[k + 1] - t[k]), rel=1e-9)
+        k += 1
+    assert np.all(d[-10:] == sign * 0.1) and np.all(np.abs(d) <= 0.1) and np.all(np.abs(rate) <= 0.5)
+    assert h.peak_rad[0] == pytest.approx(0.1, rel=1e-12) and h.peak_rate_radps[0] == pytest.approx(0.5, rel=1e-12)
+    assert h.position_limit_reached[0] and h.rate_limit_reached[0] and not h.beyond_limits[0]
+
+
+def test_within_its_limits_an_actuated_loop_is_the_linear_one():
+    """The closed loop with its actuator (limits far away) against the matrix exponential (a 5 ms
+    step: RK4's error is then below 1e-6 of the peak)."""
+    act = Actuator("elevator", 20.0, position_limit_rad=1.0, rate_limit_radps=10.0)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(), ("K_q",), elements)
+    m = Manoeuvre("d", "longitudinal", "elevator", "doublet", 0.02, 0.4, 1.5)
+    for method in METHODS:
+        r = simulate([loop], [{"K_q": 0.3}], m, elements, dt_s=0.005, method=method)
+        x = exact(loop.matrix({"K_q": 0.3}), loop.pilot_column("elevator"), m, r.time_s)
+        np.testing.assert_allclose(r.states["q"][0], x[0], rtol=0, atol=1e-6 * np.max(np.abs(x[0])))
+        np.testing.assert_allclose(r.surfaces["elevator"].deflection_rad[0], x[1], rtol=0,
+                                   atol=1e-6 * np.max(np.abs(x[1])))
+
+
+# -- the prefilter ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_prefiltered_command_is_the_lead_lag_step_response_times_the_command_gain(method):
+    """An ideal surface behind K_c (T_lead s + 1)/(T_lag s + 1): δ = K_c a (1 + c e^{−t/τ}), c = T_lead/T_lag − 1,
+    τ = T_lag, and q' = −2q − 10δ gives q = −10 K_c a ((1 − e^{−2t})/2 + c (e^{−t/τ} − e^{−2t})/(2 − 1/τ));
+    a loop without a prefilter, flown beside it, keeps the plain step; the step follows 0.4 T_lag
+    (RK4's error at h/τ = 0.4: 1e-4 of the peak)."""
+    loop = build(pitch_model(), ("K_q",))
+    a, kc, lead, lag = -0.02, 2.0, 0.05, 0.01
+    m = Manoeuvre("s", "longitudinal", "elevator", "step", a, 0.0, 0.5)
+    r = simulate([loop, loop], [{"K_q": 0.0}, {"K_q": 0.0}], m, method=method,
+                 pilot_gains=[{"elevator": kc}, None], pilot_prefilters=[{"elevator": (lead, lag)}, None])
+    t = r.time_s
+    assert t[1] - t[0] == pytest.approx(0.4 * lag)
+    c = lead / lag - 1.0
+    d = r.surfaces["elevator"].deflection_rad
+    np.testing.assert_allclose(d[0], kc * a * (1.0 + c * np.exp(-t / lag)), rtol=0, atol=1e-4 * abs(kc * a * lead / lag))
+    assert np.all(d[1] == a)
+    q = -10.0 * kc * a * ((1.0 - np.exp(-2.0 * t)) / 2.0 + c * (np.exp(-t / lag) - np.exp(-2.0 * t)) / (2.0 - 1.0 / lag))
+    np.testing.assert_allclose(r.states["q"][0], q, rtol=0, atol=1e-4 * np.max(np.abs(q)))
+    q1 = -10.0 * a * (1.0 - np.exp(-2.0 * t)) / 2.0
+    np.testing.assert_allclose(r.states["q"][1], q1, rtol=0, atol=1e-6 * np.max(np.abs(q1)))
+
+
+# -- what a surface's history says --------------------------------------------------------------
+
+def test_a_history_reports_its_peaks_and_its_time_on_each_limit():
+    p, r = 0.1, 0.5
+    deflection = np.array([[0.0, 0.05, p, p, p * (1 - 1e-10), 0.08, 0.02, 0.0],
+                           [0.0, -p, -p, -p, -p, -p, -p, -p],
+                           [0.0, 0.01, 0.02, 0.03, 0.02, 0.01, 0.0, p * (1 - 1e-8)]])
+    rate = np.array([[r, r, 0.0, 0.0, 0.0, -r * (1 - 1e-7), -0.3, 0.0],
+                     [-r, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                     [0.1, 0.1, 0.1, -0.1, -0.1, -0.1, 0.0, r * (1 - 1e-5)]])
+    h = SurfaceHistory("elevator", deflection, rate, p, r)
+    assert h.rows == 3
+    np.testing.assert_array_equal(h.peak_rad, [p, p, p * (1 - 1e-8)])
+    np.testing.assert_array_equal(h.peak_rate_radps, [r, r, r * (1 - 1e-5)])
+    np.testing.assert_array_equal(h.position_limit_reached, [True, True, False])
+    np.testing.assert_array_equal(h.rate_limit_reached, [True, True, False])
+    on_pos, on_rate, at_end = h.held()
+    np.testing.assert_array_equal(on_pos, [3 / 8, 7 / 8, 0.0])
+    np.testing.assert_array_equal(on_rate, [3 / 8, 1 / 8, 0.0])
+    np.testing.assert_array_equal(at_end, [False, True, False])
+    assert not h.beyond_limits.any()
+    over = SurfaceHistory("elevator", deflection * (1 + 1e-8), rate, p, r)
+    np.testing.assert_array_equal(over.beyond_limits, [True, True, False])
+    fast = SurfaceHistory("elevator", deflection, rate * (1 + 1e-5), p, r)
+    np.testing.assert_array_equal(fast.beyond_limits, [True, True, False])
+    # within round-off of the limits is not beyond them
+    assert not SurfaceHistory("elevator", deflection * (1 + 1e-10), rate * (1 + 1e-7), p, r).beyond_limits.any()
+    # no limits: nothing reached, held or beyond
+    free = SurfaceHistory("elevator", deflection * 10, rate * 10, None, None)
+    assert not free.position_limit_reached.any() and not free.rate_limit_reached.any()
+    assert not free.beyond_limits.any() and free.position_limit_reached.shape == (3,)
+    assert [list(x) for x in free.held()] == [[0.0] * 3, [0.0] * 3, [False] * 3]
+    # an ideal surface (no rate history) with a position limit: its rate is never on a limit
+    ideal = SurfaceHistory("elevator", deflection, None, p, r)
+    assert ideal.peak_rate_radps is None and not ideal.rate_limit_reached.any()
+    np.testing.assert_array_equal(ideal.held()[1], [0.0, 0.0, 0.0])
+    np.testing.assert_array_equal(ideal.beyond_limits, [False, False, False])
+    # no samples: no share, and no crash
+    empty = SurfaceHistory("elevator", np.zeros((2, 0)), np.zeros((2, 0)), p, r)
+    assert [x.tolist() for x in empty.held()] == [[0.0, 0.0], [0.0, 0.0], [False, False]]
+
+
+def test_a_surface_held_on_a_limit_is_said_to_leave_the_manoeuvre_unflown():
+    p, r = math.radians(5.0), math.radians(20.0)
+    n = 20
+    held_pos = np.r_[np.zeros(8), np.full(12, p)]                       # 60 % on the stop, and at the end
+    held_rate = np.r_[np.full(11, r), np.zeros(9)]                      # 55 % on the rate limit
+    brief = np.r_[np.zeros(9), np.full(10, -p), 0.0]                    # 50 %: not more than half
+    deflection = np.stack([held_pos, np.linspace(0, 0.5 * p, n), brief, np.r_[np.zeros(19), -p]])
+    rate = np.stack([np.zeros(n), held_rate, np.zeros(n), np.zeros(n)])
+    h = SurfaceHistory("rudder", deflection, rate, p, r)
+    m = Manoeuvre("rudder_doublet", "lateral", "rudder", "doublet", 0.05, 1.0, 10.0)
+    flown = {"rudder_doublet": {"conditions": ("A", "B", "C", "D"),
+                                "closed_loop": Response(m, np.arange(n) * 0.5, {}, {}, {"rudder": h})}}
+    assert HELD_FRACTION == 0.5
+    assert saturation_lines(flown) == (
+        ("A", "A: rudder_doublet: the rudder stays on its position limit 5 deg (60 % of the response, and at its "
+              "end): the manoeuvre is not flown by the loop"),
+        ("B", "B: rudder_doublet: the rudder stays on its rate limit 20 deg/s (55 % of the response): the "
+              "manoeuvre is not flown by the loop"),
+        ("D", "D: rudder_doublet: the rudder stays on its position limit 5 deg (5 % of the response, and at its "
+              "end): the manoeuvre is not flown by the loop"))
