@@ -30,15 +30,13 @@ def exact(A, b, m, t):
     n = len(A)
     breaks = sorted({0.0, m.duration_s, 2.0 * m.duration_s, float(t[-1])})
     out = np.empty((n, len(t)))
-    x, t0 = np.zeros(n), 0.0
-    pieces = [(lo, hi) for lo, hi in zip(breaks, breaks[1:]) if hi > lo]
-    for lo, hi in pieces:
-        u = m.command(lo)
-        M = np.block([[A, (b * u)[:, None]], [np.zeros((1, n + 1))]])
-        sel = (t >= lo) & (t <= hi)
-        for k in np.flatnonzero(sel):
-            out[:, k] = (expm(M * (t[k] - lo)) @ np.concatenate([x, [1.0]]))[:n]
-        x = (expm(M * (hi - lo)) @ np.concatenate([x, [1.0]]))[:n]
+    x = np.zeros(n)
+    for lo, hi in ((lo, hi) for lo, hi in zip(breaks, breaks[1:]) if hi > lo):
+        M = np.block([[A, (b * m.command(lo))[:, None]], [np.zeros((1, n + 1))]])
+        z = np.concatenate([x, [1.0]])
+        k = np.flatnonzero((t >= lo) & (t <= hi))
+        out[:, k] = (expm(M[None] * (t[k] - lo)[:, None, None]) @ z)[:, :n].T
+        x = (expm(M * (hi - lo)) @ z)[:n]
     return out
 
 
@@ -289,3 +287,26 @@ def test_a_surface_held_on_a_limit_is_said_to_leave_the_manoeuvre_unflown():
               "manoeuvre is not flown by the loop"),
         ("D", "D: rudder_doublet: the rudder stays on its position limit 5 deg (5 % of the response, and at its "
               "end): the manoeuvre is not flown by the loop"))
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_washed_out_yaw_damper_leaves_a_steady_yaw_rate_alone(method):
+    """r' = −2 r + 2 δr, δr = u + K_r y, y = r − z, z' = (r − z)/τ (s/(s + 1/τ) on r): the
+    history is the matrix exponential of that hand-built loop; in the steady turn y → 0, so
+    r → u and the rudder → u (without the washout r → 2u/(2 − 2K_r) against a held rudder)."""
+    from fcs_design.laws.closed_loop import Washout
+
+    model = LinearModel("lateral", ("r",), ("rudder",), np.array([[-2.0]]), np.array([[2.0]]))
+    k, tau, u = -0.4, 0.5, 0.05
+    m = Manoeuvre("turn", "lateral", "rudder", "step", u, 0.0, 10.0)
+    washed = LoopElements(washouts=(Washout("r", tau),))
+    r = simulate([build(model, ("K_r",), washed)], [{"K_r": k}], m, washed, method=method)
+    A = np.array([[-2.0 + 2.0 * k, -2.0 * k], [1.0 / tau, -1.0 / tau]])
+    x = exact(A, np.array([2.0, 0.0]), m, r.time_s)
+    np.testing.assert_allclose(r.states["r"][0], x[0], rtol=0, atol=1e-7 * np.max(np.abs(x[0])))
+    np.testing.assert_allclose(r.signals["K_r"][0], x[0] - x[1], rtol=0, atol=1e-7 * np.max(np.abs(x[0])))
+    assert r.final_state("r")[0] == pytest.approx(u, rel=1e-4)
+    assert r.surfaces["rudder"].deflection_rad[0, -1] == pytest.approx(u, rel=1e-4)
+    plain = simulate([build(model, ("K_r",))], [{"K_r": k}], m, method=method)
+    assert plain.final_state("r")[0] == pytest.approx(2.0 * u / (2.0 - 2.0 * k), rel=1e-6)
+    assert plain.surfaces["rudder"].deflection_rad[0, -1] == pytest.approx(u + k * 2.0 * u / 2.8, rel=1e-6)
