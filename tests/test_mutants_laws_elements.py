@@ -201,3 +201,113 @@ def test_each_element_describes_its_parameters():
     assert limited.describe() == "elevator actuator: first order, 20 rad/s; limits ±25°"
     assert FirstOrderActuator("elevator", 20.0, None, math.radians(60.0)).describe() == \
         "elevator actuator: first order, 20 rad/s; limits ±60°/s"
+
+
+# -- the dynamic compensator: its JSBSim realisation read back as JSBSim computes it -----------
+
+def _compensator():
+    """Two states, two measured inputs, the pilot's rudder command, two surfaces, two conditions;
+    some coefficients zero at both conditions (their terms are left out), one output all zero."""
+    from fcs_design.laws.elements import StateSpace
+
+    def point(name, f):
+        return (name, ((-2.0 * f, 0.5), (0.0, -3.0)), ((1.0, 0.0), (0.25 * f, -1.0)), ((0.7, -0.2 * f), (0.0, 0.0)),
+                ((0.1, 0.0), (0.0, 0.0)), ((0.0,), (2.0 * f,)), ((0.3,), (0.0,)))
+    return StateSpace("lateral", ("K_r", "K_p"), ("rudder", "aileron"), (point("C1", 1.0), point("C2", 2.0)),
+                      pilot=("rudder",))
+
+
+def test_the_compensators_jsbsim_components_are_its_state_space_at_every_condition():
+    """Per state a summer of gained signals into an integrator (c1 = 1: x' = the summer), per
+    surface a summer of C x + D y + Dp δp: the matrices read back from the components are the
+    compensator's own, condition by condition; a term zero at every condition is left out, and a
+    summer left with nothing sums a zero bias."""
+    k = _compensator()
+    channel = ET.Element("channel")
+    gained = {}
+
+    def coefficient(parent, name, source, values, output):
+        gain = ET.SubElement(parent, "pure_gain", name=name)
+        ET.SubElement(gain, "input").text = source
+        ET.SubElement(gain, "output").text = output
+        gained[output] = (source, tuple(values))
+
+    sources = {"K_r": "fcs/sas/k-r-measured", "K_p": "fcs/sas/k-p-measured"}
+    outputs = {"rudder": "fcs/sas/rudder-comp", "aileron": "fcs/sas/aileron-comp"}
+    pilot = {"rudder": "fcs/pilot/rudder-rad"}
+    assert k.jsbsim(channel, sources, outputs, coefficient, pilot) == outputs
+    integrators = {c.findtext("output"): c for c in channel.iter("integrator")}
+    state = [f"fcs/sas/compensator-lat-x{i + 1}" for i in range(2)]
+    assert sorted(integrators) == state
+    summers = {c.findtext("output"): c for c in channel.iter("summer")}
+    columns = [sources["K_r"], sources["K_p"]]
+
+    def row(summer, names, condition):
+        """The summer's coefficients on each of ``names`` (its inputs are gains of those)."""
+        out = np.zeros(len(names))
+        for item in summer.findall("input"):
+            source, values = gained[item.text]
+            if source in names:
+                out[names.index(source)] += values[condition]
+        return out
+
+    for c, point in enumerate(k.points):
+        A, B, C, D, Bp, Dp = k.matrices(point)
+        for i in range(2):
+            integrator = integrators[state[i]]
+            assert float(integrator.findtext("c1")) == 1.0
+            rate = summers[integrator.findtext("input")]
+            np.testing.assert_array_equal(row(rate, state, c), A[i])
+            np.testing.assert_array_equal(row(rate, columns, c), B[i])
+            np.testing.assert_array_equal(row(rate, [pilot["rudder"]], c), Bp[i])
+        for r, surface in enumerate(k.outputs):
+            summer = summers[outputs[surface]]
+            np.testing.assert_array_equal(row(summer, state, c), C[r])
+            np.testing.assert_array_equal(row(summer, columns, c), D[r])
+            np.testing.assert_array_equal(row(summer, [pilot["rudder"]], c), Dp[r])
+    known = set(state) | set(columns) | {pilot["rudder"]}
+    assert all(gained[i.text][0] in known for summer in summers.values() for i in summer.findall("input"))
+    # A[1, 0], B[0, 1] (zero at both conditions) and the aileron's every coefficient: no gain written
+    assert all(any(v != 0.0 for v in values) for _, values in gained.values())
+    aileron = summers[outputs["aileron"]]
+    assert aileron.findall("input") == [] and float(aileron.findtext("bias")) == 0.0
+    assert summers[integrators[state[0]].findtext("input")].find("bias") is None
+    assert aileron.get("name") == "SAS lateral compensator aileron output"
+    assert integrators[state[1]].get("name") == "SAS lateral compensator x2"
+
+
+def test_a_compensator_is_told_apart_by_condition_and_says_what_it_reads():
+    from fcs_design.laws.elements import StateSpace
+
+    k = _compensator()
+    assert k.conditions == ("C1", "C2") and k.order == 2 and k.where == "lateral"
+    assert k.state_names() == ("compensator_lat_1", "compensator_lat_2")
+    one = k.at("C2")
+    assert one.points == (k.points[1],) and one.at("C2") is one
+    with pytest.raises(KeyError, match=r"the lateral compensator has no matrices for condition 'C3' \(it has C1, C2\)"):
+        k.at("C3")
+    with pytest.raises(ValueError, match="scheduled over 2 conditions: take one condition's with .at"):
+        k.statespace()
+    with pytest.raises(ValueError, match="scheduled over 2 conditions: take one condition's with .at"):
+        k.pilot_matrices()
+    A, B, C, D = one.statespace()
+    assert A.shape == (2, 2) and B.shape == (2, 2) and C.shape == (2, 2) and D.shape == (2, 2)
+    np.testing.assert_array_equal(A, [[-4.0, 0.5], [0.0, -3.0]])
+    Bp, Dp = one.pilot_matrices()
+    np.testing.assert_array_equal(Bp, [[0.0], [4.0]])
+    np.testing.assert_array_equal(Dp, [[0.3], [0.0]])
+    np.testing.assert_allclose(np.sort(one.poles().real), [-4.0, -3.0])
+    assert k.describe() == ("lateral dynamic compensator of order 2: reads K_r, K_p's signals and the pilot's "
+                            "rudder commands, commands rudder, aileron")
+    rec = k.record()
+    assert rec["pilot_inputs"] == ["rudder"] and rec["order"] == 2 and rec["inputs"] == ["K_r", "K_p"]
+    assert rec["outputs"] == ["rudder", "aileron"] and rec["axis"] == "lateral"
+    assert rec["conditions"]["C2"]["B_pilot"] == [[0.0], [4.0]] and rec["conditions"]["C1"]["D_pilot"] == [[0.3], [0.0]]
+    # without the pilot's commands: empty Bp, Dp and no pilot entry
+    plain = StateSpace("longitudinal", ("K_q",), ("elevator",), (("C1", ((-1.0,),), ((1.0,),), ((2.0,),), ((0.0,),)),))
+    Bp, Dp = plain.pilot_matrices()
+    assert Bp.shape == (1, 0) and Dp.shape == (1, 0) and "pilot_inputs" not in plain.record()
+    assert plain.describe() == "longitudinal dynamic compensator of order 1: reads K_q's signals, commands elevator"
+    assert plain.state_names() == ("compensator_lon_1",)
+    empty = StateSpace("longitudinal", ("K_q",), ("elevator",), (("C1", (), (), (), ((0.5,),)),))
+    assert empty.order == 0 and empty.poles().size == 0 and empty.poles().dtype == complex
