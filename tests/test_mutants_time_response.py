@@ -310,3 +310,117 @@ def test_a_washed_out_yaw_damper_leaves_a_steady_yaw_rate_alone(method):
     plain = simulate([build(model, ("K_r",))], [{"K_r": k}], m, method=method)
     assert plain.final_state("r")[0] == pytest.approx(2.0 * u / (2.0 - 2.0 * k), rel=1e-6)
     assert plain.surfaces["rudder"].deflection_rad[0, -1] == pytest.approx(u + k * 2.0 * u / 2.8, rel=1e-6)
+
+
+def test_a_surface_held_but_left_before_the_end_and_a_rate_held_exactly_half_the_time():
+    p, r, n = math.radians(5.0), math.radians(20.0), 20
+    deflection = np.stack([np.r_[np.zeros(4), np.full(13, p), np.zeros(3)], np.zeros(n)])   # 65 %, not at the end
+    rate = np.stack([np.zeros(n), np.r_[np.full(10, r), np.zeros(10)]])                     # exactly 50 %: flown
+    m = Manoeuvre("pitch_step", "longitudinal", "elevator", "step", 0.05, 0.0, 10.0)
+    flown = {"pitch_step": {"conditions": ("A", "B"), "closed_loop": Response(
+        m, np.arange(n) * 0.5, {}, {}, {"elevator": SurfaceHistory("elevator", deflection, rate, p, r)})}}
+    assert saturation_lines(flown) == (
+        ("A", "A: pitch_step: the elevator stays on its position limit 5 deg (65 % of the response): the "
+              "manoeuvre is not flown by the loop"),)
+
+
+# -- condition_responses: which conditions fly what, with which loop ---------------------------
+
+def _analysis(*conditions):
+    """A stand-in for ProblemAnalysis: (name, longitudinal model, lateral model) per condition."""
+    from types import SimpleNamespace
+
+    return SimpleNamespace(conditions=tuple(
+        SimpleNamespace(name=name, open_loop=SimpleNamespace(longitudinal=lon, lateral=lat))
+        for name, lon, lat in conditions))
+
+
+def yaw_model(a=-2.0):
+    return LinearModel("lateral", ("r",), ("rudder",), np.array([[a]]), np.array([[2.0]]))
+
+
+PITCH = Manoeuvre("pitch_step", "longitudinal", "elevator", "step", -0.02, 0.0, 0.6)
+AILERON = Manoeuvre("aileron_step", "lateral", "aileron", "step", 0.02, 0.0, 0.6)
+RUDDER = Manoeuvre("rudder_step", "lateral", "rudder", "step", 0.02, 0.0, 0.6)
+
+
+def test_only_the_conditions_modelling_a_manoeuvres_axis_and_surface_fly_it():
+    """C1 has no lateral model, C2 no longitudinal one; neither has an aileron: the pitch step
+    is C1's alone, the rudder step C2's, the aileron step nobody's (and no manoeuvre after an
+    unflown one is lost)."""
+    from fcs_design.qualities.time_response import condition_responses, row_of
+
+    analysis = _analysis(("C1", pitch_model(), None), ("C2", None, yaw_model()))
+    gains = {"C1": {"K_q": 0.3}, "C2": {"K_r": -0.4}}
+    out = condition_responses(analysis, gains, LoopElements(), (AILERON, PITCH, RUDDER))
+    assert list(out) == ["pitch_step", "rudder_step"]
+    assert out["pitch_step"]["conditions"] == ("C1",) and out["rudder_step"]["conditions"] == ("C2",)
+    assert row_of(out["rudder_step"], "C2") == 0 and row_of(out["rudder_step"], "C1") is None
+    assert row_of({"conditions": ("C1", "C2")}, "C2") == 1 and row_of({"conditions": ("C1",)}, "C9") is None
+    for name, model, k, surface in (("pitch_step", pitch_model(), 0.3, "elevator"), ("rudder_step", yaw_model(), -0.4, "rudder")):
+        m = PITCH if name == "pitch_step" else RUDDER
+        closed, opened = out[name]["closed_loop"], out[name]["open_loop"]
+        x = exact(np.array([[model.A[0, 0] + model.B[0, 0] * k]]), model.B[:, 0], m, closed.time_s)[0]
+        state = model.states[0]
+        np.testing.assert_allclose(closed.states[state][0], x, rtol=0, atol=1e-6 * np.max(np.abs(x)))
+        x0 = exact(model.A, model.B[:, 0], m, opened.time_s)[0]          # the open loop: every gain zero
+        np.testing.assert_allclose(opened.states[state][0], x0, rtol=0, atol=1e-6 * np.max(np.abs(x0)))
+        assert np.all(opened.surfaces[surface].deflection_rad[0] == m.amplitude_rad)
+
+
+def test_models_of_different_states_are_not_flown_together_and_the_other_axis_still_is():
+    from fcs_design.qualities.time_response import condition_responses
+
+    two_state = LinearModel("longitudinal", ("alpha", "q"), ("elevator",), np.array([[-1.0, 1.0], [-4.0, -1.0]]),
+                            np.array([[0.0], [-10.0]]))
+    analysis = _analysis(("C1", pitch_model(), yaw_model()), ("C2", two_state, yaw_model(-3.0)))
+    gains = {"C1": {"K_q": 0.1, "K_r": -0.4}, "C2": {"K_q": 0.1, "K_r": -0.4}}
+    out = condition_responses(analysis, gains, LoopElements(), (PITCH, RUDDER))
+    assert list(out) == ["rudder_step"] and out["rudder_step"]["conditions"] == ("C1", "C2")
+
+
+def test_the_closed_loop_flies_each_conditions_command_gain_prefilter_and_compensator():
+    """C1: K_c = 2 behind (0.05 s + 1)/(0.01 s + 1); C2: neither (K_c 1, no prefilter): the surface
+    of each is its own; each condition's compensator matrices are its own (u += 0.5 q at C1, 0 at C2)."""
+    from fcs_design.laws.elements import StateSpace
+    from fcs_design.qualities.time_response import condition_responses
+
+    lead, lag, kc = 0.05, 0.01, 2.0
+    comp = StateSpace("longitudinal", ("K_q",), ("elevator",),
+                      (("C1", ((-1.0,),), ((0.0,),), ((0.0,),), ((0.5,),)), ("C2", ((-1.0,),), ((0.0,),), ((0.0,),), ((0.0,),))))
+    elements = LoopElements(compensators=(comp,))
+    analysis = _analysis(("C1", pitch_model(), None), ("C2", pitch_model(), None))
+    gains = {"C1": {"K_q": 0.0}, "C2": {"K_q": 0.0}}
+    out = condition_responses(analysis, gains, elements, (PITCH,), command_gains={"C1": {"elevator": kc}},
+                              prefilters={"C1": {"elevator": (lead, lag)}})["pitch_step"]
+    closed, t = out["closed_loop"], out["closed_loop"].time_s
+    assert t[1] - t[0] == pytest.approx(0.4 * lag)
+    a, c = PITCH.amplitude_rad, lead / lag - 1.0
+    q1 = closed.states["q"][0]
+    np.testing.assert_allclose(closed.surfaces["elevator"].deflection_rad[0],
+                               kc * a * (1.0 + c * np.exp(-t / lag)) + 0.5 * q1, rtol=0, atol=1e-4 * abs(kc * a * lead / lag))
+    assert np.all(closed.surfaces["elevator"].deflection_rad[1] == a)
+    x = exact(np.array([[-2.0]]), np.array([-10.0]), PITCH, t)[0]
+    np.testing.assert_allclose(closed.states["q"][1], x, rtol=0, atol=1e-6 * np.max(np.abs(x)))
+    # the open loop: the pilot's input on the bare airframe, no command gain, prefilter or compensator
+    assert np.all(out["open_loop"].surfaces["elevator"].deflection_rad == a)
+
+
+@pytest.mark.parametrize("with_prefilter", [False, True])
+def test_conditions_flown_a_block_at_a_time_take_the_step_of_them_all(monkeypatch, with_prefilter):
+    """C2's loop is fast (a root at −200 rad/s), or its prefilter's lag short (2 ms): flown one
+    condition a block, C1 still takes C2's step, and its numbers are those of flying both at once."""
+    import fcs_design.qualities.time_response as tr
+
+    analysis = _analysis(("C1", pitch_model(), None), ("C2", pitch_model(), None))
+    gains = {"C1": {"K_q": 0.1}, "C2": {"K_q": 0.1 if with_prefilter else 19.8}}
+    prefilters = {"C2": {"elevator": (0.004, 0.002)}} if with_prefilter else None
+    together = tr.condition_responses(analysis, gains, LoopElements(), (PITCH,), prefilters=prefilters)["pitch_step"]
+    monkeypatch.setattr(tr, "BLOCK_CONDITIONS", 1)
+    blocked = tr.condition_responses(analysis, gains, LoopElements(), (PITCH,), prefilters=prefilters)["pitch_step"]
+    step = together["closed_loop"].time_s[1]
+    assert step == pytest.approx(0.4 * 0.002 if with_prefilter else 0.4 / 200.0)
+    for which in ("open_loop", "closed_loop"):
+        assert np.array_equal(blocked[which].time_s, together[which].time_s)
+        q = together[which].states["q"]          # round-off aside: C1 flown alone has no prefilter state
+        np.testing.assert_allclose(blocked[which].states["q"], q, rtol=0, atol=1e-12 * np.max(np.abs(q)))

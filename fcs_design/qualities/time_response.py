@@ -675,8 +675,15 @@ def _response(manoeuvre, t, H, rates, loops, gains, slots, pilot_gain=None, pref
             if LAWS[g].surface == surface and np.any(k != 0.0):
                 u = u + k[:, None] * np.where(k[:, None] != 0.0, signals[g], 0.0)   # 0 x a diverged signal is 0
         if any(loop.compensator_rows for loop in loops):         # + a dynamic compensator's command
-            u = u + _signal(H, np.stack([dict(loop.compensator_rows).get(surface, np.zeros(H.shape[1]))
-                                         for loop in loops]))
+            # its rows are on the loop's states; a prefilter's state, appended after them, is not
+            # read (each row padded to the history's states: stacking the rows of engaged loops
+            # with zeros of the history's width for disengaged ones failed with a prefilter)
+            C = np.zeros((len(loops), H.shape[1]))
+            for k, loop in enumerate(loops):
+                row = dict(loop.compensator_rows).get(surface)
+                if row is not None:
+                    C[k, :len(row)] = row
+            u = u + _signal(H, C)
         through = np.array([sum(d for r, s, d in loop.pilot_feedthrough if r == surface and s == manoeuvre.surface)
                             for loop in loops])
         if np.any(through != 0.0):        # + its feedthrough of the pilot's command (residualised modes)
