@@ -311,3 +311,69 @@ def test_a_compensator_is_told_apart_by_condition_and_says_what_it_reads():
     assert plain.state_names() == ("compensator_lon_1",)
     empty = StateSpace("longitudinal", ("K_q",), ("elevator",), (("C1", (), (), (), ((0.5,),)),))
     assert empty.order == 0 and empty.poles().size == 0 and empty.poles().dtype == complex
+
+
+# -- each element's problem-file entry: its bounds, at and past them ------------------------------
+
+def _filter(kind, **values):
+    return {"filters": [{"kind": kind, "signal": "q", **values}]}
+
+
+def _actuator(**values):
+    return {"actuators": {"elevator": values}}
+
+
+# (section with the field at value X, field, its bound, unit text, zero allowed)
+BOUNDS = [
+    (lambda x: _filter("lag", lag_s=x), "lag_s", 5.0, " s", False),
+    (lambda x: _filter("washout", time_constant_s=x), "time_constant_s", 100.0, " s", False),
+    (lambda x: _filter("lead_lag", lead_s=x, lag_s=0.1), "lead_s", 10.0, " s", True),
+    (lambda x: _filter("lead_lag", lead_s=0.1, lag_s=x), "lag_s", 10.0, " s", False),
+    (lambda x: _filter("notch", frequency_radps=x, depth_db=20.0, damping_ratio=0.5), "frequency_radps", 1000.0,
+     " rad/s", False),
+    (lambda x: _filter("notch", frequency_radps=60.0, depth_db=x, damping_ratio=0.5), "depth_db", 80.0, " dB", False),
+    (lambda x: _filter("notch", frequency_radps=60.0, depth_db=20.0, damping_ratio=x), "damping_ratio", 5.0, "",
+     False),
+    (lambda x: _actuator(bandwidth_radps=x), "bandwidth_radps", 1000.0, " rad/s", False),
+    (lambda x: _actuator(bandwidth_radps=20.0, position_limit_deg=x), "position_limit_deg", 90.0, " deg", False),
+    (lambda x: _actuator(bandwidth_radps=20.0, rate_limit_degps=x), "rate_limit_degps", 2000.0, " deg/s", False),
+    (lambda x: _actuator(natural_frequency_radps=x, damping_ratio=0.7), "natural_frequency_radps", 1000.0,
+     " rad/s", False),
+    (lambda x: _actuator(natural_frequency_radps=40.0, damping_ratio=x), "damping_ratio", 5.0, "", False),
+]
+
+
+@pytest.mark.parametrize("section, field, high, unit, zero", BOUNDS, ids=[f"{b[1]}-{i}" for i, b in enumerate(BOUNDS)])
+def test_each_elements_entry_is_read_up_to_its_bound_and_refused_past_it(section, field, high, unit, zero):
+    from fcs_design.errors import InputError
+
+    from test_loop_config import parse
+
+    parse(section(high))                                # the bound itself is accepted
+    low = "0 <=" if zero else "0 <"
+    with pytest.raises(InputError, match=rf"{field}: expected {low} {field} <= {high:g}{unit}, got {1.01 * high:g}"):
+        parse(section(1.01 * high))
+    if zero:
+        parse(section(0.0))
+    else:
+        with pytest.raises(InputError, match=rf"{field}: expected 0 < {field} <= {high:g}{unit}, got 0"):
+            parse(section(0.0))
+
+
+def test_each_elements_entry_is_read_in_si_from_the_files_units():
+    from test_loop_config import parse
+
+    loop = parse({"actuators": {"elevator": {"bandwidth_radps": 20.0, "position_limit_deg": 25.0,
+                                             "rate_limit_degps": 60.0},
+                                "rudder": {"natural_frequency_radps": 40.0, "damping_ratio": 0.7,
+                                           "position_limit_deg": 30.0}},
+                  "filters": [{"kind": "lag", "law": "K_q", "lag_s": 0.05},
+                              {"kind": "washout", "signal": "r", "time_constant_s": 1.5},
+                              {"kind": "lead_lag", "signal": "p", "lead_s": 0.2, "lag_s": 0.05},
+                              {"kind": "notch", "law": "K_q", "frequency_radps": 60.0, "depth_db": 20.0,
+                               "damping_ratio": 0.5},
+                              {"kind": "integrator", "signal": "q"}]})
+    assert loop.actuator("elevator") == FirstOrderActuator("elevator", 20.0, math.radians(25.0), math.radians(60.0))
+    assert loop.actuator("rudder") == SecondOrderActuator("rudder", 40.0, 0.7, math.radians(30.0), None)
+    assert loop.filters == (SensorLag("q", 0.05, law="K_q"), Washout("r", 1.5), LeadLag("p", 0.2, 0.05),
+                            Notch("q", 60.0, 20.0, 0.5, law="K_q"), Integrator("q"))
