@@ -402,6 +402,11 @@ def test_the_closed_loop_flies_each_conditions_command_gain_prefilter_and_compen
     assert np.all(closed.surfaces["elevator"].deflection_rad[1] == a)
     x = exact(np.array([[-2.0]]), np.array([-10.0]), PITCH, t)[0]
     np.testing.assert_allclose(closed.states["q"][1], x, rtol=0, atol=1e-6 * np.max(np.abs(x)))
+    # what the loop adds to the pilot's command, per condition (results.json's peak of the compensator's part)
+    d = closed.surfaces["elevator"].deflection_rad
+    np.testing.assert_array_equal(closed.surfaces["elevator"].summary["peak_less_command_rad"],
+                                  np.max(np.abs(d - a), axis=1))
+    assert closed.surfaces["elevator"].summary["peak_less_command_rad"][1] == 0.0
     # the open loop: the pilot's input on the bare airframe, no command gain, prefilter or compensator
     assert np.all(out["open_loop"].surfaces["elevator"].deflection_rad == a)
 
@@ -424,3 +429,24 @@ def test_conditions_flown_a_block_at_a_time_take_the_step_of_them_all(monkeypatc
         assert np.array_equal(blocked[which].time_s, together[which].time_s)
         q = together[which].states["q"]          # round-off aside: C1 flown alone has no prefilter state
         np.testing.assert_allclose(blocked[which].states["q"], q, rtol=0, atol=1e-12 * np.max(np.abs(q)))
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_compensator_told_the_pilots_command_feeds_it_through_to_the_surface(method):
+    """xc' = −xc + Bp δp, δ = δp + 0.5 xc + Dp δp (Bp = 1, Dp = 0.3) behind K_c = 2 on q' = −2q − 10δ:
+    the hand-built loop (q, xc)' = [[−2, −5], [0, −1]] (q, xc) + K_c [−13, 1] u, δ = 1.3 K_c u + 0.5 xc."""
+    from fcs_design.laws.elements import StateSpace
+
+    comp = StateSpace("longitudinal", ("K_q",), ("elevator",),
+                      (("C1", ((-1.0,),), ((0.0,),), ((0.5,),), ((0.0,),), ((1.0,),), ((0.3,),)),), pilot=("elevator",))
+    elements = LoopElements(compensators=(comp,))
+    loop = build(pitch_model(), ("K_q",), elements)
+    m = Manoeuvre("p", "longitudinal", "elevator", "pulse", -0.02, 0.4, 1.5)
+    kc = 2.0
+    r = simulate([loop], [{"K_q": 0.0}], m, elements, method=method, pilot_gains=[{"elevator": kc}])
+    x = exact(np.array([[-2.0, -5.0], [0.0, -1.0]]), kc * np.array([-13.0, 1.0]), m, r.time_s)
+    np.testing.assert_allclose(r.states["q"][0], x[0], rtol=0, atol=1e-6 * np.max(np.abs(x[0])))
+    t = r.time_s
+    u = np.array([m.command(s) for s in t])
+    np.testing.assert_allclose(r.surfaces["elevator"].deflection_rad[0], 1.3 * kc * u + 0.5 * x[1], rtol=0,
+                               atol=1e-6 * np.max(np.abs(1.3 * kc * u)))
