@@ -450,3 +450,52 @@ def test_a_compensator_told_the_pilots_command_feeds_it_through_to_the_surface(m
     u = np.array([m.command(s) for s in t])
     np.testing.assert_allclose(r.surfaces["elevator"].deflection_rad[0], 1.3 * kc * u + 0.5 * x[1], rtol=0,
                                atol=1e-6 * np.max(np.abs(1.3 * kc * u)))
+
+
+def test_condition_responses_keep_the_first_histories_and_every_conditions_summaries():
+    """Two conditions flown in one block, the first's histories kept: each condition's peaks, shares on
+    the limits, final values and the laws' peak command are those of its own flight (simulate), the
+    rudder's limits (one condition on them, one not) carried over; the peak the loop adds to the
+    pilot's command is K_p p on the aileron stepped, the whole deflection on the rudder; the open
+    loop's laws command nothing."""
+    from fcs_design.qualities.time_response import condition_responses
+
+    model = LinearModel("lateral", ("p", "r"), ("aileron", "rudder"), np.array([[-2.0, 0.0], [0.5, -1.0]]),
+                        np.array([[10.0, 0.0], [0.0, 2.0]]))
+    rudder = Actuator("rudder", 20.0, position_limit_rad=0.02, rate_limit_radps=0.02)
+    elements = LoopElements(actuators=(rudder,))
+    gains = {"C1": {"K_p": -0.1, "K_r": -0.8}, "C2": {"K_p": -0.05, "K_r": -0.2}}
+    m = Manoeuvre("aileron_step", "lateral", "aileron", "step", 0.05, 0.0, 3.0)
+    out = condition_responses(_analysis(("C1", None, model), ("C2", None, model)), gains, elements, (m,),
+                              histories=1)["aileron_step"]
+    loop = build(model, ("K_p", "K_r"), elements)
+    alone = simulate([loop, loop], [gains["C1"], gains["C2"]], m, elements)
+    closed = out["closed_loop"]
+    assert closed.manoeuvre is m and np.array_equal(closed.time_s, alone.time_s)
+    for s in ("p", "r"):
+        assert closed.states[s].shape == (1, len(alone.time_s))
+        np.testing.assert_allclose(closed.states[s][0], alone.states[s][0], rtol=0, atol=1e-14)
+        np.testing.assert_allclose(closed.final_state(s), alone.states[s][:, -1], rtol=0, atol=1e-14)
+    h, ref = closed.surfaces["rudder"], alone.surfaces["rudder"]
+    assert h.rows == 2 and h.deflection_rad.shape[0] == 1 and h.rate_radps.shape[0] == 1
+    assert h.position_limit_rad == 0.02 and h.rate_limit_radps == 0.02
+    np.testing.assert_allclose(h.peak_rad, ref.peak_rad, rtol=1e-12)
+    np.testing.assert_allclose(h.peak_rate_radps, ref.peak_rate_radps, rtol=1e-12)
+    np.testing.assert_array_equal(h.position_limit_reached, [True, False])
+    np.testing.assert_array_equal(h.rate_limit_reached, [True, False])
+    for mine, theirs in zip(h.held(), ref.held()):
+        np.testing.assert_array_equal(mine, theirs)
+    a = closed.surfaces["aileron"]
+    assert a.rate_radps is None and a.peak_rate_radps is None and a.position_limit_rad is None
+    k_p = np.array([[gains["C1"]["K_p"]], [gains["C2"]["K_p"]]])
+    k_r = np.array([[gains["C1"]["K_r"]], [gains["C2"]["K_r"]]])
+    np.testing.assert_allclose(a.summary["peak_less_command_rad"], np.max(np.abs(k_p * alone.states["p"]), axis=1),
+                               rtol=1e-12)
+    np.testing.assert_allclose(h.summary["peak_less_command_rad"], ref.peak_rad, rtol=1e-12)
+    peaks = closed.summary["feedback_peak_rad"]
+    np.testing.assert_allclose(peaks["aileron"], np.max(np.abs(k_p * alone.signals["K_p"]), axis=1), rtol=1e-12)
+    np.testing.assert_allclose(peaks["rudder"], np.max(np.abs(k_r * alone.signals["K_r"]), axis=1), rtol=1e-12)
+    opened = out["open_loop"]
+    assert opened.manoeuvre is m
+    assert all(np.all(p == 0.0) for p in opened.summary["feedback_peak_rad"].values())
+    np.testing.assert_allclose(opened.surfaces["rudder"].peak_rad, [0.0, 0.0], atol=0)
