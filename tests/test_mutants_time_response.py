@@ -478,6 +478,7 @@ def test_condition_responses_keep_the_first_histories_and_every_conditions_summa
         np.testing.assert_allclose(closed.final_state(s), alone.states[s][:, -1], rtol=0, atol=1e-14)
     h, ref = closed.surfaces["rudder"], alone.surfaces["rudder"]
     assert h.rows == 2 and h.deflection_rad.shape[0] == 1 and h.rate_radps.shape[0] == 1
+    assert h.surface == "rudder" and closed.surfaces["aileron"].surface == "aileron"
     assert h.position_limit_rad == 0.02 and h.rate_limit_radps == 0.02
     np.testing.assert_allclose(h.peak_rad, ref.peak_rad, rtol=1e-12)
     np.testing.assert_allclose(h.peak_rate_radps, ref.peak_rate_radps, rtol=1e-12)
@@ -499,3 +500,20 @@ def test_condition_responses_keep_the_first_histories_and_every_conditions_summa
     assert opened.manoeuvre is m
     assert all(np.all(p == 0.0) for p in opened.summary["feedback_peak_rad"].values())
     np.testing.assert_allclose(opened.surfaces["rudder"].peak_rad, [0.0, 0.0], atol=0)
+
+
+def test_a_deflection_drifting_into_its_stop_below_the_rate_limit_stops_there_when_steps_are_composed():
+    """q' = q − δ with δ = u − 2q through a 20 rad/s actuator (5 rad/s rate limit, 0.2 rad stop):
+    the loop diverges slowly (root ≈ +3), δ drifting into the stop at about 0.5 rad/s, far below
+    its rate limit: no rate limit acts, the stop holds, and the composed steps are the plain ones."""
+    act = Actuator("elevator", 20.0, position_limit_rad=0.2, rate_limit_radps=5.0)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(1.0, -1.0), ("K_q",), elements)
+    m = Manoeuvre("s", "longitudinal", "elevator", "step", 0.05, 0.0, 1.0)
+    fast, plain = (simulate([loop], [{"K_q": -2.0}], m, elements, method=method) for method in METHODS)
+    h = fast.surfaces["elevator"]
+    assert h.peak_rad[0] == pytest.approx(0.2, rel=1e-12) and not h.beyond_limits[0]
+    assert 0.2 < float(np.max(np.abs(h.rate_radps[0][fast.time_s > 0.2]))) < 1.0
+    np.testing.assert_allclose(h.deflection_rad[0], plain.surfaces["elevator"].deflection_rad[0], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(fast.states["q"][0], plain.states["q"][0], rtol=0,
+                               atol=1e-12 * np.max(np.abs(plain.states["q"][0])))
