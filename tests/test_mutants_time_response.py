@@ -120,7 +120,7 @@ def test_a_rate_limited_actuator_ramps_at_its_limit_into_its_stop(method, sign):
     r = simulate([loop], [{"K_q": 0.0}], m, elements, method=method)
     h = r.surfaces["elevator"]
     t, d, rate = r.time_s, h.deflection_rad[0], h.rate_radps[0]
-    assert t[1] - t[0] == pytest.approx(0.02)
+    assert t[1] - t[0] == pytest.approx(0.02) and h.surface == "elevator"
     ramp = t <= 0.18 + 1e-9
     np.testing.assert_allclose(d[ramp], sign * 0.5 * t[ramp], rtol=0, atol=1e-12)
     np.testing.assert_allclose(rate[ramp], sign * 0.5, rtol=0, atol=1e-12)
@@ -208,7 +208,10 @@ def test_a_prefiltered_command_is_the_lead_lag_step_response_times_the_command_g
     τ = T_lag, and q' = −2q − 10δ gives q = −10 K_c a ((1 − e^{−2t})/2 + c (e^{−t/τ} − e^{−2t})/(2 − 1/τ));
     a loop without a prefilter, flown beside it, keeps the plain step; the step follows 0.4 T_lag
     (RK4's error at h/τ = 0.4: 1e-4 of the peak)."""
-    loop = build(pitch_model(), ("K_q",))
+    # α' = −α, undriven: the airframe's second state stays 0 beside the prefilter's, appended last
+    model = LinearModel("longitudinal", ("alpha", "q"), ("elevator",), np.array([[-1.0, 0.0], [0.0, -2.0]]),
+                        np.array([[0.0], [-10.0]]))
+    loop = build(model, ("K_q",))
     a, kc, lead, lag = -0.02, 2.0, 0.05, 0.01
     m = Manoeuvre("s", "longitudinal", "elevator", "step", a, 0.0, 0.5)
     r = simulate([loop, loop], [{"K_q": 0.0}, {"K_q": 0.0}], m, method=method,
