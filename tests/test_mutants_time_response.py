@@ -94,7 +94,7 @@ def test_an_ideal_loop_flies_the_exact_solution_of_its_command(method):
 def test_a_unit_gain_on_an_ideal_surface_is_fed_back_too():
     """Every loop with K_q = 1: δ = u + q, q' = −12 q − 10 u."""
     m = Manoeuvre("s", "longitudinal", "elevator", "step", -0.05, 0.0, 0.5)
-    r = simulate([build(pitch_model(), ("K_q",))] * 2, [{"K_q": 1.0}] * 2, m)
+    r = simulate([build(pitch_model(), ("K_q",))] * 2, [{"K_q": 1.0}] * 2, m, dt_s=0.005)
     q = exact(np.array([[-12.0]]), np.array([-10.0]), m, r.time_s)[0]
     np.testing.assert_allclose(r.states["q"], [q, q], rtol=0, atol=1e-6 * np.max(np.abs(q)))
     np.testing.assert_allclose(r.surfaces["elevator"].deflection_rad, m.amplitude_rad + r.states["q"], rtol=0,
