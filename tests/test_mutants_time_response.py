@@ -530,3 +530,31 @@ def test_a_deflection_drifting_into_its_stop_below_the_rate_limit_stops_there_wh
     np.testing.assert_allclose(h.deflection_rad[0], plain.surfaces["elevator"].deflection_rad[0], rtol=0, atol=1e-12)
     np.testing.assert_allclose(fast.states["q"][0], plain.states["q"][0], rtol=0,
                                atol=1e-12 * np.max(np.abs(plain.states["q"][0])))
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_command_switching_a_hair_after_a_sample_is_flown_from_that_sample(method):
+    """h = 15 ms: sample 11 is at 0.16499999999999998 s, a hair before the pulse's end at 0.165 s.
+    The step from it flies the command after the switch (q is the matrix exponential's with the
+    switch at 0.165 s), while the rate recorded at that sample is the actuator's rate at that
+    instant, ωa (u(t) − δ), with the command still on: at every sample of both manoeuvres (flown
+    together, each to its own end, one rate per sample)."""
+    act = Actuator("elevator", 20.0)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(), ("K_q",), elements)
+    pulse = Manoeuvre("p", "longitudinal", "elevator", "pulse", -0.05, 0.165, 0.6)
+    longer = Manoeuvre("s", "longitudinal", "elevator", "step", -0.05, 0.0, 0.9)
+    out = simulate_many([loop], [{"K_q": 0.0}], (pulse, longer), elements, dt_s=0.015, method=method)
+    for m, r in zip((pulse, longer), out):
+        t = r.time_s
+        h = r.surfaces["elevator"]
+        assert h.rate_radps.shape == h.deflection_rad.shape == (1, len(t))
+        u = np.array([m.command(s) for s in t])
+        np.testing.assert_allclose(h.rate_radps[0], 20.0 * (u - h.deflection_rad[0]), rtol=0, atol=1e-13)
+    r = out[0]
+    assert r.time_s[11] < 0.165 and pulse.command(r.time_s[11]) == -0.05
+    x = exact(loop.matrix({"K_q": 0.0}), loop.pilot_column("elevator"), pulse, r.time_s)
+    np.testing.assert_allclose(r.states["q"][0], x[0], rtol=0, atol=1e-4 * np.max(np.abs(x[0])))
+    ideal = simulate([build(pitch_model(), ("K_q",))], [{"K_q": 0.0}], pulse, dt_s=0.015, method=method)
+    q = exact(np.array([[-2.0]]), np.array([-10.0]), pulse, ideal.time_s)[0]
+    np.testing.assert_allclose(ideal.states["q"][0], q, rtol=0, atol=1e-6 * np.max(np.abs(q)))
