@@ -558,3 +558,46 @@ def test_a_command_switching_a_hair_after_a_sample_is_flown_from_that_sample(met
     ideal = simulate([build(pitch_model(), ("K_q",))], [{"K_q": 0.0}], pulse, dt_s=0.015, method=method)
     q = exact(np.array([[-2.0]]), np.array([-10.0]), pulse, ideal.time_s)[0]
     np.testing.assert_allclose(ideal.states["q"][0], q, rtol=0, atol=1e-6 * np.max(np.abs(q)))
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_rate_limited_actuator_leaves_each_stop_at_its_rate_limit(method):
+    """A 1 rad doublet (0.5 s each way) into a ωa = 20 rad/s actuator, 0.5 rad/s, 0.1 rad: δ is the
+    trapezoid of the rate limit, up to the stop at 0.2 s, down from 0.5 s to the other stop at
+    0.9 s, and back up from 1 s toward 0 (ωa (0 − δ) = 2 rad/s is still clipped to 0.5 rad/s)."""
+    act = Actuator("elevator", 20.0, position_limit_rad=0.1, rate_limit_radps=0.5)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
+    m = Manoeuvre("d", "longitudinal", "elevator", "doublet", 1.0, 0.5, 1.14)
+    r = simulate([loop], [{"K_q": 0.0}], m, elements, dt_s=0.02, method=method)
+    t, d = r.time_s, r.surfaces["elevator"].deflection_rad[0]
+    trapezoid = np.clip(np.where(t < 0.5, 0.5 * t, np.where(t < 1.0, 0.1 - 0.5 * (t - 0.5), -0.1 + 0.5 * (t - 1.0))),
+                        -0.1, 0.1)
+    corners = np.zeros(len(t), dtype=bool)
+    for c in (0.2, 0.9):          # the steps into a stop: the ramp's last stage meets it
+        corners |= np.abs(t - c) < 0.03
+    np.testing.assert_allclose(d[~corners], trapezoid[~corners], rtol=0, atol=1e-12)
+    assert d[-1] == pytest.approx(-0.1 + 0.5 * 0.14, abs=1e-12)
+
+
+@pytest.mark.parametrize("method", METHODS)
+@pytest.mark.parametrize("order", ["first", "second", "slow_second"])
+def test_with_symmetric_limits_the_response_to_the_opposite_command_is_the_opposite(method, order):
+    """The loop is linear and its limits symmetric: a doublet of −a gives exactly −(the response to
+    +a), through both stops and both rate limits, on the way in and on the way out (a slow second-
+    order actuator, ω = 6 rad/s, spends whole steps with accelerations below 1 rad/s²)."""
+    if order == "first":
+        act = Actuator("elevator", 20.0, position_limit_rad=0.1, rate_limit_radps=0.5)
+    else:
+        act = Actuator("elevator", natural_frequency_radps=40.0 if order == "second" else 6.0, damping_ratio=0.7,
+                       position_limit_rad=0.1, rate_limit_radps=0.5)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
+    up, down = (Manoeuvre("d", "longitudinal", "elevator", "doublet", a, 0.5, 1.6) for a in (0.3, -0.3))
+    r_up, r_down = (simulate([loop], [{"K_q": 0.05}], m, elements, method=method) for m in (up, down))
+    h_up, h_down = r_up.surfaces["elevator"], r_down.surfaces["elevator"]
+    assert h_up.position_limit_reached[0] and h_up.rate_limit_reached[0]
+    assert np.min(h_up.deflection_rad) == pytest.approx(-0.1) and np.min(h_up.rate_radps) == pytest.approx(-0.5)
+    np.testing.assert_allclose(h_down.deflection_rad, -h_up.deflection_rad, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(h_down.rate_radps, -h_up.rate_radps, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(r_down.states["q"], -r_up.states["q"], rtol=0, atol=1e-14)
