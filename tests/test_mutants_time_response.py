@@ -139,6 +139,11 @@ def test_a_rate_limited_actuator_ramps_at_its_limit_into_its_stop(method, sign):
     assert np.all(np.abs(d) <= 0.1) and np.all(np.abs(rate) <= 0.5)
     assert h.peak_rad[0] == pytest.approx(0.1, rel=1e-12) and h.peak_rate_radps[0] == pytest.approx(0.5, rel=1e-12)
     assert h.position_limit_reached[0] and h.rate_limit_reached[0] and not h.beyond_limits[0]
+    # flown without the elements' limits, the same loop is the linear lag 1 − e^{−20t}
+    linear = simulate([loop], [{"K_q": 0.0}], m, None, dt_s=0.005, method=method).surfaces["elevator"]
+    tl = np.arange(linear.deflection_rad.shape[1]) * 0.005
+    np.testing.assert_allclose(linear.deflection_rad[0], sign * (1.0 - np.exp(-20.0 * tl)), rtol=0, atol=1e-6)
+    assert linear.position_limit_rad is None and not linear.position_limit_reached[0]
     on_pos, on_rate, at_end = h.held()
     assert np.count_nonzero(stop) / len(t) <= on_pos[0] <= (np.count_nonzero(stop) + 2) / len(t)
     assert np.count_nonzero(ramp) / len(t) <= on_rate[0] <= (np.count_nonzero(ramp) + 2) / len(t)
@@ -236,6 +241,10 @@ def test_a_prefiltered_command_is_the_lead_lag_step_response_times_the_command_g
     np.testing.assert_allclose(r.states["q"][0], q, rtol=0, atol=1e-4 * np.max(np.abs(q)))
     q1 = -10.0 * a * (1.0 - np.exp(-2.0 * t)) / 2.0
     np.testing.assert_allclose(r.states["q"][1], q1, rtol=0, atol=1e-6 * np.max(np.abs(q1)))
+    # every loop flown with the prefilter: the same response as beside one without
+    alone = simulate([loop], [{"K_q": 0.0}], m, method=method, pilot_gains=[{"elevator": kc}],
+                     pilot_prefilters=[{"elevator": (lead, lag)}])
+    np.testing.assert_allclose(alone.surfaces["elevator"].deflection_rad[0], d[0], rtol=0, atol=1e-15)
 
 
 # -- what a surface's history says --------------------------------------------------------------
@@ -581,7 +590,7 @@ def test_a_rate_limited_actuator_leaves_each_stop_at_its_rate_limit(method):
 
 
 @pytest.mark.parametrize("method", METHODS)
-@pytest.mark.parametrize("order", ["first", "second", "slow_second"])
+@pytest.mark.parametrize("order", ["first", "second", "slow_second", "second_rate_only"])
 def test_with_symmetric_limits_the_response_to_the_opposite_command_is_the_opposite(method, order):
     """The loop is linear and its limits symmetric: a doublet of −a gives exactly −(the response to
     +a), through both stops and both rate limits, on the way in and on the way out (a slow second-
@@ -589,15 +598,16 @@ def test_with_symmetric_limits_the_response_to_the_opposite_command_is_the_oppos
     if order == "first":
         act = Actuator("elevator", 20.0, position_limit_rad=0.1, rate_limit_radps=0.5)
     else:
-        act = Actuator("elevator", natural_frequency_radps=40.0 if order == "second" else 6.0, damping_ratio=0.7,
-                       position_limit_rad=0.1, rate_limit_radps=0.5)
+        act = Actuator("elevator", natural_frequency_radps=6.0 if order == "slow_second" else 40.0, damping_ratio=0.7,
+                       position_limit_rad=None if order == "second_rate_only" else 0.1, rate_limit_radps=0.5)
     elements = LoopElements(actuators=(act,))
     loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
     up, down = (Manoeuvre("d", "longitudinal", "elevator", "doublet", a, 0.5, 1.6) for a in (0.3, -0.3))
     r_up, r_down = (simulate([loop], [{"K_q": 0.05}], m, elements, method=method) for m in (up, down))
     h_up, h_down = r_up.surfaces["elevator"], r_down.surfaces["elevator"]
-    assert h_up.position_limit_reached[0] and h_up.rate_limit_reached[0]
-    assert np.min(h_up.deflection_rad) == pytest.approx(-0.1) and np.min(h_up.rate_radps) == pytest.approx(-0.5)
+    assert h_up.rate_limit_reached[0] and np.min(h_up.rate_radps) == pytest.approx(-0.5)
+    if order != "second_rate_only":
+        assert h_up.position_limit_reached[0] and np.min(h_up.deflection_rad) == pytest.approx(-0.1)
     np.testing.assert_allclose(h_down.deflection_rad, -h_up.deflection_rad, rtol=0, atol=1e-14)
     np.testing.assert_allclose(h_down.rate_radps, -h_up.rate_radps, rtol=0, atol=1e-13)
     np.testing.assert_allclose(r_down.states["q"], -r_up.states["q"], rtol=0, atol=1e-14)
