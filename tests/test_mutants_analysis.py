@@ -149,3 +149,21 @@ def test_warnings_name_extrapolated_tables_and_sign_changes_then_the_sources_own
     assert ProblemAnalysis(SimpleNamespace(source=source), conditions).warnings == [
         "warning: B: b1; b2", "warning: C: c1", "augmentation removed: fcs/yaw-damper"]
     assert ProblemAnalysis(SimpleNamespace(), conditions[:1]).warnings == []
+
+
+def test_the_longitudinal_modes_are_followed_from_the_open_loop_too():
+    """K_α = −0.3, K_q = 0.45 on the relaxed-stability airframe: followed from the open loop
+    (modes.py's root-locus identification, tested against a brute-force follower in
+    tests/test_modes_closed_loop.py), the phugoid is two stable real roots; by participation
+    alone it would take the unstable one."""
+    from fcs_design.qualities.modes import identify_longitudinal
+
+    A = LON_A0.copy()
+    A[4, 1] += 13.0 * -0.3
+    A[4, 2] += 13.0 * 0.45
+    lon = LinearModel("longitudinal", LON_STATES, (), A, np.zeros((5, 0)), n_alpha_g_per_rad=N_ALPHA)
+    m = analyze_models(lon, None, SPEC, open_loop=(LON_A0, None))
+    followed = identify_longitudinal(A, LON_STATES, open_loop=LON_A0).phugoid.eigenvalues
+    assert m.phugoid.eigenvalues == pytest.approx(followed, abs=1e-12)
+    assert max(z.real for z in m.phugoid.eigenvalues) < 0.0
+    assert max(z.real for z in analyze_models(lon, None, SPEC).phugoid.eigenvalues) > 0.0
