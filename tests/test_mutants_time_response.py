@@ -611,3 +611,27 @@ def test_with_symmetric_limits_the_response_to_the_opposite_command_is_the_oppos
     np.testing.assert_allclose(h_down.deflection_rad, -h_up.deflection_rad, rtol=0, atol=1e-14)
     np.testing.assert_allclose(h_down.rate_radps, -h_up.rate_radps, rtol=0, atol=1e-13)
     np.testing.assert_allclose(r_down.states["q"], -r_up.states["q"], rtol=0, atol=1e-14)
+
+
+def test_a_second_order_actuators_rate_state_is_held_at_its_limit_not_only_its_deflection():
+    """ω = 6 rad/s, ζ = 0.7, 0.5 rad/s, a 0.3 rad doublet: the rate state v obeys v' = ω²(u − δ) − 2ζω v
+    except where it sits on ±r and would go past it, δ' = v. Against that model integrated
+    independently (forward Euler, 0.1 ms steps): were only δ' clipped, v would run past r while δ
+    ramps, and δ would keep on its ramp after the command turns (0.171 rad instead of 0.163 at
+    0.5 s, −0.064 instead of −0.030 at 1 s)."""
+    w, z, r = 6.0, 0.7, 0.5
+    act = Actuator("elevator", natural_frequency_radps=w, damping_ratio=z, rate_limit_radps=r)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
+    m = Manoeuvre("d", "longitudinal", "elevator", "doublet", 0.3, 0.4, 1.5)
+    got = simulate([loop], [{"K_q": 0.0}], m, elements, dt_s=0.005).surfaces["elevator"]
+    h, d, v, ref = 1e-4, 0.0, 0.0, [0.0]
+    for k in range(int(round(1.5 / h))):
+        a = w * w * (m.command(k * h) - d) - 2.0 * z * w * v
+        if (v >= r and a > 0.0) or (v <= -r and a < 0.0):
+            a = 0.0
+        d, v = d + h * v, min(max(v + h * a, -r), r)
+        ref.append(d)
+    ref = np.array(ref)[::50]
+    np.testing.assert_allclose(got.deflection_rad[0], ref[:got.deflection_rad.shape[1]], rtol=0, atol=2e-3)
+    assert got.peak_rate_radps[0] == pytest.approx(r)
