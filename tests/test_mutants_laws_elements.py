@@ -102,6 +102,7 @@ def test_a_second_order_actuator_is_a_filter_bypassed_while_trimming_before_the_
         assert JSBSIM_FILTERS["second_order_filter"](_c(filt), s) == pytest.approx(_own(a, s), rel=1e-12)
     # while trimming the switch passes the command itself (the filter's gain at 0 is 1)
     assert switch.tag == "switch" and switch.findtext("output") == out
+    assert switch.get("name") == "SAS yaw rudder actuator dynamics bypass while trimming"
     assert switch.find("default").get("value") == "fcs/sas/rudder-cmd-rad"
     test = switch.find("test")
     assert test.text == f"{TRIMMING_PROPERTY} EQ 0" and test.get("value") == "fcs/sas/rudder-dynamics-filtered-rad"
@@ -123,6 +124,21 @@ def test_the_trimming_property_is_declared_zero_once():
     declared = [p for p in system.findall("property") if p.text == TRIMMING_PROPERTY]
     assert len(declared) == 1 and declared[0].get("value") == "0"
     assert [c.tag for c in system] == ["property", "property", "channel"]      # with the properties, first
+
+
+def test_a_kind_without_its_own_line_describes_itself_by_its_parameters():
+    from dataclasses import dataclass
+
+    @dataclass(frozen=True)
+    class ToyGain(MeasurementElement):
+        signal: str
+        gain: float
+        rate_hz: float
+        law: str | None = None
+        kind = "toy_gain"
+
+    assert ToyGain("q", 2.0, 0.5).describe() == "toy gain on q: gain 2, rate_hz 0.5"
+    assert ToyGain("q", 2.0, 0.5, law="K_q").describe() == "toy gain on K_q: gain 2, rate_hz 0.5"
 
 
 def test_the_delay_is_the_actuators_exact_time_delay():
@@ -226,7 +242,10 @@ def test_the_compensators_jsbsim_components_are_its_state_space_at_every_conditi
     channel = ET.Element("channel")
     gained = {}
 
+    names = {}
+
     def coefficient(parent, name, source, values, output):
+        names[output] = name
         gain = ET.SubElement(parent, "pure_gain", name=name)
         ET.SubElement(gain, "input").text = source
         ET.SubElement(gain, "output").text = output
@@ -274,6 +293,15 @@ def test_the_compensators_jsbsim_components_are_its_state_space_at_every_conditi
     assert summers[integrators[state[0]].findtext("input")].find("bias") is None
     assert aileron.get("name") == "SAS lateral compensator aileron output"
     assert integrators[state[1]].get("name") == "SAS lateral compensator x2"
+    # each state's rate summer and each term say what they are: x2' = ... + B[1, 0] y1 + Bp[1, 0] pilot1
+    rate2 = integrators[state[1]].findtext("input")
+    assert rate2 == "fcs/sas/compensator-lat-x2-rate"
+    assert summers[rate2].get("name") == "SAS lateral compensator x2 rate"
+    assert sorted(i.text for i in summers[rate2].findall("input")) == [
+        f"{rate2}-pilot1", f"{rate2}-x2", f"{rate2}-y1", f"{rate2}-y2"]
+    assert names[f"{rate2}-y1"] == "SAS lateral compensator x2 rate y1"
+    assert names[f"{outputs['rudder']}-x1"] == "SAS lateral compensator rudder output x1"
+    assert gained[f"{rate2}-y1"] == (sources["K_r"], (0.25, 0.5))
 
 
 def test_a_compensator_is_told_apart_by_condition_and_says_what_it_reads():
