@@ -635,3 +635,40 @@ def test_a_second_order_actuators_rate_state_is_held_at_its_limit_not_only_its_d
     ref = np.array(ref)[::50]
     np.testing.assert_allclose(got.deflection_rad[0], ref[:got.deflection_rad.shape[1]], rtol=0, atol=2e-3)
     assert got.peak_rate_radps[0] == pytest.approx(r)
+
+
+def test_manoeuvres_flown_together_with_and_without_a_prefilter_are_each_their_own():
+    """An aileron step through a roll prefilter and a rudder step without one, flown in one
+    integration: each is what it is flown alone."""
+    model = LinearModel("lateral", ("p", "r"), ("aileron", "rudder"), np.array([[-2.0, 0.0], [0.5, -1.0]]),
+                        np.array([[10.0, 0.0], [0.0, 2.0]]))
+    loop = build(model, ("K_p", "K_r"))
+    gains, filters = [{"K_p": -0.1, "K_r": -0.4}], [{"aileron": (0.3, 0.1)}]
+    flown = (Manoeuvre("a", "lateral", "aileron", "step", 0.02, 0.0, 1.0),
+             Manoeuvre("r", "lateral", "rudder", "step", 0.02, 0.0, 1.0))
+    together = simulate_many([loop], gains, flown, pilot_prefilters=filters)
+    for m, r in zip(flown, together):
+        alone = simulate([loop], gains, m, pilot_prefilters=filters)
+        for s in ("p", "r"):
+            np.testing.assert_allclose(r.states[s], alone.states[s], rtol=0, atol=1e-15)
+        for s in ("aileron", "rudder"):
+            np.testing.assert_allclose(r.surfaces[s].deflection_rad, alone.surfaces[s].deflection_rad, rtol=0,
+                                       atol=1e-15)
+    # the prefilter shapes the aileron: its step starts at T_lead/T_lag = 3 times the command
+    assert together[0].surfaces["aileron"].deflection_rad[0, 0] == pytest.approx(3 * 0.02)
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_a_doublets_rate_at_each_switching_sample_takes_the_command_from_that_instant(method):
+    """h = 0.02 s, d = 0.5 s: samples fall exactly on both switches (0.5 s, 1 s); there the recorded
+    rate ωa (u − δ) is the one with the command after the switch, as the command says."""
+    act = Actuator("elevator", 20.0)
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(), ("K_q",), elements)
+    m = Manoeuvre("d", "longitudinal", "elevator", "doublet", -0.05, 0.5, 1.2)
+    r = simulate([loop], [{"K_q": 0.0}], m, elements, dt_s=0.02, method=method)
+    t, h = r.time_s, r.surfaces["elevator"]
+    assert t[25] == 0.5 and t[50] == 1.0
+    u = np.array([m.command(s) for s in t])
+    np.testing.assert_allclose(h.rate_radps[0], 20.0 * (u - h.deflection_rad[0]), rtol=0, atol=1e-13)
+    assert u[25] == 0.05 and u[50] == 0.0
