@@ -327,6 +327,8 @@ def test_a_compensator_is_told_apart_by_condition_and_says_what_it_reads():
     np.testing.assert_allclose(np.sort(one.poles().real), [-4.0, -3.0])
     assert k.describe() == ("lateral dynamic compensator of order 2: reads K_r, K_p's signals and the pilot's "
                             "rudder commands, commands rudder, aileron")
+    both = StateSpace("lateral", ("K_r",), ("rudder",), k.points[:1], pilot=("aileron", "rudder"))
+    assert both.describe().endswith("reads K_r's signals and the pilot's aileron, rudder commands, commands rudder")
     rec = k.record()
     assert rec["pilot_inputs"] == ["rudder"] and rec["order"] == 2 and rec["inputs"] == ["K_r", "K_p"]
     assert rec["outputs"] == ["rudder", "aileron"] and rec["axis"] == "lateral"
