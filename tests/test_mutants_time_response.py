@@ -672,3 +672,40 @@ def test_a_doublets_rate_at_each_switching_sample_takes_the_command_from_that_in
     u = np.array([m.command(s) for s in t])
     np.testing.assert_allclose(h.rate_radps[0], 20.0 * (u - h.deflection_rad[0]), rtol=0, atol=1e-13)
     assert u[25] == 0.05 and u[50] == 0.0
+
+
+def test_a_compensator_feeds_the_pilots_command_through_to_its_own_surface_only():
+    """A lateral compensator told the pilot's aileron, Dp = [1, 0] (aileron, rudder), nothing else:
+    δa = u + 1·u, δr = 0 on an aileron step; its states and rows do nothing else."""
+    from fcs_design.laws.elements import StateSpace
+
+    model = LinearModel("lateral", ("p", "r"), ("aileron", "rudder"), np.array([[-2.0, 0.0], [0.5, -1.0]]),
+                        np.array([[10.0, 0.0], [0.0, 2.0]]))
+    comp = StateSpace("lateral", ("K_p",), ("aileron", "rudder"),
+                      (("C1", ((-1.0,),), ((0.0,),), ((0.0,), (0.0,)), ((0.0,), (0.0,)), ((0.0,),), ((1.0,), (0.0,))),),
+                      pilot=("aileron",))
+    elements = LoopElements(compensators=(comp,))
+    loop = build(model, ("K_p", "K_r"), elements)
+    m = Manoeuvre("a", "lateral", "aileron", "step", 0.02, 0.0, 0.5)
+    r = simulate([loop], [{"K_p": 0.0, "K_r": 0.0}], m, elements)
+    assert np.all(r.surfaces["aileron"].deflection_rad == 0.04)
+    assert np.all(r.surfaces["rudder"].deflection_rad == 0.0)
+
+
+def test_condition_responses_add_each_conditions_compensator_to_the_closed_loop_only():
+    """C1's compensator adds 0.5 q to the elevator, C2's nothing; the open loop flies without it."""
+    from fcs_design.laws.elements import StateSpace
+    from fcs_design.qualities.time_response import condition_responses
+
+    comp = StateSpace("longitudinal", ("K_q",), ("elevator",),
+                      (("C1", ((-1.0,),), ((0.0,),), ((0.0,),), ((0.5,),)), ("C2", ((-1.0,),), ((0.0,),), ((0.0,),), ((0.0,),))))
+    analysis = _analysis(("C1", pitch_model(), None), ("C2", pitch_model(), None))
+    out = condition_responses(analysis, {"C1": {"K_q": 0.0}, "C2": {"K_q": 0.0}}, LoopElements(compensators=(comp,)),
+                              (PITCH,))["pitch_step"]
+    closed, a = out["closed_loop"], PITCH.amplitude_rad
+    q = exact(np.array([[-2.0 - 5.0]]), np.array([-10.0]), PITCH, closed.time_s)[0]     # δ = a + 0.5 q
+    np.testing.assert_allclose(closed.states["q"][0], q, rtol=0, atol=1e-5 * np.max(np.abs(q)))
+    np.testing.assert_allclose(closed.surfaces["elevator"].deflection_rad[0], a + 0.5 * closed.states["q"][0],
+                               rtol=0, atol=1e-15)
+    assert np.all(closed.surfaces["elevator"].deflection_rad[1] == a)
+    assert np.all(out["open_loop"].surfaces["elevator"].deflection_rad == a)
