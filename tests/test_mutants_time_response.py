@@ -196,6 +196,7 @@ def test_a_second_order_actuator_holds_its_rate_state_and_its_stop(method, sign)
         assert d[k + 1] - d[k] == pytest.approx(sign * 0.5 * (t[k + 1] - t[k]), rel=1e-9)
         k += 1
     assert np.all(d[-10:] == sign * 0.1) and np.all(np.abs(d) <= 0.1) and np.all(np.abs(rate) <= 0.5)
+    assert np.all(rate[-10:] == 0.0)          # on its stop it does not move: not on its rate limit
     assert h.peak_rad[0] == pytest.approx(0.1, rel=1e-12) and h.peak_rate_radps[0] == pytest.approx(0.5, rel=1e-12)
     assert h.position_limit_reached[0] and h.rate_limit_reached[0] and not h.beyond_limits[0]
 
