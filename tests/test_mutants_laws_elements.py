@@ -314,7 +314,8 @@ def test_a_compensator_is_told_apart_by_condition_and_says_what_it_reads():
     assert one.points == (k.points[1],) and one.at("C2") is one
     with pytest.raises(KeyError, match=r"the lateral compensator has no matrices for condition 'C3' \(it has C1, C2\)"):
         k.at("C3")
-    with pytest.raises(ValueError, match="scheduled over 2 conditions: take one condition's with .at"):
+    with pytest.raises(ValueError, match=r"scheduled over 2 conditions: take one condition's with \.at\(name\) "
+                                         r"\(LoopElements\.at\) before building a loop"):
         k.statespace()
     with pytest.raises(ValueError, match="scheduled over 2 conditions: take one condition's with .at"):
         k.pilot_matrices()
@@ -407,3 +408,45 @@ def test_each_elements_entry_is_read_in_si_from_the_files_units():
     assert loop.actuator("rudder") == SecondOrderActuator("rudder", 40.0, 0.7, math.radians(30.0), None)
     assert loop.filters == (SensorLag("q", 0.05, law="K_q"), Washout("r", 1.5), LeadLag("p", 0.2, 0.05),
                             Notch("q", 60.0, 20.0, 0.5, law="K_q"), Integrator("q"))
+
+
+def test_a_users_kinds_of_every_placement_register_parse_and_unregister():
+    """A command kind and a compensator kind are accepted as well as a measurement one; a kind
+    without its own parse reads each parameter as a number > 0 on its signal or its law; unregistered,
+    it is gone, and unregistering an unknown kind is no error."""
+    from dataclasses import dataclass
+
+    from fcs_design.errors import InputError
+    from fcs_design.laws.elements import CommandElement, unregister_element
+
+    from test_loop_config import parse
+
+    @dataclass(frozen=True)
+    class ToyGain(MeasurementElement):
+        signal: str
+        gain: float
+        law: str | None = None
+        kind = "toy_gain_kind"
+        parameters = ("gain",)
+
+    class ToyCommand(CommandElement):
+        kind = "toy_command_kind"
+
+    class ToyCompensator(MeasurementElement):
+        kind, placement = "toy_compensator_kind", "compensator"
+
+    try:
+        for cls in (ToyGain, ToyCommand, ToyCompensator):
+            assert register_element(cls) is cls and ELEMENT_KINDS[cls.kind] is cls
+        assert "toy_gain_kind" in filter_kinds() and "toy_command_kind" not in filter_kinds()
+        loop = parse({"filters": [{"kind": "toy_gain_kind", "law": "K_q", "gain": 2.5},
+                                  {"kind": "toy_gain_kind", "signal": "r", "gain": 0.5}]})
+        assert loop.filters == (ToyGain("q", 2.5, law="K_q"), ToyGain("r", 0.5))
+        for bad in (0.0, -1.0):
+            with pytest.raises(InputError, match=rf"filters\[0\]\.gain: expected gain > 0, got {bad:g}"):
+                parse({"filters": [{"kind": "toy_gain_kind", "signal": "q", "gain": bad}]})
+    finally:
+        for cls in (ToyGain, ToyCommand, ToyCompensator):
+            unregister_element(cls.kind)
+    assert not {"toy_gain_kind", "toy_command_kind", "toy_compensator_kind"} & set(ELEMENT_KINDS)
+    unregister_element("never_registered_kind")
