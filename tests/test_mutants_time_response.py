@@ -710,3 +710,17 @@ def test_condition_responses_add_each_conditions_compensator_to_the_closed_loop_
                                rtol=0, atol=1e-15)
     assert np.all(closed.surfaces["elevator"].deflection_rad[1] == a)
     assert np.all(out["open_loop"].surfaces["elevator"].deflection_rad == a)
+
+
+def test_condition_responses_fly_each_conditions_command_gain_in_the_closed_loop_only():
+    """K_c = 2 at C1, none at C2 (1): the closed loop's elevator is 2a at C1 and a at C2 (no
+    feedback); the open loop flies the pilot's input on the surface itself."""
+    from fcs_design.qualities.time_response import condition_responses
+
+    analysis = _analysis(("C1", pitch_model(), None), ("C2", pitch_model(), None))
+    out = condition_responses(analysis, {"C1": {"K_q": 0.0}, "C2": {"K_q": 0.0}}, LoopElements(), (PITCH,),
+                              command_gains={"C1": {"elevator": 2.0}})["pitch_step"]
+    a = PITCH.amplitude_rad
+    np.testing.assert_array_equal(out["closed_loop"].surfaces["elevator"].peak_rad, [2 * abs(a), abs(a)])
+    assert np.all(out["closed_loop"].surfaces["elevator"].deflection_rad[0] == 2 * a)
+    assert np.all(out["open_loop"].surfaces["elevator"].deflection_rad == a)
