@@ -435,6 +435,8 @@ def test_a_users_kinds_of_every_placement_register_parse_and_unregister():
     class ToyCompensator(MeasurementElement):
         kind, placement = "toy_compensator_kind", "compensator"
 
+    for cls in (ToyGain, ToyCommand, ToyCompensator):      # none left over by an earlier session in this process
+        ELEMENT_KINDS.pop(cls.kind, None)
     try:
         for cls in (ToyGain, ToyCommand, ToyCompensator):
             assert register_element(cls) is cls and ELEMENT_KINDS[cls.kind] is cls
