@@ -724,3 +724,20 @@ def test_condition_responses_fly_each_conditions_command_gain_in_the_closed_loop
     np.testing.assert_array_equal(out["closed_loop"].surfaces["elevator"].peak_rad, [2 * abs(a), abs(a)])
     assert np.all(out["closed_loop"].surfaces["elevator"].deflection_rad[0] == 2 * a)
     assert np.all(out["open_loop"].surfaces["elevator"].deflection_rad == a)
+
+
+def test_condition_responses_fly_each_conditions_prefilter_in_the_closed_loop_only():
+    """C1's elevator behind (0.05 s + 1)/(0.01 s + 1), C2 without: the closed loop's elevator is the
+    lead-lag's step response at C1, the plain step at C2; the open loop flies the pilot's input."""
+    from fcs_design.qualities.time_response import condition_responses
+
+    lead, lag = 0.05, 0.01
+    analysis = _analysis(("C1", pitch_model(), None), ("C2", pitch_model(), None))
+    out = condition_responses(analysis, {"C1": {"K_q": 0.0}, "C2": {"K_q": 0.0}}, LoopElements(), (PITCH,),
+                              prefilters={"C1": {"elevator": (lead, lag)}})["pitch_step"]
+    closed, a = out["closed_loop"], PITCH.amplitude_rad
+    t = closed.time_s
+    np.testing.assert_allclose(closed.surfaces["elevator"].deflection_rad[0],
+                               a * (1.0 + (lead / lag - 1.0) * np.exp(-t / lag)), rtol=0, atol=1e-4 * abs(a) * lead / lag)
+    assert np.all(closed.surfaces["elevator"].deflection_rad[1] == a)
+    assert np.all(out["open_loop"].surfaces["elevator"].deflection_rad == a)
