@@ -18,6 +18,16 @@ from fcs_design.laws.elements.base import jsbsim_filter, xml_number
 from fcs_design.laws.elements.second_order_actuator import TRIMMING_PROPERTY, declare_trimming
 
 S = 1j * np.array([0.2, 2.0, 15.0, 80.0])
+TOY_KINDS = ("toy_gain_kind", "toy_command_kind", "toy_compensator_kind")
+
+
+@pytest.fixture(autouse=True)
+def _no_toy_kinds():
+    """The registry without this file's own kinds (a session in the same process, e.g. a re-check
+    of mutants, may have left them when a mutant broke their removal)."""
+    for kind in TOY_KINDS:
+        ELEMENT_KINDS.pop(kind, None)
+    yield
 
 
 def _own(element, s):
@@ -435,8 +445,6 @@ def test_a_users_kinds_of_every_placement_register_parse_and_unregister():
     class ToyCompensator(MeasurementElement):
         kind, placement = "toy_compensator_kind", "compensator"
 
-    for cls in (ToyGain, ToyCommand, ToyCompensator):      # none left over by an earlier session in this process
-        ELEMENT_KINDS.pop(cls.kind, None)
     try:
         for cls in (ToyGain, ToyCommand, ToyCompensator):
             assert register_element(cls) is cls and ELEMENT_KINDS[cls.kind] is cls
