@@ -186,6 +186,8 @@ SLOW_TESTS = {
     "tests/test_laws.py::test_adjugate_rows_give_the_eigenvector_ratio",
     "tests/test_lmi.py::test_double_integrator_region",
     "tests/test_jsbsim_source.py::test_own_aircraft_file_with_a_root_and_a_bad_removal",
+    # reads solved_runs.combat_full (a 3 s solve the fast subset does not otherwise make)
+    "tests/test_cockpit_design.py::test_the_export_schedule_reads_the_command_and_prefilter_tables_built_once",
     # the fast subset's own calls over about 0.3 s of CPU (pytest_runtest_call, getrusage, `-m "not slow"`
     # under `-n 2`, 2026-12-20 07:55, session 9): 30 s for the fast subset on two cores needs
     # the edit loop's tests to average about 30 ms; a parametrised case may be listed alone

@@ -365,3 +365,28 @@ def test_with_q_alone_posing_the_bandwidth_has_no_solution_and_the_solve_says_so
     assert [c["name"] for c in record["conditions"]] == ["C1", "C2"]
     for c in record["conditions"]:
         assert c["criteria"]["pitch_bandwidth"]["omega_bw_radps"] < 6.5
+
+
+def test_the_export_schedule_reads_the_command_and_prefilter_tables_built_once(monkeypatch):
+    """The schedule written for export takes each condition's command gain and prefilter from
+    tables built once per outcome: rebuilt at every condition's read, writing the outputs was
+    quadratic in the number of conditions (8.5 s at 3000 conditions, 0.67 s at 1000)."""
+    import dataclasses
+
+    from fcs_design.design import run
+    from fcs_design.io.results import solve_record
+    from fcs_design.report.render import gain_schedule
+
+    from solved_runs import combat_full
+
+    solved = combat_full().outcome                             # solved (once per worker) before counting
+    built = []
+    for name in ("_command_gains", "_prefilters"):
+        real = getattr(run, name)
+        monkeypatch.setattr(run, name, lambda *a, _real=real, _name=name: built.append(_name) or _real(*a))
+    outcome = dataclasses.replace(solved)                     # a fresh outcome: nothing cached yet
+    schedule = gain_schedule(outcome, solve_record(outcome))
+    assert sorted(built) == ["_command_gains", "_prefilters"]  # once each (record and schedule), not per condition
+    assert len(schedule.conditions) == 3
+    for c in schedule.conditions:
+        assert c.command_gains == outcome.command_gains[c.name] and c.prefilters == outcome.prefilters[c.name]
