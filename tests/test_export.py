@@ -538,3 +538,24 @@ def test_jsbsim_actuator_holds_its_rate_and_position_limits(jsbsim, tmp_path):
     reach = int(np.argmax(np.array(position) >= clip - 1e-12))
     assert reach * dt == pytest.approx(clip / limit, abs=2 * dt)    # a ramp at the rate limit to the stop
     assert max(position) == pytest.approx(clip, rel=1e-12) and position[-1] == pytest.approx(clip, rel=1e-12)
+
+
+def test_gains_json_is_indented_for_people_and_compact_above_results_jsons_size():
+    """gains.json follows results.json's rule: indented up to INDENTED_MAX_CONDITIONS
+    conditions, compact above (the same numbers either way)."""
+    import json as _json
+
+    from fcs_design.design.schedule import GainSchedule, ScheduledCondition
+    from fcs_design.io.export import gains_json
+    from fcs_design.io.results import INDENTED_MAX_CONDITIONS
+
+    def schedule(n):
+        conditions = tuple(ScheduledCondition(f"P{i}", 1000.0 + 10.0 * i, 0.7, 20000.0 + i, {"K_q": 0.1 + 1e-3 * i})
+                           for i in range(n))
+        return GainSchedule("demo", "per_condition", ("K_q",), conditions, {}, 20000.0)
+
+    small, big = gains_json(schedule(INDENTED_MAX_CONDITIONS)), gains_json(schedule(INDENTED_MAX_CONDITIONS + 1))
+    assert small.count("\n") > 8 * INDENTED_MAX_CONDITIONS and big.count("\n") == 1
+    read = _json.loads(big)
+    assert [c["gains"]["K_q"] for c in read["conditions"]] == [0.1 + 1e-3 * i for i in range(INDENTED_MAX_CONDITIONS + 1)]
+    assert _json.loads(small)["conditions"] == read["conditions"][:-1]

@@ -201,7 +201,8 @@ def gains_json(schedule):
     str
         ``{"problem", "schedule", "control_laws", "sign_convention", "units",
         "coefficients", "qbar_ref_pa", "conditions"}``; floats are written at
-        full precision, so they read back as the same numbers.
+        full precision, so they read back as the same numbers; indented up to
+        :data:`fcs_design.io.results.INDENTED_MAX_CONDITIONS` conditions, compact above.
 
     Raises
     ------
@@ -252,6 +253,12 @@ def gains_json(schedule):
             document["command_path"]["prefilter"] = (
                 "the pilot's command through (lead_s s + 1)/(lag_s s + 1) before K_c, per condition "
                 "(JSBSim: a lead_lag_filter whose coefficients are the scheduled time constants)")
+    from fcs_design.io.results import INDENTED_MAX_CONDITIONS
+
+    # indented for people up to results.json's size, compact above it, as results.json is (the
+    # indenting encoder is pure Python: 2.5 s of 4 s writing the gain files at 3000 conditions)
+    if len(schedule.conditions) > INDENTED_MAX_CONDITIONS:
+        return json.dumps(document, separators=(",", ":"), allow_nan=False) + "\n"
     return json.dumps(document, indent=2, allow_nan=False) + "\n"
 
 
