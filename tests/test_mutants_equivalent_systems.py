@@ -1,5 +1,5 @@
 """The equivalent systems' grading, records and fits, written against the survivors of the
-``equivalent_systems`` mutation part (benchmarks/results/mutation_survivors_equivalent_systems.md).
+``equivalent_systems`` mutation part (benchmarks/results/mutation_survivors.md).
 
 Fast: the closed loop is seed_fighter_full at C1 (its 20 rad/s actuators and 1 s yaw washout)
 with hand-chosen dampers, re-identified by the check (no solve); the fits are the package's own.

@@ -1,5 +1,5 @@
 """The closed-loop builder, the law registry and the pilot's side against hand-built loops, written
-against the survivors of the ``laws`` mutation part (benchmarks/results/mutation_survivors_laws.md).
+against the survivors of the ``laws`` mutation part (benchmarks/results/mutation_survivors.md).
 
 Fast: small hand-made airframes (no solve); every closed loop is compared with the matrix
 A + B K built here from the loop's block diagram.

@@ -1,5 +1,5 @@
 """Each loop element's JSBSim components, records and lines, written against the survivors of
-the ``laws_elements`` mutation part (benchmarks/results/mutation_survivors_laws.md).
+the ``laws_elements`` mutation part (benchmarks/results/mutation_survivors.md).
 
 The components are read back as JSBSim defines them (its filter components' transfer functions in
 c1, c2, ...) and compared with the element's own state space: what JSBSim computes is the element.
