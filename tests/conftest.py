@@ -76,6 +76,7 @@ SLOW_MODULES = {
     "tests/test_fly.py",                  # JSBSim flights
     "tests/test_fly_full_loop.py",
     "tests/test_golden_output.py",        # whole commands, printed output against tests/golden
+    "tests/test_mutants_certificate.py",  # the LMI certificate re-solved on augmented plants (cvxpy), ~2 s
 }
 SLOW_TESTS = {
     "README.md::README.md",               # fd.solve and fd.write_outputs with the report
@@ -186,6 +187,20 @@ SLOW_TESTS = {
     "tests/test_laws.py::test_adjugate_rows_give_the_eigenvector_ratio",
     "tests/test_lmi.py::test_double_integrator_region",
     "tests/test_jsbsim_source.py::test_own_aircraft_file_with_a_root_and_a_bad_removal",
+    # the mutation tests' module set-ups and calls over about 0.3 s of CPU (2026-12-20 09:05, quiet)
+    "tests/test_mutants_certificate.py::test_one_certificate_per_axis_on_its_own_derivatives_vertices",
+    "tests/test_mutants_certificate.py::test_a_feasible_certificate_is_a_state_feedback_placing_every_augmented_vertex_in_the_region",
+    "tests/test_mutants_robustness.py::test_the_box_is_mixed_so_that_every_count_is_a_count",
+    "tests/test_mutants_robustness.py::test_every_condition_in_the_problems_order_unless_named",
+    "tests/test_mutants_robustness.py::test_more_vertices_than_the_check_grades_are_skipped_and_the_samples_kept",
+    # the fast subset's only tests that import python-control (about 0.7 s of CPU in each worker
+    # that imports it: found by removing it from sys.modules before each test, 2026-12-20)
+    "tests/test_lqr.py::test_the_full_state_gain_is_python_controls_lqr",
+    "tests/test_physics_mutants.py::test_designed_lateral_modes_are_the_closed_loops_eigenvalues",
+    "tests/test_margins_grid.py::test_a_narrow_notch_below_one_has_both_crossovers",
+    "tests/test_margins_grid.py::test_a_defective_loop_takes_the_solves_and_has_python_controls_margins",
+    "tests/test_mutation_gaps.py::test_statespace_export_labels_states_and_outputs",
+    "tests/test_mutants_robustness.py::test_each_sets_fractions_are_the_one_plant_checks_counted",
     # reads solved_runs.combat_full (a 3 s solve the fast subset does not otherwise make)
     "tests/test_cockpit_design.py::test_the_export_schedule_reads_the_command_and_prefilter_tables_built_once",
     # the fast subset's own calls over about 0.3 s of CPU (pytest_runtest_call, getrusage, `-m "not slow"`
