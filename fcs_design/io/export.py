@@ -253,13 +253,11 @@ def gains_json(schedule):
             document["command_path"]["prefilter"] = (
                 "the pilot's command through (lead_s s + 1)/(lag_s s + 1) before K_c, per condition "
                 "(JSBSim: a lead_lag_filter whose coefficients are the scheduled time constants)")
-    from fcs_design.io.results import INDENTED_MAX_CONDITIONS
+    from fcs_design.io.results import to_json
 
-    # indented for people up to results.json's size, compact above it, as results.json is (the
-    # indenting encoder is pure Python: 2.5 s of 4 s writing the gain files at 3000 conditions)
-    if len(schedule.conditions) > INDENTED_MAX_CONDITIONS:
-        return json.dumps(document, separators=(",", ":"), allow_nan=False) + "\n"
-    return json.dumps(document, indent=2, allow_nan=False) + "\n"
+    # results.json's rule, by its own function: indented for people up to its size, compact above
+    # (the indenting encoder is pure Python: 2.5 s of 4 s writing the gain files at 3000 conditions)
+    return to_json(document)
 
 
 def _command_fields(schedule, condition):
