@@ -16,16 +16,8 @@ from fcs_design.design import lqr
 
 from conftest import ROOT
 
-# a short period with a 20 rad/s actuator (alpha, q, actuator) and a two-input plant
-A = np.array([[-1.08, 1.0, -0.16], [-9.5, -0.89, -22.7], [0.0, 0.0, -20.0]])
-B = np.array([[0.0], [0.0], [20.0]])
-
-
-def _two_input():
-    rng = np.random.default_rng(3)
-    A2 = rng.normal(size=(4, 4)) - 0.5 * np.eye(4)
-    B2 = rng.normal(size=(4, 2))
-    return A2, B2, np.diag([1.0, 2.0, 0.5, 0.0]) + 0.1 * np.eye(4), np.diag([0.3, 2.0])
+# a short period with a 20 rad/s actuator (alpha, q, actuator) and a two-input plant: test_lqr's
+from test_lqr import A, B, _two_input
 
 
 def _J(a, b, q, r, x0, F):

@@ -118,16 +118,22 @@ def test_the_step_follows_the_fastest_root_of_the_loops_flown():
 
 # -- the limits -------------------------------------------------------------------------------
 
+def _unit_step(act, sign, duration_s, method):
+    """A ±1 rad elevator step through the actuator ``act`` on pitch_model(-1, -10), K_q = 0:
+    (loop, manoeuvre, response)."""
+    elements = LoopElements(actuators=(act,))
+    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
+    m = Manoeuvre("big", "longitudinal", "elevator", "step", sign * 1.0, 0.0, duration_s)
+    return loop, m, simulate([loop], [{"K_q": 0.0}], m, elements, method=method)
+
+
 @pytest.mark.parametrize("method", METHODS)
 @pytest.mark.parametrize("sign", [1.0, -1.0])
 def test_a_rate_limited_actuator_ramps_at_its_limit_into_its_stop(method, sign):
     """ωa = 20 rad/s, a 1 rad step: ωa(u − δ) ≥ 18 rad/s, far past 0.5 rad/s, so δ = 0.5 t
     exactly until the 0.1 rad stop, and held there; the recorded rate is the limit, then 0."""
     act = Actuator("elevator", 20.0, position_limit_rad=0.1, rate_limit_radps=0.5)
-    elements = LoopElements(actuators=(act,))
-    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
-    m = Manoeuvre("big", "longitudinal", "elevator", "step", sign * 1.0, 0.0, 1.0)
-    r = simulate([loop], [{"K_q": 0.0}], m, elements, method=method)
+    loop, m, r = _unit_step(act, sign, 1.0, method)
     h = r.surfaces["elevator"]
     t, d, rate = r.time_s, h.deflection_rad[0], h.rate_radps[0]
     assert t[1] - t[0] == pytest.approx(0.02) and h.surface == "elevator"
@@ -160,10 +166,7 @@ def test_an_actuator_without_a_rate_limit_lags_into_its_stop(method, sign):
     """ωa = 2 rad/s, no rate limit: δ = 1 − e^{−2t} (RK4, 1e-8) until the 0.1 rad stop at
     t = −ln 0.9 / 2 = 0.053 s, then held; its rate ωa(u − δ), never called a rate limit."""
     act = Actuator("elevator", 2.0, position_limit_rad=0.1)
-    elements = LoopElements(actuators=(act,))
-    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
-    m = Manoeuvre("big", "longitudinal", "elevator", "step", sign * 1.0, 0.0, 0.5)
-    r = simulate([loop], [{"K_q": 0.0}], m, elements, method=method)
+    loop, m, r = _unit_step(act, sign, 0.5, method)
     h = r.surfaces["elevator"]
     t, d = r.time_s, h.deflection_rad[0]
     free = t <= 0.04 + 1e-9
@@ -182,10 +185,7 @@ def test_a_second_order_actuator_holds_its_rate_state_and_its_stop(method, sign)
     ramps at exactly 0.5 rad/s into the 0.1 rad stop, where it stays."""
     act = Actuator("elevator", natural_frequency_radps=40.0, damping_ratio=0.7, position_limit_rad=0.1,
                    rate_limit_radps=0.5)
-    elements = LoopElements(actuators=(act,))
-    loop = build(pitch_model(-1.0, -10.0), ("K_q",), elements)
-    m = Manoeuvre("big", "longitudinal", "elevator", "step", sign * 1.0, 0.0, 1.0)
-    r = simulate([loop], [{"K_q": 0.0}], m, elements, method=method)
+    loop, m, r = _unit_step(act, sign, 1.0, method)
     h = r.surfaces["elevator"]
     t, d, rate = r.time_s, h.deflection_rad[0], h.rate_radps[0]
     held = np.flatnonzero(np.abs(rate) >= 0.5 * (1 - 1e-12))
