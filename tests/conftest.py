@@ -241,7 +241,7 @@ SLOW_TESTS = {
     "tests/test_solve_cli.py::test_other_schedules_from_the_command_line[qbar]",
 }
 # a test using one of these (module-scoped, each a whole solve with its report) is slow
-SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined",
+SLOW_FIXTURES = {"seed_solved", "seed_run", "seed_standard_run", "refined", "refined_on_a_terminal",
                  "flown_a4",          # tests/test_jsbsim_source.py: the A-4 designed and flown in JSBSim
                  "designed"}          # tests/test_robust_vertices.py: seed_fighter_full solved
 

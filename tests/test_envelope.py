@@ -75,20 +75,22 @@ def independent_gains(points, gains, altitude_m, mach):
 
 
 @pytest.fixture(scope="module")
-def refined():
-    """The small envelope solved once, on a stderr that says it is a terminal (what it wrote
-    kept for test_progress_on_a_terminal_only): (problem, outcome)."""
+def refined_on_a_terminal():
+    """The small envelope solved once, on a stderr that says it is a terminal:
+    (problem, outcome, what it wrote there)."""
     from fcs_design.design import between
 
     problem, terminal = load_problem(small_problem()), _Terminal()
     with pytest.MonkeyPatch.context() as patch:
         patch.setattr(between.sys, "stderr", terminal)
         outcome = solve_problem(problem)
-    _PROGRESS["refined"] = "".join(terminal.text)
-    return problem, outcome
+    return problem, outcome, "".join(terminal.text)
 
 
-_PROGRESS = {}
+@pytest.fixture(scope="module")
+def refined(refined_on_a_terminal):
+    """(problem, outcome) of the small envelope solved once."""
+    return refined_on_a_terminal[:2]
 
 
 def test_failing_midpoints_become_design_points_until_every_point_is_level1(refined):
@@ -232,10 +234,10 @@ class _Terminal:
         pass
 
 
-def test_progress_on_a_terminal_only(refined):
+def test_progress_on_a_terminal_only(refined_on_a_terminal):
     # the refined problem above, solved on a terminal; test_without_room_to_add_points_the_
     # failure_is_reported_not_hidden solves with stderr not a terminal and sees no progress
-    text = _PROGRESS["refined"]
+    text = refined_on_a_terminal[2]
     assert "checking between them" in text and "designing again" in text
 
 
